@@ -92,6 +92,80 @@ where
     result
 }
 
+/// Checks, before any work starts, that `dir` can be made an output directory by [`write_tree`]
+/// without creating anything: it is an existing directory, or a new path whose nearest existing
+/// ancestor is a writable directory.
+pub fn check_output_tree(dir: &Path) -> Result<()> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(Error::Io {
+                path: dir.to_path_buf(),
+                action: "cannot use as output directory",
+                source: std::io::Error::other("it exists and is not a directory"),
+            });
+        }
+        return probe_dir(dir, dir);
+    }
+    let mut ancestor = parent_dir(dir);
+    while !ancestor.exists() {
+        ancestor = match ancestor.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+    }
+    if !ancestor.is_dir() {
+        return Err(Error::Io {
+            path: dir.to_path_buf(),
+            action: "cannot create output directory",
+            source: std::io::Error::other(format!("{} is not a directory", ancestor.display())),
+        });
+    }
+    probe_dir(&ancestor, dir)
+}
+
+/// Writes a tree of files (paths relative to `dir`). A new `dir` is assembled under a temporary
+/// name beside it and renamed into place when complete, so it appears whole or not at all; into an
+/// existing directory each file is written atomically ([`write_atomic`]).
+pub fn write_tree(dir: &Path, files: &[(PathBuf, &[u8])]) -> Result<()> {
+    let write_all = |root: &Path| -> Result<()> {
+        for (rel, bytes) in files {
+            let path = root.join(rel);
+            if let Some(p) = path.parent() {
+                fs::create_dir_all(p).map_err(|source| Error::Io {
+                    path: p.to_path_buf(),
+                    action: "cannot create output directory",
+                    source,
+                })?;
+            }
+            write_atomic(&path, bytes)?;
+        }
+        Ok(())
+    };
+    if dir.is_dir() {
+        return write_all(dir);
+    }
+    let parent = parent_dir(dir);
+    fs::create_dir_all(&parent).map_err(|source| Error::Io {
+        path: parent.clone(),
+        action: "cannot create output directory",
+        source,
+    })?;
+    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let staging = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&staging);
+    let result = write_all(&staging).and_then(|()| {
+        fs::rename(&staging, dir).map_err(|source| Error::Io {
+            path: dir.to_path_buf(),
+            action: "cannot move output directory into place",
+            source,
+        })
+    });
+    if result.is_err() {
+        let _ = fs::remove_dir_all(&staging);
+    }
+    result
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -117,5 +191,23 @@ mod tests {
         assert!(check_output_file(Path::new("/nonexistent-dir/x.csv")).is_err());
         assert!(check_output_file(&std::env::temp_dir()).is_err());
         assert!(check_output_dir(Path::new("/proc/version")).is_err());
+    }
+
+    #[test]
+    fn tree_appears_whole() {
+        let root = std::env::temp_dir().join(format!("gimbal-io-tree-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&root);
+        let dir = root.join("a/b");
+        check_output_tree(&dir).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!root.exists(), "the check creates nothing");
+        fs::create_dir_all(&root).unwrap();
+        let files = [(PathBuf::from("x/y.txt"), &b"1"[..]), (PathBuf::from("z.txt"), &b"2"[..])];
+        write_tree(&dir, &files).unwrap();
+        assert_eq!(fs::read(dir.join("x/y.txt")).unwrap(), b"1");
+        write_tree(&dir, &files[1..]).unwrap();
+        assert!(check_output_tree(&dir.join("z.txt")).is_err());
+        let names: Vec<_> = fs::read_dir(root.join("a")).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("b")], "no staging directory left");
+        fs::remove_dir_all(&root).unwrap();
     }
 }

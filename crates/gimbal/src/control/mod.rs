@@ -94,6 +94,23 @@ pub trait Controller: Send + Sync {
         let _ = m;
         None
     }
+
+    /// One sample period of the sampled-data controller (see [`sampled_update`]): the output at the
+    /// sample instant and the internal state at the next one. The default is the output and one
+    /// forward-Euler step of [`Controller::state_derivative`]; a controller that runs in another
+    /// arithmetic (the f32 law of [`crate::export`]) overrides it.
+    #[inline]
+    fn sample(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+    ) -> (Torques, ControllerState) {
+        let u = self.output(xc, m, cmd);
+        let next = xc + self.state_derivative(xc, m, cmd) * ts;
+        (u, next)
+    }
 }
 
 /// One sample period of a sampled-data controller: the output at the sample instant (to be held
@@ -107,9 +124,7 @@ pub fn sampled_update(
     cmd: &RateCommand,
     ts: f64,
 ) -> (Torques, ControllerState) {
-    let u = c.output(xc, m, cmd);
-    let next = xc + c.state_derivative(xc, m, cmd) * ts;
-    (u, next)
+    c.sample(xc, m, cmd, ts)
 }
 
 /// How the controller is run in a closed loop.

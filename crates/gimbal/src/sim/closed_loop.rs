@@ -21,7 +21,10 @@
 //! Sampled-data runs ([`Sampling::Sampled`]): the sample period `Ts = 1/rate` is split into
 //! `n = ceil(Ts/dt)` RK4 steps of `Ts/n` (so the effective step is at most the scenario's dt); at
 //! each sample instant the sensors are read, the controller produces the torque that is held for
-//! the period, and its state advances by forward Euler ([`crate::control::sampled_update`]).
+//! the period, and its state advances by forward Euler ([`crate::control::sampled_update`]) with
+//! the sample period `Ts = 1/rate` itself (the constant an exported controller carries, see
+//! [`crate::export`]). [`run_experiment_observed`] reports every sample instant (what the controller
+//! read and commanded): the golden vectors of an export.
 //!
 //! Recorded and measured signals (every integration step feeds the metrics; every
 //! `output_every`-th step is written): the open-loop columns, then
@@ -681,6 +684,15 @@ impl Experiment {
         }
     }
 
+    /// The controller's sample period `1/rate`, s (`None` for continuous-time runs): the `Ts` of
+    /// its forward-Euler state update.
+    pub fn sample_period(&self) -> Option<f64> {
+        match self.sampling {
+            Sampling::Continuous => None,
+            Sampling::Sampled { rate_hz } => Some(1.0 / rate_hz),
+        }
+    }
+
     /// Integration steps per controller sample (1 for continuous-time runs).
     fn steps_per_sample(&self, dt: f64) -> u64 {
         match self.sampling {
@@ -699,12 +711,40 @@ impl Experiment {
 /// defined (theta near +-90 deg) are left out of the disturbance energies and counted
 /// ([`crate::metrics::DisturbanceEnergy::undefined_steps`]).
 pub fn run_experiment(exp: &Experiment, c: &dyn Controller) -> Result<ClosedLoopRun> {
+    run_experiment_observed(exp, c, &mut |_| {})
+}
+
+/// What a sampled-data controller read and commanded at one sample instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerSample {
+    /// The sample index k (t = k Ts).
+    pub k: u64,
+    /// The sample instant, s.
+    pub t: f64,
+    /// What the sensors reported.
+    pub measurement: Measurement,
+    /// The commanded rates, rad/s.
+    pub command: RateCommand,
+    /// The controller's internal state before the update.
+    pub state: ControllerState,
+    /// The controller's torque (before any motor limit), N m.
+    pub torque: Torques,
+}
+
+/// [`run_experiment`], calling `on_sample` at every sample instant of a sampled-data run (never for
+/// a continuous-time one). The run itself is the same, bit for bit.
+pub fn run_experiment_observed(
+    exp: &Experiment,
+    c: &dyn Controller,
+    on_sample: &mut dyn FnMut(&ControllerSample),
+) -> Result<ClosedLoopRun> {
     exp.check()?;
     let timing = exp.effective_timing()?;
     let (dt, n_steps, every) = (timing.dt(), timing.steps(), timing.output_every());
     let sampled = matches!(exp.sampling, Sampling::Sampled { .. });
     let per_sample = exp.steps_per_sample(dt);
     let ts = per_sample as f64 * dt;
+    let ctrl_ts = exp.sample_period().unwrap_or(dt);
     let lp = Loop { exp, c, sampled, dt_noise: if sampled { ts } else { dt } };
     let mut noise = Noise::new(&exp.hardware);
     let mut meter = Meter::new(exp);
@@ -726,7 +766,7 @@ pub fn run_experiment(exp: &Experiment, c: &dyn Controller) -> Result<ClosedLoop
     let mut held = Torques::default();
     let mut raw = Torques::default();
     // the controller's view and torque at step boundary k (sampled runs update at sample instants)
-    let observe =
+    let mut observe =
         |k: u64, x: &mut ClosedLoopState, ns: &NoiseSample, held: &mut Torques, raw: &mut Torques| {
             let t = k as f64 * dt;
             let base = exp.scenario.base.sample(t);
@@ -734,7 +774,16 @@ pub fn run_experiment(exp: &Experiment, c: &dyn Controller) -> Result<ClosedLoop
             let m = lp.measure(x, &base, ns);
             if sampled {
                 if k.is_multiple_of(per_sample) {
-                    let (u, next) = sampled_update(c, &xc_of(x), &m, &cmd, ts);
+                    let xc = xc_of(x);
+                    let (u, next) = sampled_update(c, &xc, &m, &cmd, ctrl_ts);
+                    on_sample(&ControllerSample {
+                        k: k / per_sample,
+                        t,
+                        measurement: m,
+                        command: cmd,
+                        state: xc,
+                        torque: u,
+                    });
                     *raw = u;
                     *held = exp.hardware.motor_limit.apply(u);
                     x.fixed_rows_mut::<4>(XC).copy_from(&next);

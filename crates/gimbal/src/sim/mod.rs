@@ -25,7 +25,8 @@ mod signal;
 mod trajectory;
 
 pub use closed_loop::{
-    CLOSED_LOOP_COLUMNS, Certificate, ClosedLoopRun, ClosedLoopTrajectory, Experiment, run_experiment,
+    CLOSED_LOOP_COLUMNS, Certificate, ClosedLoopRun, ClosedLoopTrajectory, ControllerSample, Experiment,
+    run_experiment, run_experiment_observed,
 };
 pub use experiments::{BUILTIN_EXPERIMENTS, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};

@@ -1,0 +1,105 @@
+//! `gimbal export`: a design as a C99 module and a no_std Rust crate, with golden vectors.
+
+use gimbal::config::closed_loop::experiment_from;
+use gimbal::config::read_toml;
+use gimbal::config::scenario::ScenarioFile;
+use gimbal::error::Result;
+use gimbal::export::{ExportOptions, LawChoice, Precision, export};
+use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
+use gimbal::synthesis::Design;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Export a certified design as deployable code: a C99 module and a no_std Rust crate
+///
+/// Writes DIR/c/gimbal_controller.{h,c} (C99, no dynamic memory, no library calls), DIR/rust/ (a
+/// #![no_std] crate without alloc, whose tests replay the golden vectors) and DIR/vectors.csv
+/// (inputs and outputs of the controller at every sample of a sampled-data closed-loop run, as
+/// `gimbal simulate --sample-rate-hz` runs it). In f64 the exported code is the simulator's
+/// controller bit for bit. The control law, op counts and sizes are in the header comment and in
+/// docs/export.md. A new DIR appears complete or not at all.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Design file (JSON, as `gimbal design --out` writes it; its certificate is re-verified)
+    #[arg(long, value_name = "FILE.json")]
+    design: PathBuf,
+    /// Controller sample rate, Hz (one step call per sample)
+    #[arg(long, value_name = "HZ")]
+    sample_rate_hz: f64,
+    /// Output directory (created; an existing directory gets its files replaced)
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Arithmetic of the exported code
+    #[arg(long, value_name = "P", default_value = "f64", value_parser = ["f64", "f32"])]
+    precision: String,
+    /// Which controller: the design's gain-scheduled state feedback, or the paper's PI (eq 55)
+    #[arg(long, value_name = "KIND", default_value = "ftb", value_parser = ["ftb", "pi"])]
+    controller: String,
+    /// The closed-loop run the golden vectors come from: a built-in experiment (paper-pitch,
+    /// paper-yaw) or a scenario file
+    #[arg(long, value_name = "NAME|FILE.toml", default_value = "paper-pitch")]
+    scenario: PathBuf,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    gimbal::io::check_output_tree(&args.out)?;
+    let design = Design::load(&args.design)?;
+    let experiment = experiment_of(&args.scenario)?;
+    let opts = ExportOptions {
+        sample_rate_hz: args.sample_rate_hz,
+        precision: Precision::parse(&args.precision)?,
+        law: LawChoice::parse(&args.controller)?,
+        design_file: Some(args.design.clone()),
+    };
+    let e = export(&design, &experiment, &opts)?;
+    e.write(&args.out)?;
+    let s = &e.summary;
+    let mut so = std::io::stdout().lock();
+    let _ = writeln!(
+        so,
+        "exported `{}` ({}, {} Hz) to {}: {} golden vectors from {}; per step {} mul, {} add, {} div, {} cmp; \
+         state {} B, constants {} B",
+        args.controller,
+        args.precision,
+        args.sample_rate_hz,
+        args.out.display(),
+        s.rows,
+        s.experiment,
+        s.ops.mul,
+        s.ops.add,
+        s.ops.div,
+        s.ops.cmp,
+        s.state_bytes,
+        s.constant_bytes
+    );
+    let rho = s.vertices.iter().map(|v| v.spectral_radius).fold(0.0, f64::max);
+    let _ = writeln!(
+        so,
+        "  sampled closed loop of the design model: spectral radius {rho:.6} at the worst of {} vertices; lowest \
+         allowed rate {:.2} Hz",
+        s.vertices.len(),
+        s.min_rate_hz
+    );
+    if let (Some((dev, peak)), Some(change)) = (s.f32_deviation, s.f32_metrics_change) {
+        let _ = writeln!(
+            so,
+            "  f32: max |u_f32 - u_f64| = {dev:.3e} N m (peak |u| {peak:.4} N m); closed-loop metrics change by \
+             {change:.3e} (relative)"
+        );
+    }
+    Ok(())
+}
+
+/// A built-in experiment by name, or a scenario file.
+fn experiment_of(scenario: &Path) -> Result<Experiment> {
+    let name = scenario.to_string_lossy();
+    if !scenario.exists() && BUILTIN_EXPERIMENTS.contains(&name.as_ref()) {
+        return builtin_experiment(&name);
+    }
+    if !scenario.is_file() {
+        return builtin_experiment(&name);
+    }
+    let file: ScenarioFile = read_toml(scenario)?;
+    let stem = scenario.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    Ok(experiment_from(&file, Some(scenario), &stem)?.0)
+}

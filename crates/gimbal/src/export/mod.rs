@@ -1,0 +1,507 @@
+//! Deployable controllers: a certified design (or the PI of eq 55) written out as a C99 module and
+//! a `#![no_std]` Rust crate, with golden vectors from a sampled-data closed-loop run that prove the
+//! exported code is the simulated controller.
+//!
+//! Pipeline position: after [`crate::control`] and [`crate::sim`] (the vectors are a closed-loop
+//! run). [`export`] builds everything in memory and checks it (the design's certificate, the
+//! sample rate against the closed-loop poles, the law against the simulator's controller, the f32
+//! law against the f64 one); [`Export::write`] then writes the directory atomically. The law is in
+//! [`law`]; the templates in `c` and `rust` are this project's own.
+//!
+//! Output directory `DIR`:
+//!
+//! ```text
+//! DIR/c/gimbal_controller.h, DIR/c/gimbal_controller.c   C99, no dynamic memory, no <math.h>
+//! DIR/rust/Cargo.toml, src/lib.rs, tests/vectors.rs,    #![no_std] crate, no alloc, no deps
+//!          examples/bench.rs
+//! DIR/vectors.csv                                       golden vectors, one row per sample
+//! ```
+//!
+//! ```no_run
+//! use gimbal::export::{ExportOptions, LawChoice, Precision, export};
+//! use gimbal::sim::paper_experiment;
+//! let design = gimbal::synthesis::Design::load("design.json".as_ref())?;
+//! let opts = ExportOptions {
+//!     sample_rate_hz: 1000.0,
+//!     precision: Precision::F64,
+//!     law: LawChoice::Ftb,
+//!     design_file: Some("design.json".into()),
+//! };
+//! let e = export(&design, &paper_experiment(gimbal::control::Channel::Pitch), &opts)?;
+//! e.write("out/ctrl".as_ref())?;
+//! # Ok::<(), gimbal::error::Error>(())
+//! ```
+
+mod c;
+pub mod law;
+mod rust;
+
+pub use law::{ExportedController, LawKind, Precision, Real, SampledLaw, Side, inputs_of};
+
+use crate::control::{Controller, Pi};
+use crate::error::{Error, Result};
+use crate::metrics::Metrics;
+use crate::sim::{ControllerSample, Experiment, run_experiment, run_experiment_observed};
+use crate::synthesis::Design;
+use nalgebra::{DMatrix, Matrix2x4, Matrix4, Matrix4x2};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The sample rate must be at least this many times the fastest closed-loop pole's frequency
+/// `max |lambda| / (2 pi)`: the usual floor for a sampled-data loop to stay close to the
+/// continuous-time one the certificate is about (Franklin, Powell and Workman recommend 20-40 times
+/// the bandwidth for smooth response; below about 2 the loop goes unstable).
+pub const MIN_SAMPLES_PER_POLE: f64 = 10.0;
+
+/// The f32 controller replaying the vectors stays within this fraction of the largest |torque|
+/// of the f64 simulator's controller.
+pub const F32_TORQUE_BOUND: f64 = 1.0e-4;
+
+/// The closed loop run with the f32 controller: IAE, ISE and max |e| of both channels and the
+/// largest x'Rx within this relative tolerance of the f64 run's.
+pub const F32_METRICS_TOLERANCE: f64 = 1.0e-3;
+
+/// Which controller to export.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LawChoice {
+    /// The design's gain-scheduled state feedback.
+    #[default]
+    Ftb,
+    /// The paper's PI, eq 55.
+    Pi,
+}
+
+impl LawChoice {
+    /// From `ftb` / `pi`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "ftb" => Ok(LawChoice::Ftb),
+            "pi" => Ok(LawChoice::Pi),
+            _ => Err(Error::input(None, "--controller", format!("must be ftb or pi, got `{s}`"))),
+        }
+    }
+}
+
+/// What to export.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportOptions {
+    /// Sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Arithmetic of the exported code.
+    pub precision: Precision,
+    /// The controller.
+    pub law: LawChoice,
+    /// The design's file: named in the generated files and in error messages.
+    pub design_file: Option<PathBuf>,
+}
+
+/// Operation counts of one step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct OpCount {
+    /// Multiplications.
+    pub mul: usize,
+    /// Additions and subtractions.
+    pub add: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Comparisons (clamps).
+    pub cmp: usize,
+}
+
+/// The sampled-data closed loop on the design model at one vertex.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VertexLoop {
+    /// The largest |lambda| of the continuous closed loop A_j + B_j K_j, 1/s.
+    pub fastest_pole: f64,
+    /// The spectral radius of the sampled-data closed loop (ZOH plant, forward-Euler integrators).
+    pub spectral_radius: f64,
+}
+
+/// Everything measured while exporting, for the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExportSummary {
+    /// Rows of vectors.csv (samples).
+    pub rows: usize,
+    /// The experiment the vectors come from.
+    pub experiment: String,
+    /// Per-step operations.
+    pub ops: OpCount,
+    /// Controller state, bytes.
+    pub state_bytes: usize,
+    /// Constants, bytes.
+    pub constant_bytes: usize,
+    /// The design model's sampled-data closed loop at each vertex.
+    pub vertices: Vec<VertexLoop>,
+    /// The lowest sample rate the rule [`MIN_SAMPLES_PER_POLE`] allows, Hz.
+    pub min_rate_hz: f64,
+    /// f32 only: max |u_f32 - u_f64| over the vectors, N m, and max |u_f64|.
+    pub f32_deviation: Option<(f64, f64)>,
+    /// f32 only: the largest relative change of a closed-loop metric (f32 controller against f64).
+    pub f32_metrics_change: Option<f64>,
+}
+
+/// A finished export, in memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Export {
+    /// The law the files implement.
+    pub law: SampledLaw,
+    /// The precision.
+    pub precision: Precision,
+    /// The files, relative to the output directory.
+    pub files: Vec<(PathBuf, String)>,
+    /// What was measured.
+    pub summary: ExportSummary,
+}
+
+impl Export {
+    /// Writes the files under `dir` (see [`crate::io::write_tree`]: a new directory appears whole or
+    /// not at all).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let files: Vec<(PathBuf, &[u8])> =
+            self.files.iter().map(|(p, s)| (p.clone(), s.as_bytes())).collect();
+        crate::io::write_tree(dir, &files)
+    }
+}
+
+fn input(field: &str, why: String) -> Error {
+    Error::input(None, field, why)
+}
+
+/// The PI of eq 55 as a gain on the design state [z_y, e_y, z_z, e_z] (its own state is -z, its
+/// error -e: the same loop).
+fn pi_gain(p: &Pi) -> Matrix2x4<f64> {
+    let (kp, z) = (p.kp(), p.zero());
+    Matrix2x4::new(-kp[0] * z[0], -kp[0], 0.0, 0.0, 0.0, 0.0, -kp[1] * z[1], -kp[1])
+}
+
+/// The sampled-data closed loop at one vertex: the plant held over Ts (ZOH), the controller's
+/// integrators z_c advanced by forward Euler, u = K [z_c,y, e_y, z_c,z, e_z]. The plant's own
+/// integral states are left out when A does not depend on them (they are then unobservable
+/// integrators with eigenvalue 1 that the controller never reads).
+fn vertex_loop(a: &Matrix4<f64>, b: &Matrix4x2<f64>, k: &Matrix2x4<f64>, ts: f64) -> VertexLoop {
+    let acl = a + b * k;
+    let fastest_pole = acl.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let z_free = (0..4).all(|r| a[(r, 0)] == 0.0 && a[(r, 2)] == 0.0);
+    let plant: Vec<usize> = if z_free { vec![1, 3] } else { vec![0, 1, 2, 3] };
+    let np = plant.len();
+    // [Phi Gamma; 0 I] = exp([A B; 0 0] Ts) on the plant states kept
+    let mut m = DMatrix::<f64>::zeros(np + 2, np + 2);
+    for (i, &r) in plant.iter().enumerate() {
+        for (j, &c) in plant.iter().enumerate() {
+            m[(i, j)] = a[(r, c)] * ts;
+        }
+        m[(i, np)] = b[(r, 0)] * ts;
+        m[(i, np + 1)] = b[(r, 1)] * ts;
+    }
+    let e = m.exp();
+    let phi = e.view((0, 0), (np, np)).into_owned();
+    let gamma = e.view((0, np), (np, 2)).into_owned();
+    let pos = |state: usize| plant.iter().position(|&r| r == state).expect("rate states are kept");
+    // u = Ke x_plant + Kz z_c
+    let mut ke = DMatrix::<f64>::zeros(2, np);
+    for r in 0..2 {
+        ke[(r, pos(1))] = k[(r, 1)];
+        ke[(r, pos(3))] = k[(r, 3)];
+    }
+    let kz = DMatrix::from_row_slice(2, 2, &[k[(0, 0)], k[(0, 2)], k[(1, 0)], k[(1, 2)]]);
+    let mut s = DMatrix::<f64>::zeros(np + 2, np + 2);
+    s.view_mut((0, 0), (np, np)).copy_from(&(&phi + &gamma * &ke));
+    s.view_mut((0, np), (np, 2)).copy_from(&(&gamma * &kz));
+    s[(np, pos(1))] = ts;
+    s[(np + 1, pos(3))] = ts;
+    s[(np, np)] = 1.0;
+    s[(np + 1, np + 1)] = 1.0;
+    let spectral_radius = s.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    VertexLoop { fastest_pole, spectral_radius }
+}
+
+/// Checks the sample rate against the closed-loop poles of the design model at every vertex.
+fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(Vec<VertexLoop>, f64)> {
+    let poly = design.polytope()?;
+    let ts = 1.0 / rate;
+    let loops: Vec<VertexLoop> =
+        poly.vertices.iter().zip(gains.iter().cycle()).map(|(v, k)| vertex_loop(&v.a, &v.b, k, ts)).collect();
+    let (j, fastest) = loops
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.fastest_pole.total_cmp(&b.1.fastest_pole))
+        .map(|(j, l)| (j, l.fastest_pole))
+        .unwrap_or((0, 0.0));
+    let min_rate = MIN_SAMPLES_PER_POLE * fastest / (2.0 * std::f64::consts::PI);
+    let worst = loops.iter().map(|l| l.spectral_radius).fold(0.0, f64::max);
+    if rate < min_rate || worst >= 1.0 {
+        return Err(input(
+            "--sample-rate-hz",
+            format!(
+                "{rate} Hz is too low for the closed-loop poles: the fastest pole of the design model's closed \
+                 loop, |lambda| = {fastest:.4} 1/s at vertex {} ({:.4} Hz), needs at least {MIN_SAMPLES_PER_POLE} \
+                 samples per its period, {min_rate:.4} Hz, for the sampled-data loop to behave like the \
+                 certified continuous one; at {rate} Hz the sampled loop's spectral radius is {worst:.6}{}",
+                j + 1,
+                fastest / (2.0 * std::f64::consts::PI),
+                if worst >= 1.0 { " (>= 1: unstable)" } else { "" }
+            ),
+        ));
+    }
+    Ok((loops, min_rate))
+}
+
+/// Builds the export of `design` (see the module documentation): checks, the golden vectors from
+/// `experiment` run sampled at the export's rate with the simulator's controller, the generated
+/// files.
+///
+/// # Errors
+/// [`Error::Input`] for a design that is not certified or not exportable, a bad or too low sample
+/// rate; [`Error::Numerical`] if the law does not reproduce the simulator's controller (a bug) or
+/// the f32 law misses its stated bounds.
+pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) -> Result<Export> {
+    let rate = opts.sample_rate_hz;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(input("--sample-rate-hz", format!("must be a finite rate > 0 Hz, got {rate}")));
+    }
+    let file = opts.design_file.as_deref();
+    if !design.certificate.certified {
+        return Err(Error::input(
+            file,
+            "certificate.certified",
+            "the design is not certified: only a design whose certificate passed the independent check is \
+             exported",
+        ));
+    }
+    let b = design.settings.bounds();
+    let box_empty = !(b.omega_ax0 >= 0.0 && b.omega_ay0 >= 0.0 && b.theta.min <= b.theta.max);
+    if box_empty {
+        return Err(Error::input(
+            file,
+            "settings",
+            format!(
+                "the scheduling box is empty (omega_ax0 = {}, omega_ay0 = {}, theta = [{}, {}]): nothing to \
+                 schedule over",
+                b.omega_ax0, b.omega_ay0, b.theta.min, b.theta.max
+            ),
+        ));
+    }
+    let ts = 1.0 / rate;
+    let ftb = design.controller("ftb")?;
+    let (law, reference, gains): (SampledLaw, Box<dyn Controller>, Vec<Matrix2x4<f64>>) = match opts.law {
+        LawChoice::Ftb => (SampledLaw::scheduled(&ftb, ts)?, Box::new(ftb.clone()), ftb.gains().to_vec()),
+        LawChoice::Pi => {
+            let p = Pi::paper();
+            (SampledLaw::pi(&p, ts), Box::new(p.clone()), vec![pi_gain(&p)])
+        }
+    };
+    let (vertices, min_rate_hz) = check_rate(design, &gains, rate)?;
+
+    // The golden run: the simulator's own controller, sampled at the export's rate.
+    let mut exp = experiment.clone();
+    exp.sampling = crate::control::Sampling::Sampled { rate_hz: rate };
+    let mut samples: Vec<ControllerSample> = Vec::new();
+    let run64 = run_experiment_observed(&exp, reference.as_ref(), &mut |s| samples.push(*s))?;
+    let rows = replay(&law, opts.precision, &samples)?;
+
+    let (mut f32_deviation, mut f32_metrics_change) = (None, None);
+    if opts.precision == Precision::F32 {
+        let dev =
+            rows.iter().map(|r| (r.u[0] - r.sim[0]).abs().max((r.u[1] - r.sim[1]).abs())).fold(0.0, f64::max);
+        let peak = rows.iter().map(|r| r.sim[0].abs().max(r.sim[1].abs())).fold(0.0, f64::max);
+        if dev > F32_TORQUE_BOUND * peak {
+            return Err(Error::Numerical(format!(
+                "the f32 controller deviates from the f64 one by {dev:.3e} N m over the vectors, more than the \
+                 bound {F32_TORQUE_BOUND} x {peak:.4} N m"
+            )));
+        }
+        f32_deviation = Some((dev, peak));
+        let c32 = ExportedController::new(reference.name(), law.clone(), Precision::F32);
+        let run32 = run_experiment(&exp, &c32)?;
+        let change = metrics_change(&run64.metrics, &run32.metrics);
+        if change > F32_METRICS_TOLERANCE {
+            return Err(Error::Numerical(format!(
+                "the closed loop with the f32 controller changes a metric by {change:.3e} (relative), more than \
+                 {F32_METRICS_TOLERANCE}"
+            )));
+        }
+        f32_metrics_change = Some(change);
+    }
+
+    let ops = op_count(&law);
+    let (state_bytes, constant_bytes) = sizes(&law, opts.precision);
+    let summary = ExportSummary {
+        rows: rows.len(),
+        experiment: exp.scenario.name.clone(),
+        ops,
+        state_bytes,
+        constant_bytes,
+        vertices,
+        min_rate_hz,
+        f32_deviation,
+        f32_metrics_change,
+    };
+    let meta = Meta {
+        source: file.map(|f| f.display().to_string()).unwrap_or_else(|| "(in memory)".into()),
+        controller: reference.name().to_string(),
+        rate_hz: rate,
+        experiment: exp.scenario.name.clone(),
+        version: env!("CARGO_PKG_VERSION"),
+        gimbal: design.settings.gimbal.clone(),
+    };
+    let vectors = vectors_csv(&law, opts.precision, &rows);
+    let mut files = vec![
+        (PathBuf::from("c/gimbal_controller.h"), c::header(&law, opts.precision, &meta, &summary)),
+        (PathBuf::from("c/gimbal_controller.c"), c::source(&law, opts.precision, &meta)),
+        (PathBuf::from("vectors.csv"), vectors),
+    ];
+    files.extend(rust::crate_files(&law, opts.precision, &meta, &summary));
+    Ok(Export { law, precision: opts.precision, files, summary })
+}
+
+/// Where the generated files say they come from.
+pub(crate) struct Meta {
+    pub source: String,
+    pub controller: String,
+    pub rate_hz: f64,
+    pub experiment: String,
+    pub version: &'static str,
+    pub gimbal: String,
+}
+
+impl Meta {
+    /// One line for the generated files' headers.
+    pub fn provenance(&self) -> String {
+        format!(
+            "generated by gimbal {} `export` from design {} (gimbal {}), controller `{}`, {} Hz; golden \
+             vectors from a sampled-data run of `{}`",
+            self.version, self.source, self.gimbal, self.controller, self.rate_hz, self.experiment
+        )
+    }
+}
+
+/// One row of the golden vectors.
+struct Row {
+    k: u64,
+    t: f64,
+    gyro: [f64; 2],
+    cmd: [f64; 2],
+    base: [f64; 3],
+    /// The exported controller's output in its precision (widened, exact).
+    u: [f64; 2],
+    /// The simulator's controller (f64).
+    sim: [f64; 2],
+}
+
+/// Replays the run's samples through the law; in f64 every output must be the simulator's, bit for
+/// bit.
+fn replay(law: &SampledLaw, precision: Precision, samples: &[ControllerSample]) -> Result<Vec<Row>> {
+    let mut z64 = [0.0f64; 2];
+    let mut z32 = [0.0f32; 2];
+    let mut rows = Vec::with_capacity(samples.len());
+    for s in samples {
+        let (gyro, cmd, base) = inputs_of(&s.measurement, &s.command);
+        let sim = [s.torque.elevation, s.torque.azimuth];
+        let u = match precision {
+            Precision::F64 => {
+                let u = law.step(&mut z64, gyro, cmd, base);
+                if u[0].to_bits() != sim[0].to_bits() || u[1].to_bits() != sim[1].to_bits() {
+                    return Err(Error::Numerical(format!(
+                        "internal check failed: the exported law gives {u:?} N m at sample {} (t = {} s), the \
+                         simulator's controller {sim:?} N m",
+                        s.k, s.t
+                    )));
+                }
+                u
+            }
+            Precision::F32 => {
+                law.step(&mut z32, gyro.map(f32::of), cmd.map(f32::of), base.map(f32::of)).map(f64::from)
+            }
+        };
+        rows.push(Row { k: s.k, t: s.t, gyro, cmd, base, u, sim });
+    }
+    Ok(rows)
+}
+
+fn metrics_change(a: &Metrics, b: &Metrics) -> f64 {
+    let mut pairs = vec![];
+    for (x, y) in [(&a.pitch, &b.pitch), (&a.yaw, &b.yaw)] {
+        pairs.extend([(x.iae, y.iae), (x.ise, y.ise), (x.max_abs, y.max_abs)]);
+    }
+    if let (Some(x), Some(y)) = (&a.ftb, &b.ftb) {
+        pairs.push((x.max_xrx, y.max_xrx));
+    }
+    pairs.iter().map(|(x, y)| (x - y).abs() / x.abs().max(f64::MIN_POSITIVE)).fold(0.0, f64::max)
+}
+
+/// The vectors' columns: inputs, then the exported controller's torques (which the generated code
+/// must reproduce exactly), then (f32) the simulator's f64 torques.
+fn vectors_csv(law: &SampledLaw, precision: Precision, rows: &[Row]) -> String {
+    let theta = law.schedules_theta();
+    let mut s = String::with_capacity(rows.len() * 220);
+    s.push_str("k,t,gyro_y,gyro_z,cmd_y,cmd_z,base_ax,base_ay");
+    if theta {
+        s.push_str(",theta");
+    }
+    s.push_str(",torque_el,torque_az");
+    if precision == Precision::F32 {
+        s.push_str(",sim_el,sim_az");
+    }
+    s.push('\n');
+    for r in rows {
+        let _ = write!(
+            s,
+            "{},{},{},{},{},{},{},{}",
+            r.k, r.t, r.gyro[0], r.gyro[1], r.cmd[0], r.cmd[1], r.base[0], r.base[1]
+        );
+        if theta {
+            let _ = write!(s, ",{}", r.base[2]);
+        }
+        let _ = write!(s, ",{},{}", r.u[0], r.u[1]);
+        if precision == Precision::F32 {
+            let _ = write!(s, ",{},{}", r.sim[0], r.sim[1]);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The scheduled sides of a law (omega_ax, omega_ay, theta order) with their index.
+pub(crate) fn scheduled_sides(sides: &[Side; 3]) -> Vec<(usize, Side)> {
+    sides.iter().copied().enumerate().filter(|(_, s)| s.scheduled()).collect()
+}
+
+/// Operations per step of the generated code.
+pub fn op_count(law: &SampledLaw) -> OpCount {
+    match &law.kind {
+        LawKind::Scheduled { gains, sides } => {
+            let n = gains.len();
+            let s = scheduled_sides(sides).len();
+            OpCount {
+                // weights (products of s factors), blend, output, integrator update
+                mul: n * s.saturating_sub(1) + 8 * n + 8 + 2,
+                // errors, (v - lo) and (1 - l) per side, blend, output, update
+                add: 2 + 2 * s + 8 * n + 6 + 2,
+                div: s,
+                cmp: 4 * s,
+            }
+        }
+        LawKind::Pi { .. } => OpCount { mul: 6, add: 6, div: 0, cmp: 0 },
+    }
+}
+
+/// (state, constants) in bytes.
+pub fn sizes(law: &SampledLaw, precision: Precision) -> (usize, usize) {
+    let w = match precision {
+        Precision::F64 => 8,
+        Precision::F32 => 4,
+    };
+    let constants = match &law.kind {
+        LawKind::Scheduled { gains, sides } => 8 * gains.len() + 3 * scheduled_sides(sides).len() + 1,
+        LawKind::Pi { .. } => 5,
+    };
+    (2 * w, constants * w)
+}
+
+/// A floating-point literal that parses back to `v` exactly in C and Rust (shortest round trip).
+pub(crate) fn literal(v: f64, precision: Precision) -> String {
+    match precision {
+        Precision::F64 => format!("{v:?}"),
+        Precision::F32 => format!("{:?}", v as f32),
+    }
+}
