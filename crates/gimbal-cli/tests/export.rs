@@ -239,6 +239,44 @@ fn pi_exports_the_same_way() {
     cargo_test_crate(&out);
 }
 
+/// A design over a theta range (8 vertices) takes theta as a third scheduling input, in C and Rust.
+#[test]
+fn theta_range_design_schedules_theta_too() {
+    let dir = scratch("theta");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/design-paper.toml");
+    let config = fs::read_to_string(example)
+        .unwrap()
+        .replace("theta_deg = 20.0", "theta_min_deg = 0.0\ntheta_max_deg = 20.0");
+    let cfg = dir.join("theta.toml");
+    fs::write(&cfg, config).unwrap();
+    let d = dir.join("design.json");
+    let o = gimbal(&["design", "--config", cfg.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = dir.join("out");
+    let o = gimbal(&[
+        "export",
+        "--design",
+        d.to_str().unwrap(),
+        "--sample-rate-hz",
+        "1000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("90 mul, 80 add, 3 div, 12 cmp"), "{}", text(&o.stdout));
+    let h = fs::read_to_string(out.join("c/gimbal_controller.h")).unwrap();
+    assert!(
+        h.contains("const double base[3], double torque[2]);")
+            && h.contains("#define GIMBAL_CTRL_BASE_LEN 3")
+    );
+    let (vh, _) = csv(&out.join("vectors.csv"));
+    col(&vh, "theta");
+    if have_gcc() {
+        replay_c(&out, "double");
+    }
+    cargo_test_crate(&out);
+}
+
 /// Exit 1, exactly one line on stderr starting with `error: ` and containing `needle`, nothing on
 /// stdout, no output directory.
 fn refused(args: &[&str], out: &Path, needle: &str) {
