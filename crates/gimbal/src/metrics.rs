@@ -7,6 +7,8 @@
 //! rad^2/s, as in the paper's Tables 2-3 (whose values are consistent with rad/s and not deg/s:
 //! see `docs/experiments.md`).
 
+pub mod frequency;
+
 use crate::control::Channel;
 use serde::{Deserialize, Serialize};
 
