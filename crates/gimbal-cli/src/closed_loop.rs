@@ -5,6 +5,7 @@ use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
 use gimbal::control::{Controller, Pi, ScheduledStateFeedback, WeightRule};
 use gimbal::error::{Error, Result};
 use gimbal::metrics::Metrics;
+use gimbal::report::{num, qty};
 use gimbal::sim::{Experiment, run_experiment};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -48,7 +49,13 @@ pub fn build_controller(flags: &ControllerFlags, file: &ControllerRequest) -> Re
 }
 
 /// Runs the experiment, writes the outputs and prints the summary.
-pub fn run(exp: &Experiment, c: &dyn Controller, out: &Path, metrics_out: Option<&Path>) -> Result<()> {
+pub fn run(
+    exp: &Experiment,
+    c: &dyn Controller,
+    out: &Path,
+    metrics_out: Option<&Path>,
+    plot: Option<&Path>,
+) -> Result<()> {
     let started = Instant::now();
     let run = run_experiment(exp, c)?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -57,15 +64,21 @@ pub fn run(exp: &Experiment, c: &dyn Controller, out: &Path, metrics_out: Option
         let json = run.metrics.to_json_pretty();
         gimbal::io::write_atomic_with(path, |w| writeln!(w, "{json}"))?;
     }
+    if let Some(path) = plot {
+        let title =
+            format!("{} with `{}`: {}", run.experiment, run.controller, exp.scenario.describe_plant());
+        gimbal::quicklook::write_svg(&gimbal::quicklook::closed_loop_figure(&run.trajectory, &title), path)?;
+    }
     let mut so = std::io::stdout().lock();
     let _ = writeln!(
         so,
-        "simulated {} closed loop with `{}`: {} s, RK4 step {} s ({}) in {elapsed:.3} s; wrote {} rows to {}",
+        "simulated {} closed loop with `{}`: {}, RK4 step {} ({}) in {}; wrote {} rows to {}",
         run.experiment,
         run.controller,
-        run.metrics.duration,
-        run.dt,
+        qty(run.metrics.duration, "s"),
+        qty(run.dt, "s"),
         exp.scenario.describe_plant(),
+        qty(elapsed, "s"),
         run.trajectory.len(),
         out.display()
     );
@@ -78,11 +91,11 @@ pub fn summary(m: &Metrics) -> String {
     let mut s = String::new();
     let line = |label: &str, e: &gimbal::metrics::ErrorStats| {
         format!(
-            "  {label:<22} IAE {:.5} rad  ISE {:.4e} rad^2/s  max |e| {:.4} deg/s at t = {:.3} s\n",
-            e.iae,
-            e.ise,
-            e.max_abs_deg_s(),
-            e.max_abs_time
+            "  {label:<22} IAE {}  ISE {}  max |e| {} at t = {}\n",
+            qty(e.iae, "rad"),
+            qty(e.ise, "rad^2/s"),
+            qty(e.max_abs_deg_s(), "deg/s"),
+            qty(e.max_abs_time, "s")
         )
     };
     let (pl, yl) = match m.commanded {
@@ -94,23 +107,23 @@ pub fn summary(m: &Metrics) -> String {
     s += &line(yl, &m.yaw);
     if let Some(f) = &m.ftb {
         s += &format!(
-            "  FTB check: max x'Rx = {:.4e} (c2^2 = {:.4e}) {}; x(0)'Rx(0) = {:.3e} (c1^2 = {:.3e})\n",
-            f.max_xrx,
-            f.c2_sq,
+            "  FTB check: max x'Rx = {} (c2^2 = {}) {}; x(0)'Rx(0) = {} (c1^2 = {}) (x'Rx in the design state's units)\n",
+            num(f.max_xrx),
+            num(f.c2_sq),
             if f.state_within_c2() { "within" } else { "EXCEEDED" },
-            f.x0_rx0,
-            f.c1_sq
+            num(f.x0_rx0),
+            num(f.c1_sq)
         );
         let w = &f.w_energy;
         s += &format!(
-            "  disturbance energy int w'w: {:.4} N^2 m^2 s (base {:.4}, Coulomb {:.4}, cable {:.4}; residual of the \
-             design model {:.4}) against d^2 = {:.4}: {}\n",
-            w.physical,
-            w.base,
-            w.coulomb,
-            w.cable,
-            w.residual,
-            w.d2,
+            "  disturbance energy int w'w: {} (base {}, Coulomb {}, cable {}; residual of the \
+             design model {}) against d^2 = {}: {}\n",
+            qty(w.physical, "N^2 m^2 s"),
+            qty(w.base, "N^2 m^2 s"),
+            qty(w.coulomb, "N^2 m^2 s"),
+            qty(w.cable, "N^2 m^2 s"),
+            qty(w.residual, "N^2 m^2 s"),
+            qty(w.d2, "N^2 m^2 s"),
             if f.hypotheses_hold() {
                 "the certificate's hypotheses hold"
             } else {

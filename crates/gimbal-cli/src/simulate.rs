@@ -8,6 +8,7 @@ use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
 use gimbal::control::{Sampling, WeightRule};
 use gimbal::error::Result;
+use gimbal::report::qty;
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
 use gimbal::sim::{Trajectory, simulate};
 use std::io::Write;
@@ -48,6 +49,10 @@ pub struct Args {
     /// Run the controller sampled at this rate with zero-order hold (default: continuous time)
     #[arg(long, value_name = "HZ")]
     sample_rate_hz: Option<f64>,
+    /// Also draw the run as an SVG figure: LOS rates and joint angles (open loop), or commands and
+    /// rates, tracking errors and motor torques (closed loop)
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
     /// Also write the closed-loop metrics (IAE, ISE, max |e|, x'Rx, disturbance energy) as JSON
     #[arg(long, value_name = "FILE.json")]
     metrics: Option<PathBuf>,
@@ -58,23 +63,30 @@ pub fn run(args: Args) -> Result<()> {
         return run_closed_loop(&args, experiment);
     }
     output::prepare_file(&args.out, &[&args.scenario])?;
+    if let Some(p) = &args.plot {
+        output::prepare_file(p, &[&args.scenario, &args.out])?;
+    }
     let scenario = load_scenario(&args.scenario)?;
     let started = Instant::now();
     let traj = simulate(&scenario)?;
     let elapsed = started.elapsed().as_secs_f64();
     traj.write_csv(&args.out)?;
+    if let Some(p) = &args.plot {
+        let title = format!("{} (open loop): {}", scenario.name, scenario.describe_plant());
+        gimbal::quicklook::write_svg(&gimbal::quicklook::open_loop_figure(&traj, &title), p)?;
+    }
     let t = &scenario.timing;
     let _ = writeln!(
         std::io::stdout().lock(),
-        "simulated {}: {} s, {} RK4 steps of {} s, {} ({elapsed:.3} s); peak |w_ey| = {:.4e} rad/s, \
-         |w_ez| = {:.4e} rad/s; wrote {} rows to {}",
+        "simulated {}: {}, {} RK4 steps of {}, {} ({}); peak |w_ey| = {}, |w_ez| = {}; wrote {} rows to {}",
         scenario.name,
-        t.end_time(),
+        qty(t.end_time(), "s"),
         t.steps(),
-        t.dt(),
+        qty(t.dt(), "s"),
         scenario.describe_plant(),
-        Trajectory::peak_abs(&traj.w_ey),
-        Trajectory::peak_abs(&traj.w_ez),
+        qty(elapsed, "s"),
+        qty(Trajectory::peak_abs(&traj.w_ey), "rad/s"),
+        qty(Trajectory::peak_abs(&traj.w_ez), "rad/s"),
         traj.len(),
         args.out.display()
     );
@@ -110,6 +122,9 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
     if let Some(m) = &args.metrics {
         output::prepare_file(m, &inputs)?;
     }
+    if let Some(p) = &args.plot {
+        output::prepare_file(p, &[inputs.as_slice(), &[args.out.as_path()]].concat())?;
+    }
     if let Some(rate) = args.sample_rate_hz {
         exp.sampling = Sampling::Sampled { rate_hz: rate };
     }
@@ -122,5 +137,5 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
             .map(|w| if w == "paper" { WeightRule::Paper } else { WeightRule::Exact }),
     };
     let controller = build_controller(&flags, &request)?;
-    closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref())
+    closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref(), args.plot.as_deref())
 }
