@@ -1,6 +1,7 @@
 //! `gimbal reproduce`: the paper's sec. 4 end to end, into a directory.
 
 use gimbal::error::Result;
+use gimbal::report::{num, qty};
 use gimbal::reproduce::paper_results::{Ctl, Exp};
 use gimbal::reproduce::{Options, Variant, reproduce};
 use std::io::Write;
@@ -45,10 +46,10 @@ pub fn run(args: Args) -> Result<()> {
     let mut so = std::io::stdout().lock();
     let _ = writeln!(
         so,
-        "reproduced Chen et al. sec. 4: FTB design ({}), {} closed-loop runs of {} s on {} thread(s)\n",
+        "reproduced Chen et al. sec. 4: FTB design ({}), {} closed-loop runs of {} on {} thread(s)\n",
         rep.design.origin,
         rep.runs.len(),
-        rep.experiments.first().map(|(_, x)| x.scenario.timing.duration()).unwrap_or_default(),
+        qty(rep.experiments.first().map(|(_, x)| x.scenario.timing.duration()).unwrap_or_default(), "s"),
         rep.timing.threads
     );
     let _ = write!(so, "{}", rep.tables_text());
@@ -56,13 +57,13 @@ pub fn run(args: Args) -> Result<()> {
         if let Some(f) = rep.run(exp, Ctl::Ftb, Variant::Paper).and_then(|r| r.run.metrics.ftb) {
             let _ = writeln!(
                 so,
-                "\n{} with FTB: max x'Rx = {:.3e} (c2^2 = {}), int w'w = {:.3} (residual {:.3}) against d^2 = {}: {}",
+                "\n{} with FTB: max x'Rx = {} (c2^2 = {}), int w'w = {} (residual {}) against d^2 = {}: {}",
                 exp.name(),
-                f.max_xrx,
-                f.c2_sq,
-                f.w_energy.physical,
-                f.w_energy.residual,
-                f.w_energy.d2,
+                num(f.max_xrx),
+                num(f.c2_sq),
+                qty(f.w_energy.physical, "N^2 m^2 s"),
+                qty(f.w_energy.residual, "N^2 m^2 s"),
+                qty(f.w_energy.d2, "N^2 m^2 s"),
                 if f.hypotheses_hold() {
                     "the certificate's hypotheses hold"
                 } else {
@@ -73,13 +74,14 @@ pub fn run(args: Args) -> Result<()> {
     }
     let _ = writeln!(
         so,
-        "\nwrote {} files to {} (report: {}) in {total:.3} s: design {:.3} s, runs {:.3} s, report {:.3} s",
+        "\nwrote {} files to {} (report: {}) in {}: design {}, runs {}, report {}",
         written.len(),
         args.out.display(),
         args.out.join("report.html").display(),
-        rep.timing.design_s,
-        rep.timing.simulation_s,
-        rep.timing.report_s
+        qty(total, "s"),
+        qty(rep.timing.design_s, "s"),
+        qty(rep.timing.simulation_s, "s"),
+        qty(rep.timing.report_s, "s")
     );
     Ok(())
 }

@@ -2,7 +2,8 @@
 
 use gimbal::config::sweep::load_sweep;
 use gimbal::error::{Error, Result};
-use gimbal::shard::{Shard, fmt_f64};
+use gimbal::report::{num, qty};
+use gimbal::shard::Shard;
 use gimbal::sweep::run_sweep;
 use std::io::Write;
 use std::path::PathBuf;
@@ -60,10 +61,11 @@ pub fn run(args: Args) -> Result<()> {
         Some(s) => {
             let _ = writeln!(
                 out,
-                "sweep {}: {} points ({}) in {elapsed:.2} s; wrote {}",
+                "sweep {}: {} points ({}) in {}; wrote {}",
                 sweep.name,
                 s.points,
                 s.status.iter().map(|(k, v)| format!("{v} {k}")).collect::<Vec<_>>().join(", "),
+                qty(elapsed, "s"),
                 args.out.display()
             );
             for g in &s.groups {
@@ -72,15 +74,15 @@ pub fn run(args: Args) -> Result<()> {
                     "  {}: smallest feasible c2 = {}, pitch/yaw bandwidth {}/{} Hz there, {}/{} Hz at the largest \
                      c2; trade-off (smaller c2: larger gain, higher bandwidth) {}",
                     g.group,
-                    fmt_f64(g.c2_min_feasible),
-                    fmt_f64(g.bandwidth_at_min_c2[0]),
-                    fmt_f64(g.bandwidth_at_min_c2[1]),
-                    fmt_f64(g.bandwidth_at_max_c2[0]),
-                    fmt_f64(g.bandwidth_at_max_c2[1]),
+                    num(g.c2_min_feasible),
+                    num(g.bandwidth_at_min_c2[0]),
+                    num(g.bandwidth_at_min_c2[1]),
+                    num(g.bandwidth_at_max_c2[0]),
+                    num(g.bandwidth_at_max_c2[1]),
                     if g.monotone_gain && g.monotone_bandwidth {
                         "holds on every feasible point".to_string()
                     } else {
-                        format!("holds up to c2 = {} and breaks above it", fmt_f64(g.first_break_c2))
+                        format!("holds up to c2 = {} and breaks above it", num(g.first_break_c2))
                     }
                 );
             }
@@ -88,8 +90,9 @@ pub fn run(args: Args) -> Result<()> {
         None => {
             let _ = writeln!(
                 out,
-                "shard {shard}: {} points in {elapsed:.2} s; wrote {}; combine all shards with `gimbal merge`",
+                "shard {shard}: {} points in {}; wrote {}; combine all shards with `gimbal merge`",
                 output.points.rows.len(),
+                qty(elapsed, "s"),
                 args.out.display()
             );
         }

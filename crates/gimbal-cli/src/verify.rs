@@ -1,7 +1,8 @@
 //! `gimbal verify`: check a design beyond its vertices and beyond one simulation.
 
 use gimbal::error::{Error, Result};
-use gimbal::shard::{Shard, fmt_f64};
+use gimbal::report::{num, qty};
+use gimbal::shard::Shard;
 use gimbal::synthesis::result::Design;
 use gimbal::verify::grid::GridSettings;
 use gimbal::verify::{
@@ -87,12 +88,12 @@ pub fn describe(s: &Summary) -> String {
         s.verdict,
         s.grid_points,
         s.grid_lmi_failures,
-        fmt_f64(s.grid_worst_margin),
+        num(s.grid_worst_margin),
         s.grid_hurwitz_failures,
         s.runs,
         s.covered_runs,
-        fmt_f64(s.ratio_all.max),
-        fmt_f64(s.ratio_all.median),
+        num(s.ratio_all.max),
+        num(s.ratio_all.median),
         s.violations_covered,
         s.violations_uncovered
     )
@@ -178,16 +179,17 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match &output.summary {
         Some(s) => {
-            let _ = writeln!(out, "{} ({elapsed:.2} s); wrote {}", describe(s), args.out.display());
+            let _ = writeln!(out, "{} ({}); wrote {}", describe(s), qty(elapsed, "s"), args.out.display());
             verdict(s)
         }
         None => {
             let _ = writeln!(
                 out,
-                "shard {shard}: {} grid points and {} runs ({elapsed:.2} s); wrote {}; combine all shards with \
+                "shard {shard}: {} grid points and {} runs ({}); wrote {}; combine all shards with \
                  `gimbal merge`",
                 output.grid.rows.len(),
                 output.runs.rows.len(),
+                qty(elapsed, "s"),
                 args.out.display()
             );
             Ok(())

@@ -1,6 +1,20 @@
 //! Number formatting for tables and axis labels, in the style of engineering papers:
 //! `0.01881`, `3.507e-5`, `132.6`.
 
+/// The number of significant digits of every number a command prints in its summary and of the
+/// report's tables: one format everywhere ([`num`], [`qty`]), units always written beside.
+pub const DIGITS: usize = 4;
+
+/// `x` with [`DIGITS`] significant digits ([`sig`]): `0.01881`, `3.507e-5`, `132.6`, `2.723e5`.
+pub fn num(x: f64) -> String {
+    sig(x, DIGITS)
+}
+
+/// `x` with [`DIGITS`] significant digits and its unit: `0.01881 rad/s`, `13.00 s`.
+pub fn qty(x: f64, unit: &str) -> String {
+    format!("{} {unit}", num(x))
+}
+
 /// `x` with `digits` significant digits: fixed notation for `1e-3 <= |x| < 1e5`, otherwise
 /// scientific with a bare exponent (`3.507e-5`, `2.723e5`). Trailing zeros are kept, so a column
 /// formatted with the same `digits` shows the same precision throughout. Non-finite values read
@@ -160,6 +174,8 @@ mod tests {
         assert_eq!(sig_trim(165.0, 4), "165");
         assert_eq!(fixed(-0.0001, 2), "0.00");
         assert_eq!(percent(0.7531), "75.3 %");
+        assert_eq!(qty(13.0, "s"), "13.00 s");
+        assert_eq!(num(-0.000_123_456), "-1.235e-4");
     }
 
     #[test]

@@ -9,7 +9,7 @@ pub mod histogram;
 pub mod html;
 pub mod plot;
 
-pub use format::{fixed, percent, sig, sig_trim};
+pub use format::{DIGITS, fixed, num, percent, qty, sig, sig_trim};
 pub use histogram::Histogram;
 pub use html::{Block, Cell, Mark, NoteKind, Report, Table, Text};
 pub use plot::{Dash, Figure, Legend, PALETTE, Panel, Range, Rgb, Series, Style, Svg};
