@@ -11,6 +11,7 @@ mod merge;
 mod output;
 mod reproduce;
 mod simulate;
+mod study;
 mod sweep;
 mod verify;
 
@@ -39,6 +40,7 @@ enum Command {
     Design(design::Args),
     Reproduce(reproduce::Args),
     Simulate(simulate::Args),
+    Study(study::Args),
     Sweep(sweep::Args),
     Verify(verify::Args),
     Merge(merge::Args),
@@ -50,6 +52,7 @@ impl Command {
             Command::Design(args) => design::run(args),
             Command::Reproduce(args) => reproduce::run(args),
             Command::Simulate(args) => simulate::run(args),
+            Command::Study(args) => study::run(args),
             Command::Sweep(args) => sweep::run(args),
             Command::Verify(args) => verify::run(args),
             Command::Merge(args) => merge::run(args),

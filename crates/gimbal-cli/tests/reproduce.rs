@@ -187,13 +187,17 @@ fn a_bad_out_fails_cleanly_before_any_work() {
 }
 
 /// Renders the report in headless Chromium and checks a screenshot was taken. Skips, saying so,
-/// where Chromium is not installed (CI has only the Rust toolchain by default).
+/// where Chromium is not installed, but fails under CI=true (`.ci/run` installs it).
 #[test]
 fn the_report_renders_in_headless_chromium() {
     let Some(browser) = ["chromium", "chromium-browser", "google-chrome"]
         .iter()
         .find(|b| Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()))
     else {
+        assert!(
+            std::env::var("CI").map(|v| v != "true").unwrap_or(true),
+            "CI=true but no chromium on PATH: .ci/run installs Debian's chromium"
+        );
         eprintln!("skipped: no chromium on PATH (apt-get install chromium to run this test)");
         return;
     };

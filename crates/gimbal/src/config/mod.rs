@@ -15,6 +15,7 @@ pub mod closed_loop;
 pub mod design;
 pub mod gimbal;
 pub mod scenario;
+pub mod study;
 pub mod sweep;
 
 use crate::error::{Error, Result};

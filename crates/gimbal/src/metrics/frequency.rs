@@ -335,11 +335,11 @@ impl LinearLoop {
         let mut freqs = Vec::with_capacity(grid.len());
         for &f in &grid {
             // a pole on the grid (an integrator is at 0 only) is skipped
-            if let Some(r) = self.response_with(f, &sys) {
-                if r.iter().all(|a| a.l.re.is_finite() && a.l.im.is_finite()) {
-                    resp.push(r);
-                    freqs.push(f);
-                }
+            if let Some(r) = self.response_with(f, &sys)
+                && r.iter().all(|a| a.l.re.is_finite() && a.l.im.is_finite())
+            {
+                resp.push(r);
+                freqs.push(f);
             }
         }
         if freqs.len() < 2 {
