@@ -655,7 +655,22 @@ impl Problem {
             SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
                 LmiError::Unbounded { status: raw.status }
             }
-            _ => LmiError::Numerical(Box::new(sol)),
+            _ => {
+                // The solver stopped without a verdict (NumericalError, InsufficientProgress, an
+                // iteration or time limit). Near an infeasible problem its last dual iterate is
+                // often a valid Farkas certificate already, with the homogeneous embedding's
+                // infeasibility test not yet met: check it independently, exactly like a reported
+                // one, and give the verdict only if it proves infeasibility within the radius.
+                let radius = form.rhs_scale * farkas::certified_radius(form, &raw.z);
+                if radius >= settings.feasibility_radius {
+                    let mut report = self.infeasibility_report(&raw, form, tightening);
+                    report.radius = radius;
+                    report.conclusive = true;
+                    LmiError::Infeasible(Box::new(report))
+                } else {
+                    LmiError::Numerical(Box::new(sol))
+                }
+            }
         }
     }
 

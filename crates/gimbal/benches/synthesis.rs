@@ -92,6 +92,7 @@ fn run<M: Measurement>(c: &mut Criterion<M>, group: &str) {
         gains: None,
         max_margin: false,
         solver: setup.options.solver,
+        scaling: None,
     };
     let mut g = c.benchmark_group(group);
     g.bench_function("feasibility_solve_4_vertices", |b| {

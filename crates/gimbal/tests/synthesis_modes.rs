@@ -213,3 +213,42 @@ fn badly_scaled_problems_solve_or_fail_clearly() {
         }
     }
 }
+
+/// Issue #10, item 3: over decay_rate x gain_bound every point of the grid ends in a verdict,
+/// certified or infeasible (never a numerical failure), and the verdicts are monotone: a point
+/// that is certified stays certified for a smaller decay rate or a larger bound.
+#[test]
+fn decay_rate_by_gain_bound_grid_gives_monotone_verdicts() {
+    let rates = [1.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0];
+    let bounds = [100.0, 200.0, 400.0];
+    let mut certified = vec![vec![false; rates.len()]; bounds.len()];
+    for (b, &bound) in bounds.iter().enumerate() {
+        for (r, &rate) in rates.iter().enumerate() {
+            let mut s = paper_setup();
+            s.options.gain_bound = Some(bound);
+            s.options.stability = Some(Stability { decay_rate: rate });
+            match design(&s) {
+                Ok(d) => {
+                    assert!(d.certificate.certified);
+                    // The decay rate is certified: every frozen pole left of -rate.
+                    assert!(d.spectra.max_real < -rate, "{bound}/{rate}: {}", d.spectra.max_real);
+                    certified[b][r] = true;
+                }
+                Err(Error::Infeasible(msg)) => assert!(msg.contains("gain bound"), "{msg}"),
+                Err(e) => panic!("decay_rate {rate}, gain_bound {bound}: not a verdict: {e}"),
+            }
+        }
+    }
+    for b in 0..bounds.len() {
+        for r in 0..rates.len() {
+            if certified[b][r] {
+                assert!((0..=r).all(|q| certified[b][q]), "not monotone in the rate: {certified:?}");
+                assert!((b..bounds.len()).all(|c| certified[c][r]), "not monotone in the bound: {certified:?}");
+            }
+        }
+    }
+    // What the grid gives today (docs/synthesis.md, "Conditioning and verdicts").
+    assert_eq!(certified[0], [true, true, false, false, false, false, false]);
+    assert_eq!(certified[1], [true, true, true, false, false, false, false]);
+    assert_eq!(certified[2], [true, true, true, false, false, false, false]);
+}

@@ -91,6 +91,8 @@ pub struct SolverFile {
     pub radius: Option<f64>,
     /// Solver log.
     pub verbose: Option<bool>,
+    /// Time scale of the scaled coordinates, rad/s.
+    pub bandwidth: Option<f64>,
 }
 
 /// A design file as written (every key optional).
@@ -350,6 +352,7 @@ impl DesignFile {
             time_limit_s: sf.time_limit_s,
             radius: sf.radius.unwrap_or(sd.radius),
             verbose: sf.verbose.unwrap_or(sd.verbose),
+            bandwidth: sf.bandwidth,
         };
         let mut gains_are_paper = false;
         let gains = match &self.gains {

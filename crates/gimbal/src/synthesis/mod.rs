@@ -8,6 +8,7 @@
 //! * [`spectrum`]: closed-loop eigenvalues at the vertices and on a grid of the box.
 
 pub mod result;
+pub mod scaling;
 pub mod solve;
 pub mod spec;
 pub mod spectrum;
@@ -174,6 +175,7 @@ fn solve_and_verify(
         gains: options.gains.as_deref(),
         max_margin,
         solver: options.solver,
+        scaling: options.scaling_bandwidth().map(|w0| scaling::Scaling::new(vertices, w0)),
     };
     let sol = solve::solve(&st)?;
     let cert = CertificateValues {
@@ -220,8 +222,23 @@ fn infeasible_hint(vertices: &[PlantVertex], spec: &FtbSpec, options: &Synthesis
             sig(spec.c1 * (spec.alpha * spec.t / 2.0).exp(), 6)
         );
     }
+    let mut extra = String::new();
+    if let (Some(k), Some(st)) = (options.gain_bound, options.stability)
+        && st.decay_rate > 0.0
+    {
+        // With integral states a decay rate sigma forces cond(X) >~ sigma^2, and the gain-bound
+        // LMI (X >= mu I, [X, L'; L, k^2 mu I] >= 0) bounds K X K' by k^2 lambda_min(X): the two
+        // conflict well before ||K_j|| itself reaches k.
+        extra = format!(
+            " The decay rate {} 1/s and the gain bound {k} conflict: poles left of -sigma need \
+             integral gains of about sigma^2 J and an X with condition number >~ sigma^2, and the \
+             gain-bound LMI is conservative by that condition number; raise gain_bound or lower \
+             decay_rate.",
+            st.decay_rate
+        );
+    }
     let probe = SynthesisOptions { mode: Mode::MinC2, ..options.clone() };
-    match solve_and_verify(vertices, spec, &probe, C2::Minimised, false) {
+    let hint = match solve_and_verify(vertices, spec, &probe, C2::Minimised, false) {
         Ok((sol, _)) => format!(
             "the smallest c2 certifiable at alpha = {} with these options is about {} (a min-c2 \
              solve): raise c2 above it, or change alpha (min-c2 mode searches it), d, the box or the \
@@ -234,7 +251,8 @@ fn infeasible_hint(vertices: &[PlantVertex], spec: &FtbSpec, options: &Synthesis
              too): change alpha, d, the box, the gain bound or the stability option",
             spec.alpha
         ),
-    }
+    };
+    hint + &extra
 }
 
 /// Synthesises (or, in analysis mode, analyses) an FTB state feedback for the vertices of a

@@ -6,6 +6,7 @@
 //! which enters (41) linearly. `X = R^{-1/2} Q1 R^{-1/2}` is a congruence of `Q1`.
 
 use super::spec::{FtbSpec, Mode, Scheduling, SolverOptions, Stability};
+use super::scaling::{Scaling, sqrt_spd};
 use super::verify::{PlantVertex, inv_sqrt, pair_group, pair_name, relaxation_pairs};
 use crate::error::{Error, Result};
 use gimbal_lmi::{Expr, LmiError, Problem, Solution, SolverSettings, Var};
@@ -44,6 +45,9 @@ pub struct LmiSetup<'a> {
     pub max_margin: bool,
     /// Solver settings.
     pub solver: SolverOptions,
+    /// Solve in these scaled coordinates (`None`: as written). The vertices, spec, stability and
+    /// gains above are always in the original units; [`solve`] scales them and maps back.
+    pub scaling: Option<Scaling>,
 }
 
 /// A solved LMI problem (certified by the LMI layer's own eigenvalue check).
@@ -146,7 +150,10 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
     let eps = st.solver.margin;
     let alpha = st.spec.alpha;
     let mut p = Problem::new();
-    let q1 = p.symmetric("Q1", n);
+    // Scaled coordinates: the unknown is X~ itself (well scaled there), and (39) is written
+    // through the congruence Q1 = R^1/2 X R^1/2 as lambda1 R^-1 < X < R^-1.
+    let direct_x = st.scaling.is_some();
+    let q1 = p.symmetric(if direct_x { "X" } else { "Q1" }, n);
     let q2 = p.symmetric("Q2", l_dim);
     let l: Vec<Var> = if st.gains.is_none() {
         (0..v.len()).map(|j| p.full(format!("L{}", j + 1), m, n)).collect()
@@ -161,14 +168,22 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
         C2::Fixed(_) => None,
     };
     let r_half = inv_sqrt(&st.spec.r);
-    let x = Expr::from(q1).congruence(&r_half)?;
+    let x = if direct_x { Expr::from(q1) } else { Expr::from(q1).congruence(&r_half)? };
     let q1e = Expr::from(q1);
     let q2e = Expr::from(q2);
     let lam: Vec<Expr> = lambda.iter().map(|&v| Expr::from(v)).collect();
 
     // (39) lambda1 I < Q1 < I.
-    add_gt(&mut p, q1e.clone() - Expr::identity_times(n, &lam[0])?, eps, t, "(39) Q1 > lambda1 I".into())?;
-    add_lt(&mut p, q1e - Expr::identity(n), eps, t, "(39) Q1 < I".into())?;
+    if direct_x {
+        let r_inv = &r_half * &r_half;
+        let r_inv = (&r_inv + r_inv.transpose()) * 0.5;
+        let lr = &r_inv * Expr::identity_times(n, &lam[0])?;
+        add_gt(&mut p, q1e.clone() - lr, eps, t, "(39) Q1 > lambda1 I".into())?;
+        add_lt(&mut p, q1e - Expr::constant(r_inv), eps, t, "(39) Q1 < I".into())?;
+    } else {
+        add_gt(&mut p, q1e.clone() - Expr::identity_times(n, &lam[0])?, eps, t, "(39) Q1 > lambda1 I".into())?;
+        add_lt(&mut p, q1e - Expr::identity(n), eps, t, "(39) Q1 < I".into())?;
+    }
     // (40) lambda2 I < Q2 < lambda3 I.
     add_gt(
         &mut p,
@@ -233,11 +248,21 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
     if let (Some(k), None) = (st.gain_bound, st.gains) {
         let mu = p.scalar("mu");
         let mue = Expr::from(mu);
-        p.ge(x.clone() - Expr::identity_times(n, &mue)?)?.name("(gain bound) X >= mu I");
+        // In scaled coordinates (X = S X~ S, L = U L~ S) the same two blocks read, after the
+        // congruences diag(S^-1) and diag(S^-1, U^-1): X~ >= mu S^-2, [X~, L~'; L~, k^2 mu U^-2].
+        let (xmin, kblk) = match &st.scaling {
+            None => (Expr::identity_times(n, &mue)?, DMatrix::identity(m, m)),
+            Some(sc) => (&sc.s_inv_sq() * Expr::identity_times(n, &mue)?, sc.u_inv_sq()),
+        };
+        p.ge(x.clone() - xmin)?.name("(gain bound) X >= mu I");
         // The blocks are non-strict, which the LMI layer certifies to a relative 1e-7: impose the
         // bound 1e-6 tighter so that ||K_j||_2 <= k holds with room in the independent check.
         let kt = k * (1.0 - GAIN_BOUND_TIGHTENING);
-        let km = Expr::identity_times(m, &mue.scale(kt * kt))?;
+        let km = if st.scaling.is_none() {
+            Expr::identity_times(m, &mue.scale(kt * kt))?
+        } else {
+            &kblk * Expr::identity_times(m, &mue.scale(kt * kt))?
+        };
         for (j, lj) in l.iter().enumerate() {
             let le = Expr::from(*lj);
             let blk = Expr::sym_block(&[&[Some(&x), Some(&le.transpose())], &[None, Some(&km)]])?;
@@ -267,6 +292,44 @@ pub fn solve(st: &LmiSetup) -> Result<LmiSolution> {
     if st.vertices.is_empty() {
         return Err(Error::input(None, "vertices", "the polytope has no vertices"));
     }
+    if let Some(sc) = &st.scaling {
+        // Solve in scaled coordinates, then map the answer back (module docs of `scaling`).
+        let vertices = sc.vertices(st.vertices);
+        let spec = FtbSpec {
+            alpha: st.spec.alpha / sc.w0,
+            t: st.spec.t * sc.w0,
+            r: sc.weight(&st.spec.r),
+            ..st.spec.clone()
+        };
+        let stability = st.stability.map(|s| Stability { decay_rate: s.decay_rate / sc.w0 });
+        let gains: Option<Vec<DMatrix<f64>>> =
+            st.gains.map(|g| g.iter().map(|k| sc.gain_to_scaled(k)).collect());
+        let scaled = LmiSetup {
+            vertices: &vertices,
+            spec: &spec,
+            stability,
+            gains: gains.as_deref(),
+            ..st.clone()
+        };
+        let sol = solve_unscaled(&scaled)?;
+        let x = sc.x_back(&sol.x);
+        let rh = sqrt_spd(&st.spec.r);
+        let q1 = &rh * &x * &rh;
+        let q1 = (&q1 + q1.transpose()) * 0.5;
+        let x = super::verify::x_from_q1(&q1, &st.spec.r);
+        let (l, gains) = match st.gains {
+            None => {
+                let gains: Vec<DMatrix<f64>> = sol.gains.iter().map(|k| sc.gain_back(k)).collect();
+                (gains.iter().map(|k| k * &x).collect(), gains)
+            }
+            Some(k) => (k.iter().map(|kj| kj * &x).collect(), k.to_vec()),
+        };
+        return Ok(LmiSolution { q1, x, l, gains, ..sol });
+    }
+    solve_unscaled(st)
+}
+
+fn solve_unscaled(st: &LmiSetup) -> Result<LmiSolution> {
     let built = build(st).map_err(lmi_err)?;
     let settings = layer_settings(&st.solver);
     // The solver must never take the process down: a panic inside it is a numerical failure.
@@ -327,9 +390,16 @@ pub fn solve(st: &LmiSetup) -> Result<LmiSolution> {
 
 fn extract(st: &LmiSetup, b: &Built, sol: &Solution) -> Result<LmiSolution> {
     let sym = |m: DMatrix<f64>| (&m + m.transpose()) * 0.5;
-    let q1 = sym(sol.value(&b.q1));
+    let (q1, x) = if st.scaling.is_some() {
+        let x = sym(sol.value(&b.q1));
+        let rh = sqrt_spd(&st.spec.r);
+        (sym(&rh * &x * &rh), x)
+    } else {
+        let q1 = sym(sol.value(&b.q1));
+        let x = super::verify::x_from_q1(&q1, &st.spec.r);
+        (q1, x)
+    };
     let q2 = sym(sol.value(&b.q2));
-    let x = super::verify::x_from_q1(&q1, &st.spec.r);
     let (l, gains) = match st.gains {
         None => {
             let l: Vec<DMatrix<f64>> = b.l.iter().map(|v| sol.value(v)).collect();

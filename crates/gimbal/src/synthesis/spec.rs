@@ -254,6 +254,10 @@ pub struct SolverOptions {
     pub radius: f64,
     /// Print the solver's iteration log.
     pub verbose: bool,
+    /// The time scale of the scaled coordinates the LMIs are solved in, rad/s
+    /// ([`super::scaling`]). `None`: see [`SynthesisOptions::scaling_bandwidth`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandwidth: Option<f64>,
 }
 
 impl Default for SolverOptions {
@@ -265,6 +269,7 @@ impl Default for SolverOptions {
             time_limit_s: None,
             radius: 1e4,
             verbose: false,
+            bandwidth: None,
         }
     }
 }
@@ -305,6 +310,18 @@ impl Default for SynthesisOptions {
 }
 
 impl SynthesisOptions {
+    /// Whether the LMIs are solved in scaled coordinates ([`super::scaling`]), and with which
+    /// bandwidth: `None` solves them as written (the paper's FTB problem alone, so that its
+    /// solution stays the one documented in `docs/synthesis.md`); `Some(None)` normalises the
+    /// torques only (the default whenever a decay rate is asked for); `Some(Some(w0))` also scales
+    /// time by `w0` and the integral states by `1/w0` (`solver.bandwidth`).
+    pub fn scaling_bandwidth(&self) -> Option<Option<f64>> {
+        if let Some(w) = self.solver.bandwidth {
+            return Some(Some(w));
+        }
+        self.stability.map(|_| None)
+    }
+
     /// Checks every value (the field names are those of the design file).
     pub fn validate(&self) -> Result<()> {
         if let Some(k) = self.gain_bound
@@ -379,6 +396,15 @@ impl SynthesisOptions {
             && (tl.is_nan() || tl <= 0.0)
         {
             return Err(Error::input(None, "solver.time_limit_s", format!("must be > 0 s, got {tl}")));
+        }
+        if let Some(w) = s.bandwidth
+            && !(w.is_finite() && w > 0.0)
+        {
+            return Err(Error::input(
+                None,
+                "solver.bandwidth",
+                format!("must be a finite rate > 0 rad/s, got {w}"),
+            ));
         }
         if !(s.radius.is_finite() && s.radius > 0.0) {
             return Err(Error::input(
