@@ -243,7 +243,10 @@ fn decay_rate_by_gain_bound_grid_gives_monotone_verdicts() {
         for r in 0..rates.len() {
             if certified[b][r] {
                 assert!((0..=r).all(|q| certified[b][q]), "not monotone in the rate: {certified:?}");
-                assert!((b..bounds.len()).all(|c| certified[c][r]), "not monotone in the bound: {certified:?}");
+                assert!(
+                    (b..bounds.len()).all(|c| certified[c][r]),
+                    "not monotone in the bound: {certified:?}"
+                );
             }
         }
     }

@@ -5,8 +5,8 @@
 //! `L_j = K_j X` with the given gains), `lambda1..3`, and in `min-c2` / analysis modes `s = c2^2`,
 //! which enters (41) linearly. `X = R^{-1/2} Q1 R^{-1/2}` is a congruence of `Q1`.
 
-use super::spec::{FtbSpec, Mode, Scheduling, SolverOptions, Stability};
 use super::scaling::{Scaling, sqrt_spd};
+use super::spec::{FtbSpec, Mode, Scheduling, SolverOptions, Stability};
 use super::verify::{PlantVertex, inv_sqrt, pair_group, pair_name, relaxation_pairs};
 use crate::error::{Error, Result};
 use gimbal_lmi::{Expr, LmiError, Problem, Solution, SolverSettings, Var};
@@ -181,7 +181,13 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
         add_gt(&mut p, q1e.clone() - lr, eps, t, "(39) Q1 > lambda1 I".into())?;
         add_lt(&mut p, q1e - Expr::constant(r_inv), eps, t, "(39) Q1 < I".into())?;
     } else {
-        add_gt(&mut p, q1e.clone() - Expr::identity_times(n, &lam[0])?, eps, t, "(39) Q1 > lambda1 I".into())?;
+        add_gt(
+            &mut p,
+            q1e.clone() - Expr::identity_times(n, &lam[0])?,
+            eps,
+            t,
+            "(39) Q1 > lambda1 I".into(),
+        )?;
         add_lt(&mut p, q1e - Expr::identity(n), eps, t, "(39) Q1 < I".into())?;
     }
     // (40) lambda2 I < Q2 < lambda3 I.
@@ -304,13 +310,8 @@ pub fn solve(st: &LmiSetup) -> Result<LmiSolution> {
         let stability = st.stability.map(|s| Stability { decay_rate: s.decay_rate / sc.w0 });
         let gains: Option<Vec<DMatrix<f64>>> =
             st.gains.map(|g| g.iter().map(|k| sc.gain_to_scaled(k)).collect());
-        let scaled = LmiSetup {
-            vertices: &vertices,
-            spec: &spec,
-            stability,
-            gains: gains.as_deref(),
-            ..st.clone()
-        };
+        let scaled =
+            LmiSetup { vertices: &vertices, spec: &spec, stability, gains: gains.as_deref(), ..st.clone() };
         let sol = solve_unscaled(&scaled)?;
         let x = sc.x_back(&sol.x);
         let rh = sqrt_spd(&st.spec.r);
