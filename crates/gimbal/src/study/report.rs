@@ -99,8 +99,7 @@ fn deg(v: &[f64]) -> Vec<f64> {
 /// The report.
 pub fn build(s: &Study) -> Result<Report> {
     let g = &s.setup.gimbal_params;
-    let mut r =
-        Report::new(format!("Study `{}`: LOS stabilization of the `{}` gimbal", s.setup.name, g.name));
+    let mut r = Report::new(format!("Study {}: LOS stabilization of the {} gimbal", s.setup.name, g.name));
     r.subtitle(format!(
         "gimbal {} ({}); {} experiment(s): {}; {} controller(s): {}. Written by gimbal {}.",
         g.name,
