@@ -27,6 +27,13 @@ pub struct Args {
     /// Skip the runs without Coulomb friction (and their section of the report)
     #[arg(long)]
     no_sensitivity: bool,
+    /// RK4 step, s (default 1e-4; docs/performance.md has the convergence study)
+    #[arg(long, value_name = "SECONDS")]
+    dt: Option<f64>,
+    /// A CSV row every N integration steps (default: every 1 ms, 10 steps at dt = 1e-4 s); the
+    /// metrics always use every step
+    #[arg(long, value_name = "N")]
+    csv_every: Option<u64>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -38,6 +45,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     opts.sensitivity = !args.no_sensitivity;
     opts.csv_dir = Some(args.out.clone());
+    opts.dt = args.dt;
+    opts.csv_every = args.csv_every;
+    opts.progress = true;
     let mut rep = reproduce(&opts)?;
     let written = rep.write(&args.out, true)?;
     let total = started.elapsed().as_secs_f64();

@@ -1,11 +1,18 @@
-//! The plant's cost: one full-model RK4 step with every effect on, and a 13 s open-loop run.
+//! The plant's cost: one full-model RK4 step with every effect on, a 13 s open-loop run, and the
+//! closed loop against the open loop on the same plant and base motion (`loop/*`: the paper's
+//! yaw experiment, 130,000 RK4 steps, every effect on, with and without the certificate's
+//! metering).
 //!
 //! `cargo bench -p gimbal --bench plant -- --warm-up-time 1 --measurement-time 3`; the figures
 //! are recorded in docs/performance.md. Throughput is reported in steps per second.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use gimbal::control::{Channel, Pi, ScheduledStateFeedback, WeightRule};
 use gimbal::model::{Effects, Gimbal, GimbalParams, JointState};
-use gimbal::sim::{BaseMotion, Scenario, Signal, Sine, Timing, TorqueProfile, rk4_step, simulate};
+use gimbal::sim::{
+    BaseMotion, Scenario, Signal, Sine, Timing, TorqueProfile, paper_experiment, rk4_step, run_experiment,
+    simulate,
+};
 use std::hint::black_box;
 
 fn sine(amplitude: f64, frequency_hz: f64, phase: f64) -> Sine {
@@ -53,5 +60,25 @@ fn plant(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, plant);
+/// The ratio the speed target is about: closed-loop CPU per RK4 step over the open loop's, on the
+/// paper's yaw experiment (every effect on, the paper's base motion).
+fn closed_vs_open(c: &mut Criterion) {
+    let exp = paper_experiment(Channel::Yaw);
+    let steps = exp.scenario.timing.steps();
+    let mut group = c.benchmark_group("loop");
+    group.throughput(Throughput::Elements(steps));
+    group.sample_size(10);
+    group.bench_function("open_13s", |b| b.iter(|| simulate(black_box(&exp.scenario)).unwrap()));
+    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    group.bench_function("closed_ftb_13s", |b| b.iter(|| run_experiment(black_box(&exp), &ftb).unwrap()));
+    let bare = gimbal::sim::Experiment { certificate: None, ..exp.clone() };
+    group.bench_function("closed_ftb_13s_no_certificate", |b| {
+        b.iter(|| run_experiment(black_box(&bare), &ftb).unwrap())
+    });
+    let pi = Pi::paper();
+    group.bench_function("closed_pi_13s", |b| b.iter(|| run_experiment(black_box(&bare), &pi).unwrap()));
+    group.finish();
+}
+
+criterion_group!(benches, plant, closed_vs_open);
 criterion_main!(benches);

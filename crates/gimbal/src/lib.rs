@@ -8,6 +8,7 @@
 pub mod config;
 pub mod control;
 pub mod error;
+pub mod float;
 pub mod io;
 pub mod lpv;
 pub mod metrics;

@@ -77,6 +77,14 @@ pub fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
     Ok((s, c))
 }
 
+/// `(sin theta, cos theta)` where [`check_theta`] accepts theta, `None` elsewhere: the same rule
+/// without building an error message (for per-step use).
+#[inline]
+pub fn theta_defined(theta: f64) -> Option<(f64, f64)> {
+    let (s, c) = theta.sin_cos();
+    (theta.is_finite() && c >= MIN_COS_THETA).then_some((s, c))
+}
+
 /// One value of the scheduling parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SchedulingPoint {
@@ -278,9 +286,16 @@ impl LpvModel {
         check_rate("omega_ax", pt.omega_ax)?;
         check_rate("omega_ay", pt.omega_ay)?;
         let (s, c) = check_theta("theta", pt.theta)?;
+        Ok(self.a_sc(pt, s, c))
+    }
+
+    /// [`LpvModel::a`] without the checks: the parameters valid, the rates finite, and `(s, c)` the
+    /// sine and cosine of an accepted `pt.theta` ([`theta_defined`]).
+    #[inline]
+    pub(crate) fn a_sc(&self, pt: &SchedulingPoint, s: f64, c: f64) -> Matrix4<f64> {
         let p = &self.params;
         let je = &p.inner;
-        let jbar = p.jbar_az(pt.theta);
+        let jbar = p.jbar_az_sc(s, c);
         let (w_ax, w_ay) = (pt.omega_ax, pt.omega_ay);
 
         let mut a = Matrix4::zeros();
@@ -291,8 +306,8 @@ impl LpvModel {
                 // Eq 23 with g_y, g_z of eqs 18-19, as printed.
                 a[(1, 1)] = -p.elevation.viscous / je.yy;
                 a[(1, 3)] = -(je.xx - je.zz) / (je.yy * c) * w_ax;
-                a[(3, 1)] = paper::g_y(p, pt.theta, w_ax)? / jbar;
-                a[(3, 3)] = paper::g_z(p, pt.theta, w_ay)? / jbar;
+                a[(3, 1)] = paper::g_y_sc(p, s, c, w_ax) / jbar;
+                a[(3, 3)] = paper::g_z_sc(p, s, c, w_ay) / jbar;
             }
             LpvForm::Derived => {
                 // Operating point omega_ey = omega_ez = 0 (docs/lpv.md): theta_dot = -omega_ay,
@@ -320,21 +335,27 @@ impl LpvModel {
                 a[(3, 3)] = s * w_ay / c - theta_dot0 * s / c + c * dn_dz / jbar;
             }
         }
-        Ok(a)
+        a
     }
 
     /// The input matrix at elevation `theta`: columns (T_el, T_az), N m.
     pub fn b(&self, theta: f64) -> Result<Matrix4x2<f64>> {
         check_params(&self.params)?;
-        let (_, c) = check_theta("theta", theta)?;
-        let jbar = self.params.jbar_az(theta);
+        let (s, c) = check_theta("theta", theta)?;
+        Ok(self.b_sc(s, c))
+    }
+
+    /// [`LpvModel::b`] without the checks (see [`LpvModel::a_sc`]).
+    #[inline]
+    pub(crate) fn b_sc(&self, s: f64, c: f64) -> Matrix4x2<f64> {
+        let jbar = self.params.jbar_az_sc(s, c);
         let mut b = Matrix4x2::zeros();
         b[(1, 0)] = 1.0 / self.params.inner.yy;
         b[(3, 1)] = match self.form {
             LpvForm::Paper => 1.0 / jbar,
             LpvForm::Derived => c / jbar,
         };
-        Ok(b)
+        b
     }
 
     /// The disturbance matrix at elevation `theta`: columns (w_el, w_az), N m. Equal to
@@ -382,9 +403,23 @@ impl LpvModel {
         check_rate("r", r)?;
         check_rate("omega_ax_dot_base", omega_ax_dot_base)?;
         let (s, c) = check_theta("theta", pt.theta)?;
+        Ok(self.base_disturbance_sc(pt, s, c, r, omega_ax_dot_base))
+    }
+
+    /// [`LpvModel::base_disturbance`] without the checks (see [`LpvModel::a_sc`]; `r` and
+    /// `omega_ax_dot_base` finite).
+    #[inline]
+    pub(crate) fn base_disturbance_sc(
+        &self,
+        pt: &SchedulingPoint,
+        s: f64,
+        c: f64,
+        r: f64,
+        omega_ax_dot_base: f64,
+    ) -> Vector2<f64> {
         let p = &self.params;
         let (je, ja) = (&p.inner, &p.outer);
-        let jbar = p.jbar_az(pt.theta);
+        let jbar = p.jbar_az_sc(s, c);
         let (w_ax, w_ay) = (pt.omega_ax, pt.omega_ay);
         // Operating point omega_ey = omega_ez = 0.
         let theta_dot = -w_ay;
@@ -405,7 +440,7 @@ impl LpvModel {
             LpvForm::Paper => jbar * wz_dot,
             LpvForm::Derived => jbar * wz_dot / c,
         };
-        Ok(Vector2::new(w_el, w_az_torque))
+        Vector2::new(w_el, w_az_torque)
     }
 
     /// The vertex at one scheduling point.
@@ -435,9 +470,56 @@ fn side_levels(bounds: &SchedulingBox) -> [Vec<f64>; 3] {
     bounds.sides().map(|(lo, hi)| if hi > lo { vec![lo, hi] } else { vec![lo] })
 }
 
+/// The most vertices a polytope has: a box in three coordinates.
+pub const MAX_VERTICES: usize = 8;
+
+/// Vertex weights (one per vertex, in vertex order), held on the stack so that a scheduled
+/// controller evaluates them without allocating. Read them as a slice (`&w[..]`, `w.iter()`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Weights {
+    values: [f64; MAX_VERTICES],
+    len: usize,
+}
+
+impl Weights {
+    /// Weights from a slice of at most [`MAX_VERTICES`] values (the rest is dropped).
+    pub fn from_slice(w: &[f64]) -> Self {
+        let mut out = Weights::default();
+        out.len = w.len().min(MAX_VERTICES);
+        out.values[..out.len].copy_from_slice(&w[..out.len]);
+        out
+    }
+}
+
+impl std::ops::Deref for Weights {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.values[..self.len]
+    }
+}
+
+impl From<[f64; 4]> for Weights {
+    fn from(w: [f64; 4]) -> Self {
+        Weights::from_slice(&w)
+    }
+}
+
+impl PartialEq<Vec<f64>> for Weights {
+    fn eq(&self, other: &Vec<f64>) -> bool {
+        **self == other[..]
+    }
+}
+
 /// Points this close outside the box (relative to the side's size, at least 1 rad/s or 1 rad) are
 /// taken as on its boundary, to absorb rounding in the projections of eqs 53-54.
 const BOX_TOLERANCE: f64 = 1.0e-12;
+
+/// Whether `v` lies outside `[lo, hi]` beyond the rounding tolerance.
+#[inline]
+fn outside(v: f64, lo: f64, hi: f64) -> bool {
+    let tol = BOX_TOLERANCE * (hi - lo).abs().max(lo.abs()).max(hi.abs()).max(1.0);
+    v < lo - tol || v > hi + tol
+}
 
 const COORD_NAMES: [&str; 3] = ["omega_ax", "omega_ay", "theta"];
 const COORD_UNITS: [&str; 3] = ["rad/s", "rad/s", "rad"];
@@ -464,7 +546,7 @@ impl Polytope {
     /// A point outside the box (beyond a rounding tolerance of 1e-12 of the side's size), or off a
     /// side of zero width, is an [`Error::Input`] naming the coordinate; see
     /// [`Polytope::convex_weights_clamped`] for the projecting variant.
-    pub fn convex_weights(&self, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+    pub fn convex_weights(&self, pt: &SchedulingPoint) -> Result<Weights> {
         self.weights(pt, false)
     }
 
@@ -472,15 +554,16 @@ impl Polytope {
     /// (each coordinate clamped to its side), so the weights are those of the nearest point of the
     /// box. Only non-finite coordinates are an error. A controller scheduled this way is no longer
     /// covered by the design's certificate while the point is outside.
-    pub fn convex_weights_clamped(&self, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+    pub fn convex_weights_clamped(&self, pt: &SchedulingPoint) -> Result<Weights> {
         self.weights(pt, true)
     }
 
-    fn weights(&self, pt: &SchedulingPoint, clamp: bool) -> Result<Vec<f64>> {
+    fn weights(&self, pt: &SchedulingPoint, clamp: bool) -> Result<Weights> {
         let coords = [pt.omega_ax, pt.omega_ay, pt.theta];
         let sides = self.bounds.sides();
-        // Interpolation factors per side: [(1 - l), l] or [1].
-        let mut factors: [Vec<f64>; 3] = [vec![], vec![], vec![]];
+        // Interpolation factors per side: [(1 - l), l] or [1] (the count in `levels`).
+        let mut factors = [[0.0; 2]; 3];
+        let mut levels = [0usize; 3];
         for k in 0..3 {
             let v = coords[k];
             let (lo, hi) = sides[k];
@@ -491,8 +574,7 @@ impl Polytope {
                     format!("{} must be finite, got {v}", COORD_NAMES[k]),
                 ));
             }
-            let tol = BOX_TOLERANCE * (hi - lo).abs().max(lo.abs()).max(hi.abs()).max(1.0);
-            if !clamp && (v < lo - tol || v > hi + tol) {
+            if !clamp && outside(v, lo, hi) {
                 return Err(Error::input(
                     None,
                     COORD_NAMES[k],
@@ -503,22 +585,23 @@ impl Polytope {
                     ),
                 ));
             }
-            factors[k] = if hi > lo {
+            (factors[k], levels[k]) = if hi > lo {
                 let l = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
-                vec![1.0 - l, l]
+                ([1.0 - l, l], 2)
             } else {
-                vec![1.0]
+                ([1.0, 0.0], 1)
             };
         }
-        let mut w = Vec::with_capacity(self.vertices.len());
-        for ft in &factors[2] {
-            for fy in &factors[1] {
-                for fx in &factors[0] {
-                    w.push(fx * fy * ft);
+        let mut w = Weights::default();
+        for ft in &factors[2][..levels[2]] {
+            for fy in &factors[1][..levels[1]] {
+                for fx in &factors[0][..levels[0]] {
+                    w.values[w.len] = fx * fy * ft;
+                    w.len += 1;
                 }
             }
         }
-        debug_assert_eq!(w.len(), self.vertices.len());
+        debug_assert_eq!(w.len, self.vertices.len());
         Ok(w)
     }
 

@@ -90,6 +90,12 @@ impl GimbalParams {
     /// kg m^2.
     pub fn jbar_az(&self, theta: f64) -> f64 {
         let (s, c) = theta.sin_cos();
+        self.jbar_az_sc(s, c)
+    }
+
+    /// [`GimbalParams::jbar_az`] from `s = sin(theta)`, `c = cos(theta)` already computed.
+    #[inline]
+    pub fn jbar_az_sc(&self, s: f64, c: f64) -> f64 {
         self.outer.zz + s * s * self.inner.xx + c * c * self.inner.zz
     }
 }
@@ -186,19 +192,55 @@ pub struct FrameRates {
     pub omega_e: Vector3<f64>,
 }
 
+/// The sines and cosines of the two joint angles: computed once per model evaluation and shared by
+/// the frame rates, the equations of motion and the sensors (they are most of a step's cost).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointTrig {
+    /// sin(psi).
+    pub sin_psi: f64,
+    /// cos(psi).
+    pub cos_psi: f64,
+    /// sin(theta).
+    pub sin_theta: f64,
+    /// cos(theta).
+    pub cos_theta: f64,
+}
+
+impl JointTrig {
+    /// The sines and cosines of the joint angles of `x`.
+    #[inline]
+    pub fn of(x: &JointState) -> Self {
+        let (sin_psi, cos_psi) = x[PSI].sin_cos();
+        let (sin_theta, cos_theta) = x[THETA].sin_cos();
+        JointTrig { sin_psi, cos_psi, sin_theta, cos_theta }
+    }
+}
+
 /// The projections of the base rate onto the outer gimbal's x and y axes (eqs 53-54), rad/s:
 /// `(omega_ax, omega_ay) = (p cos psi + q sin psi, -p sin psi + q cos psi)`. These are the
 /// scheduling parameters of the LPV model.
 pub fn base_rate_projection(psi: f64, omega_b: &Vector3<f64>) -> (f64, f64) {
     let (sp, cp) = psi.sin_cos();
+    base_rate_projection_sc(sp, cp, omega_b)
+}
+
+/// [`base_rate_projection`] from `sp = sin(psi)`, `cp = cos(psi)` already computed.
+#[inline]
+pub fn base_rate_projection_sc(sp: f64, cp: f64, omega_b: &Vector3<f64>) -> (f64, f64) {
     (omega_b.x * cp + omega_b.y * sp, -omega_b.x * sp + omega_b.y * cp)
 }
 
 /// Frame angular velocities from the joint state and base rate (eqs 3-4).
 pub fn frame_rates(x: &JointState, omega_b: &Vector3<f64>) -> FrameRates {
-    let (w_ax, w_ay) = base_rate_projection(x[PSI], omega_b);
+    frame_rates_with(x, &JointTrig::of(x), omega_b)
+}
+
+/// [`frame_rates`] with the joint angles' sines and cosines already computed.
+#[inline]
+pub fn frame_rates_with(x: &JointState, trig: &JointTrig, omega_b: &Vector3<f64>) -> FrameRates {
+    let (w_ax, w_ay) = base_rate_projection_sc(trig.sin_psi, trig.cos_psi, omega_b);
     let w_az = omega_b.z + x[PSI_DOT];
-    let (st, ct) = x[THETA].sin_cos();
+    let (st, ct) = (trig.sin_theta, trig.cos_theta);
     FrameRates {
         omega_a: Vector3::new(w_ax, w_ay, w_az),
         omega_e: Vector3::new(ct * w_ax - st * w_az, w_ay + x[THETA_DOT], st * w_ax + ct * w_az),
@@ -234,11 +276,24 @@ impl Gimbal {
 
     /// Joint accelerations (psi_ddot, theta_ddot) in rad/s^2, and the friction and restraint
     /// torques that acted.
+    #[inline]
     pub fn accelerations(&self, x: &JointState, base: &BaseSample, u: &Torques) -> ([f64; 2], JointLosses) {
+        self.accelerations_with(x, &JointTrig::of(x), base, u)
+    }
+
+    /// [`Gimbal::accelerations`] with the joint angles' sines and cosines already computed.
+    #[inline]
+    pub fn accelerations_with(
+        &self,
+        x: &JointState,
+        trig: &JointTrig,
+        base: &BaseSample,
+        u: &Torques,
+    ) -> ([f64; 2], JointLosses) {
         let jp = &self.params;
         let (je, ja) = (&jp.inner, &jp.outer);
-        let (sp, cp) = x[PSI].sin_cos();
-        let (st, ct) = x[THETA].sin_cos();
+        let (sp, cp) = (trig.sin_psi, trig.cos_psi);
+        let (st, ct) = (trig.sin_theta, trig.cos_theta);
         let (psi_dot, theta_dot) = (x[PSI_DOT], x[THETA_DOT]);
         let (p, q, r) = (base.omega.x, base.omega.y, base.omega.z);
         let (p_dot, q_dot, r_dot) = (base.omega_dot.x, base.omega_dot.y, base.omega_dot.z);
@@ -265,7 +320,7 @@ impl Gimbal {
         let tau_el_free = u.elevation - (je.xx - je.zz) * w_ex * w_ez - je.yy * w_ay_dot
             + losses.viscous[0]
             + losses.cable[0];
-        let jbar = jp.jbar_az(x[THETA]);
+        let jbar = jp.jbar_az_sc(st, ct);
         let tau_az_free = u.azimuth
             - (ja.yy - ja.xx) * w_ax * w_ay
             - st * ct * (je.zz - je.xx) * w_ax_dot
@@ -291,6 +346,19 @@ impl Gimbal {
     #[inline]
     pub fn derivative(&self, x: &JointState, base: &BaseSample, u: &Torques) -> JointState {
         let ([psi_ddot, theta_ddot], _) = self.accelerations(x, base, u);
+        JointState::new(x[PSI_DOT], x[THETA_DOT], psi_ddot, theta_ddot)
+    }
+
+    /// [`Gimbal::derivative`] with the joint angles' sines and cosines already computed.
+    #[inline]
+    pub fn derivative_with(
+        &self,
+        x: &JointState,
+        trig: &JointTrig,
+        base: &BaseSample,
+        u: &Torques,
+    ) -> JointState {
+        let ([psi_ddot, theta_ddot], _) = self.accelerations_with(x, trig, base, u);
         JointState::new(x[PSI_DOT], x[THETA_DOT], psi_ddot, theta_ddot)
     }
 

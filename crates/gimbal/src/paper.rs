@@ -102,14 +102,26 @@ pub fn reduced_rates(s: &ReducedState, base: &BaseSample) -> Result<ReducedRates
 /// + cos theta (J_exx - J_eyy) omega_ax`, kg m^2/s.
 pub fn g_y(params: &GimbalParams, theta: f64, omega_ax: f64) -> Result<f64> {
     let (s, c) = check_theta("theta", theta)?;
+    Ok(g_y_sc(params, s, c, omega_ax))
+}
+
+/// [`g_y`] from `s = sin theta`, `c = cos theta` of a theta already checked.
+#[inline]
+pub(crate) fn g_y_sc(params: &GimbalParams, s: f64, c: f64, omega_ax: f64) -> f64 {
     let (je, ja) = (&params.inner, &params.outer);
-    Ok((ja.zz + s * s * je.xx) / c * omega_ax + c * (je.xx - je.yy) * omega_ax)
+    (ja.zz + s * s * je.xx) / c * omega_ax + c * (je.xx - je.yy) * omega_ax
 }
 
 /// Eq 19 as printed: `g_z = 2 tan theta (J_exx + J_azz) omega_ay - K_af`, N m s/rad.
 pub fn g_z(params: &GimbalParams, theta: f64, omega_ay: f64) -> Result<f64> {
     let (s, c) = check_theta("theta", theta)?;
-    Ok(2.0 * s / c * (params.inner.xx + params.outer.zz) * omega_ay - params.azimuth.viscous)
+    Ok(g_z_sc(params, s, c, omega_ay))
+}
+
+/// [`g_z`] from `s = sin theta`, `c = cos theta` of a theta already checked.
+#[inline]
+pub(crate) fn g_z_sc(params: &GimbalParams, s: f64, c: f64, omega_ay: f64) -> f64 {
+    2.0 * s / c * (params.inner.xx + params.outer.zz) * omega_ay - params.azimuth.viscous
 }
 
 /// Eq 20 as printed: `g_yz = -(J_azz + J_exx) tan theta + (J_ezz - J_exx) sin theta cos theta`,

@@ -27,7 +27,6 @@
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The name of the manifest file in every output directory.
@@ -143,17 +142,9 @@ pub fn fmt_f64(x: f64) -> String {
 }
 
 /// Appends [`fmt_f64`] of `x` to `out`.
+#[inline]
 pub fn push_f64(out: &mut String, x: f64) {
-    if x.is_nan() {
-        out.push_str("NaN");
-    } else if x.is_infinite() {
-        out.push_str(if x > 0.0 { "inf" } else { "-inf" });
-    } else if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
-        // `{}` prints -0.0 as "-0": keep the sign, it round-trips.
-        let _ = write!(out, "{x}");
-    } else {
-        let _ = write!(out, "{x:e}");
-    }
+    crate::float::push(out, x, crate::float::TABLE);
 }
 
 /// Reads a float written by [`fmt_f64`].

@@ -1,10 +1,9 @@
 //! The closed-loop stepping loop does not allocate: a run's allocation count does not grow with
-//! its steps, for the PI and for the FTB controller with the paper's weights. (With the exact
-//! weights each controller evaluation allocates inside `lpv::Polytope::convex_weights_clamped`,
-//! which returns a `Vec`; that is measured here too, so a change shows.)
+//! its steps, for the PI and for the FTB controller with every weight rule, continuous-time and
+//! sampled, with and without the certificate's metering.
 
 use gimbal::control::{Channel, Controller, Pi, Sampling, ScheduledStateFeedback, WeightRule};
-use gimbal::sim::{Timing, paper_experiment, run_experiment};
+use gimbal::sim::{Certificate, Timing, paper_experiment, run_experiment};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -40,10 +39,11 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations_for(c: &dyn Controller, duration: f64, sampling: Sampling) -> usize {
+fn allocations_for(c: &dyn Controller, duration: f64, sampling: Sampling, certificate: bool) -> usize {
     let mut e = paper_experiment(Channel::Pitch);
     e.scenario.timing = Timing::new(duration, 1e-4, 10).unwrap();
     e.sampling = sampling;
+    e.certificate = certificate.then(Certificate::paper);
     let before = allocations();
     let r = run_experiment(&e, c).unwrap();
     let count = allocations() - before;
@@ -52,25 +52,24 @@ fn allocations_for(c: &dyn Controller, duration: f64, sampling: Sampling) -> usi
 }
 
 #[test]
-fn closed_loop_allocations_do_not_grow_with_steps_except_in_the_exact_weights() {
+fn closed_loop_allocations_do_not_grow_with_steps() {
     let pi = Pi::paper();
-    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Paper);
+    let exact = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let paper = ScheduledStateFeedback::paper_eq48(WeightRule::Paper);
     // warm up: one-time allocations of the first run (lazily initialised runtime state)
-    allocations_for(&pi, 0.01, Sampling::Continuous);
-    for sampling in [Sampling::Continuous, Sampling::Sampled { rate_hz: 2000.0 }] {
-        for c in [&pi as &dyn Controller, &ftb] {
-            let short = allocations_for(c, 0.01, sampling);
-            let long = allocations_for(c, 1.0, sampling);
-            assert_eq!(
-                short,
-                long,
-                "{} {sampling:?}: 100 steps {short} allocations, 10000 steps {long}",
-                c.name()
-            );
+    allocations_for(&pi, 0.01, Sampling::Continuous, false);
+    for certificate in [false, true] {
+        for sampling in [Sampling::Continuous, Sampling::Sampled { rate_hz: 2000.0 }] {
+            for c in [&pi as &dyn Controller, &exact, &paper] {
+                let short = allocations_for(c, 0.01, sampling, certificate);
+                let long = allocations_for(c, 1.0, sampling, certificate);
+                assert_eq!(
+                    short,
+                    long,
+                    "{} {sampling:?} certificate {certificate}: 100 steps {short} allocations, 10000 steps {long}",
+                    c.name()
+                );
+            }
         }
     }
-    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
-    let short = allocations_for(&ftb, 0.01, Sampling::Continuous);
-    let long = allocations_for(&ftb, 1.0, Sampling::Continuous);
-    assert!(long > short, "if this fails the exact weights became allocation-free: merge the two tests");
 }

@@ -94,6 +94,18 @@ pub trait Controller: Send + Sync {
         let _ = m;
         None
     }
+
+    /// [`Controller::output`] and [`Controller::schedule`] together: what the closed loop calls
+    /// at a step boundary, so that a scheduled controller finds its point once.
+    #[inline]
+    fn output_scheduled(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+    ) -> (Torques, Option<Schedule>) {
+        (self.output(xc, m, cmd), self.schedule(m))
+    }
 }
 
 /// One sample period of a sampled-data controller: the output at the sample instant (to be held

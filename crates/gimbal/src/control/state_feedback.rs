@@ -2,7 +2,7 @@
 
 use super::{Controller, ControllerState, Measurement, RateCommand};
 use crate::error::{Error, Result};
-use crate::lpv::{LpvForm, LpvModel, Polytope, SchedulingBox, SchedulingPoint, paper_weights};
+use crate::lpv::{LpvForm, LpvModel, Polytope, SchedulingBox, SchedulingPoint, Weights, paper_weights};
 use crate::model::{GimbalParams, Torques};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -174,12 +174,12 @@ impl ScheduledStateFeedback {
     }
 
     /// The vertex weights p_j at a scheduling point (clamped onto the box first), in vertex order.
-    pub fn weights(&self, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+    pub fn weights(&self, pt: &SchedulingPoint) -> Result<Weights> {
         match self.rule {
             WeightRule::Exact => self.polytope.convex_weights_clamped(pt),
             WeightRule::Paper => {
                 let c = self.clamp(pt);
-                Ok(paper_weights(c.omega_ax, c.omega_ay).to_vec())
+                Ok(paper_weights(c.omega_ax, c.omega_ay).into())
             }
         }
     }
@@ -193,8 +193,7 @@ impl ScheduledStateFeedback {
     }
 
     /// The scheduled gain K(p) = sum_j p_j K_j at a scheduling point (clamped onto the box first).
-    /// Allocation-free with the paper's weights; the exact weights come from
-    /// [`Polytope::convex_weights_clamped`], which returns a `Vec`.
+    /// Allocation-free with every weight rule.
     pub fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
         Ok(match self.rule {
             WeightRule::Exact => self.blend(&self.polytope.convex_weights_clamped(pt)?),
@@ -227,11 +226,22 @@ impl Controller for ScheduledStateFeedback {
 
     #[inline]
     fn output(&self, xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> Torques {
+        self.output_scheduled(xc, m, cmd).0
+    }
+
+    #[inline]
+    fn output_scheduled(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+    ) -> (Torques, Option<Schedule>) {
         // A non-finite measurement gives non-finite weights or an error: both become NaN torques,
         // which the closed loop's state check reports with the time and state.
-        let k = self.gain_at(&self.schedule_of(m).point).unwrap_or_else(|_| Gain::from_element(f64::NAN));
+        let sch = self.schedule_of(m);
+        let k = self.gain_at(&sch.point).unwrap_or_else(|_| Gain::from_element(f64::NAN));
         let u = k * Self::design_state(xc, m, cmd);
-        Torques { elevation: u[0], azimuth: u[1] }
+        (Torques { elevation: u[0], azimuth: u[1] }, Some(sch))
     }
 
     #[inline]

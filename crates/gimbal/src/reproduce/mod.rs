@@ -137,6 +137,13 @@ pub struct Options {
     /// Write each run's CSV into this directory as soon as the run finishes (on the worker
     /// thread, overlapping the other runs). The directory must exist.
     pub csv_dir: Option<PathBuf>,
+    /// The RK4 step, s (`None`: the experiments' 1e-4 s).
+    pub dt: Option<f64>,
+    /// A CSV row every this many steps (`None`: every 1 ms of simulated time, 10 steps at the
+    /// default dt).
+    pub csv_every: Option<u64>,
+    /// A progress bar over the runs on stderr (only when stderr is a terminal).
+    pub progress: bool,
 }
 
 impl Default for Options {
@@ -145,7 +152,35 @@ impl Default for Options {
             threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4),
             sensitivity: true,
             csv_dir: None,
+            dt: None,
+            csv_every: None,
+            progress: false,
         }
+    }
+}
+
+impl Options {
+    /// The built-in experiment for `exp` in the given variant, on this time grid.
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming `--dt` or `--csv-every` for a grid [`crate::sim::Timing`] refuses.
+    pub fn experiment(&self, exp: Exp, variant: Variant) -> Result<Experiment> {
+        let mut e = experiment(exp, variant);
+        if self.dt.is_none() && self.csv_every.is_none() {
+            return Ok(e);
+        }
+        let t = e.scenario.timing;
+        let dt = self.dt.unwrap_or(t.dt());
+        let every = self.csv_every.unwrap_or_else(|| ((1e-3 / dt).round() as u64).max(1));
+        crate::config::check::positive(None, "--dt", dt)?;
+        e.scenario.timing = crate::sim::Timing::new(t.duration(), dt, every).map_err(|err| match err {
+            Error::Input { field, reason, .. } => {
+                Error::input(None, if field == "output_every" { "--csv-every" } else { "--dt" }, reason)
+            }
+            other => other,
+        })?;
+        e.check()?;
+        Ok(e)
     }
 }
 
@@ -165,6 +200,9 @@ pub fn experiment(exp: Exp, variant: Variant) -> Experiment {
 /// Runs the whole pipeline (no files written).
 pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     let started = Instant::now();
+    // the time grid is checked before any work
+    let experiments =
+        Exp::ALL.iter().map(|&e| Ok((e, opts.experiment(e, Variant::Paper)?))).collect::<Result<Vec<_>>>()?;
     let (design, ftb, ftb_cert) = design::paper_design()?;
     let eq48 = ScheduledStateFeedback::paper_eq48(WeightRule::Exact).named("ftb-eq48");
     let design_s = started.elapsed().as_secs_f64();
@@ -191,6 +229,7 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     let threads = opts.threads.clamp(1, jobs.len().max(1));
     let next = AtomicUsize::new(0);
     let results: Mutex<Vec<Option<Result<Run>>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
+    let bar = crate::shard::progress_bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
     std::thread::scope(|s| {
         for _ in 0..threads {
             s.spawn(|| {
@@ -199,7 +238,13 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
                     let Some(&(exp, ctl, variant)) = jobs.get(i) else { break };
                     // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured
                     // in the FTB runs only: they cost as much as the rest of the run.
-                    let mut x = experiment(exp, variant);
+                    let mut x = match opts.experiment(exp, variant) {
+                        Ok(x) => x,
+                        Err(e) => {
+                            results.lock().expect("no panic while holding the lock")[i] = Some(Err(e));
+                            continue;
+                        }
+                    };
                     x.certificate = match ctl {
                         Ctl::Ftb => Some(ftb_cert.clone()),
                         Ctl::FtbEq48 => Some(Certificate::paper()),
@@ -226,10 +271,16 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
                             other => other,
                         });
                     results.lock().expect("no panic while holding the lock")[i] = Some(r);
+                    if let Some(b) = &bar {
+                        b.inc(1);
+                    }
                 }
             });
         }
     });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
     let simulation_s = sim_started.elapsed().as_secs_f64();
     let mut runs = Vec::with_capacity(jobs.len());
     for r in results.into_inner().expect("threads joined") {
@@ -241,7 +292,7 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
         design,
         pi: PiGains { kp: pi.kp(), zero: pi.zero() },
         pi_matched: PiGains { kp: matched.kp(), zero: matched.zero() },
-        experiments: Exp::ALL.iter().map(|&e| (e, experiment(e, Variant::Paper))).collect(),
+        experiments,
         runs,
         timing: Timing { design_s, simulation_s, simulation_sequential_s, threads, report_s: 0.0 },
     })
@@ -308,5 +359,69 @@ impl Reproduction {
         report.write(&p)?;
         written.push(p);
         Ok(written)
+    }
+}
+
+/// The step-size study of docs/performance.md: every metric of every run at several dt against a
+/// dt = 1e-5 s reference.
+/// `cargo test --release -p gimbal --lib reproduce::convergence -- --ignored --nocapture`
+#[cfg(test)]
+mod convergence {
+    use super::*;
+
+    /// The reported metrics of a run, by name (counts of steps and times of maxima left out: they
+    /// are grid quantities, not convergent ones).
+    fn metrics(r: &Run) -> Vec<(String, f64)> {
+        let m = &r.run.metrics;
+        let mut v = Vec::new();
+        for (axis, e) in [("pitch", &m.pitch), ("yaw", &m.yaw)] {
+            v.push((format!("{axis}.iae"), e.iae));
+            v.push((format!("{axis}.ise"), e.ise));
+            v.push((format!("{axis}.max_abs"), e.max_abs));
+        }
+        v.push(("peak_torque.el".into(), m.peak_torque[0]));
+        v.push(("peak_torque.az".into(), m.peak_torque[1]));
+        if let Some(f) = &m.ftb {
+            v.push(("max_xrx".into(), f.max_xrx));
+            let w = &f.w_energy;
+            for (k, x) in [
+                ("w.base", w.base),
+                ("w.coulomb", w.coulomb),
+                ("w.cable", w.cable),
+                ("w.physical", w.physical),
+                ("w.residual", w.residual),
+            ] {
+                v.push((k.into(), x));
+            }
+        }
+        v
+    }
+
+    #[test]
+    #[ignore]
+    fn metrics_against_a_fine_step() {
+        let at = |dt: f64| {
+            let opts = Options { dt: Some(dt), csv_every: Some(1_000_000), ..Options::default() };
+            reproduce(&opts).unwrap()
+        };
+        let reference = at(1e-5);
+        println!("| dt (s) | worst relative deviation from dt = 1e-5 s | where | median over the metrics |");
+        println!("| --- | --- | --- | --- |");
+        for dt in [1e-3, 5e-4, 4e-4, 2e-4, 1e-4, 5e-5, 2.5e-5] {
+            let rep = at(dt);
+            let mut all = Vec::new();
+            let mut worst = (0.0f64, String::new());
+            for (r, q) in rep.runs.iter().zip(&reference.runs) {
+                for ((name, a), (_, b)) in metrics(r).into_iter().zip(metrics(q)) {
+                    let rel = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
+                    all.push(rel);
+                    if rel > worst.0 {
+                        worst = (rel, format!("{} {name}", q.csv_name().trim_end_matches(".csv")));
+                    }
+                }
+            }
+            all.sort_by(f64::total_cmp);
+            println!("| {dt:e} | {:.2e} | {} | {:.2e} |", worst.0, worst.1, all[all.len() / 2]);
+        }
     }
 }

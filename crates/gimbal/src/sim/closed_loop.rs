@@ -13,10 +13,12 @@
 //!          of the true tracking state x used for x'Rx and the disturbance residual
 //! ```
 //!
-//! Base motion and command are evaluated at the RK4 sub-step times (t, t + dt/2, t + dt). Sensor
-//! noise is drawn once per step (or per sample) and held. The step does not allocate, except inside
-//! a gain-scheduled controller's weight computation (`lpv::Polytope::convex_weights_clamped`
-//! returns a `Vec`).
+//! Base motion and command are evaluated at the RK4 sub-step times (t, t + dt/2, t + dt), each
+//! distinct time once, and the joint angles' sines and cosines once per stage. The evaluation at a
+//! grid instant (sensors, controller, derivative) serves the controller update, the metering and
+//! the next step's first RK4 stage. Sensor noise is drawn once per step (or per sample) and held.
+//! The step does not allocate, with either weight rule
+//! (`crates/gimbal/tests/closed_loop_no_alloc.rs` counts).
 //!
 //! Sampled-data runs ([`Sampling::Sampled`]): the sample period `Ts = 1/rate` is split into
 //! `n = ceil(Ts/dt)` RK4 steps of `Ts/n` (so the effective step is at most the scenario's dt); at
@@ -39,13 +41,14 @@ use super::trajectory::write_columns_csv;
 use super::{RATE_LIMIT, Scenario, Timing, Trajectory, describe_state, state_in_range};
 use crate::control::{
     CommandProfile, Controller, ControllerState, Hardware, Measurement, NoiseSource, RateCommand, Sampling,
-    sampled_update,
+    Schedule, sampled_update,
 };
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingBox, SchedulingPoint};
 use crate::metrics::{DisturbanceEnergy, EnergyAccumulator, ErrorAccumulator, FtbMetrics, Metrics};
 use crate::model::{
-    BaseSample, GimbalParams, JointState, PSI, PSI_DOT, THETA, THETA_DOT, Torques, frame_rates,
+    BaseSample, FrameRates, GimbalParams, JointLosses, JointState, JointTrig, PSI, PSI_DOT, THETA, THETA_DOT,
+    Torques, frame_rates, frame_rates_with,
 };
 use nalgebra::{Matrix4, SVector, Vector4};
 use std::io::Write;
@@ -274,6 +277,83 @@ impl Noise {
     }
 }
 
+/// The time-dependent inputs at one instant: base motion, command and its rate, and the
+/// scenario's extra disturbance torque. A step evaluates them at two or three distinct times
+/// (t + dt/2 for RK4 stages 2 and 3, t + dt for stage 4, and the next grid time `(k + 1) dt` when
+/// it differs from t + dt in the last bit); stage 1, the sensors and the metering share the grid
+/// time's.
+#[derive(Debug, Clone, Copy)]
+struct Inputs {
+    t: f64,
+    base: BaseSample,
+    cmd: RateCommand,
+    cmd_dot: RateCommand,
+    torque: Torques,
+}
+
+/// How to evaluate the inputs: base-rate components equal to an earlier one (the paper's
+/// p = q = r) are evaluated once.
+#[derive(Debug, Clone, Copy)]
+struct InputPlan {
+    /// For q and r: the index (0 = p, 1 = q) of an equal earlier component, if any.
+    same_as: [Option<usize>; 2],
+}
+
+impl InputPlan {
+    fn new(exp: &Experiment) -> Self {
+        let b = &exp.scenario.base;
+        let q = (b.q == b.p).then_some(0);
+        let r = if b.r == b.p {
+            Some(0)
+        } else if b.r == b.q {
+            Some(1)
+        } else {
+            None
+        };
+        InputPlan { same_as: [q, r] }
+    }
+}
+
+impl Inputs {
+    #[inline]
+    fn at(exp: &Experiment, plan: &InputPlan, t: f64) -> Self {
+        let (cmd, cmd_dot) = exp.command.at(t);
+        let b = &exp.scenario.base;
+        let p = b.p.value_and_rate(t);
+        let q = match plan.same_as[0] {
+            Some(_) => p,
+            None => b.q.value_and_rate(t),
+        };
+        let r = match plan.same_as[1] {
+            Some(0) => p,
+            Some(_) => q,
+            None => b.r.value_and_rate(t),
+        };
+        let base = BaseSample {
+            omega: nalgebra::Vector3::new(p.0, q.0, r.0),
+            omega_dot: nalgebra::Vector3::new(p.1, q.1, r.1),
+        };
+        Inputs { t, base, cmd, cmd_dot, torque: exp.scenario.torque.at(t) }
+    }
+
+    /// The inputs at `t`, reusing `self` when it is the same instant to the bit.
+    #[inline]
+    fn or_at(&self, exp: &Experiment, plan: &InputPlan, t: f64) -> Self {
+        if self.t.to_bits() == t.to_bits() { *self } else { Inputs::at(exp, plan, t) }
+    }
+}
+
+/// What one evaluation of the closed loop at a grid instant computed: shared by the controller
+/// update, the metering and the first RK4 stage of the next step.
+struct Point {
+    trig: JointTrig,
+    w: FrameRates,
+    /// The plant's accelerations and losses under the applied torque.
+    acc: ([f64; 2], JointLosses),
+    /// The full state derivative (RK4's k1 of the step that starts here).
+    dx: ClosedLoopState,
+}
+
 /// Everything the stepping loop needs, borrowed.
 struct Loop<'a> {
     exp: &'a Experiment,
@@ -293,12 +373,18 @@ fn xc_of(x: &ClosedLoopState) -> ControllerState {
 }
 
 impl Loop<'_> {
-    /// What the sensors report at state `x` with base sample `base` and noise `n`.
+    /// What the sensors report at state `x` (plant part `plant`, frame rates `w`) with base sample
+    /// `base` and noise `n`.
     #[inline]
-    fn measure(&self, x: &ClosedLoopState, base: &BaseSample, n: &NoiseSample) -> Measurement {
+    fn measure(
+        &self,
+        x: &ClosedLoopState,
+        plant: &JointState,
+        w: &FrameRates,
+        base: &BaseSample,
+        n: &NoiseSample,
+    ) -> Measurement {
         let h = &self.exp.hardware;
-        let plant = plant_of(x);
-        let w = frame_rates(&plant, &base.omega);
         let g = &h.payload_gyros;
         let bg = &h.base_gyro;
         let dtn = self.dt_noise;
@@ -315,58 +401,93 @@ impl Loop<'_> {
         }
     }
 
-    /// The motor torque commanded by a continuous-time controller (before the limit).
-    #[inline]
-    fn controller_torque(&self, x: &ClosedLoopState, m: &Measurement, cmd: &RateCommand) -> Torques {
-        self.c.output(&xc_of(x), m, cmd)
-    }
-
     /// The total torque at the joints from the motors (`u`, after the limit) and the scenario's
-    /// extra disturbance torque.
+    /// extra disturbance torque `d`.
     #[inline]
-    fn joint_torque(&self, u: &Torques, t: f64) -> Torques {
-        let d = self.exp.scenario.torque.at(t);
+    fn joint_torque(u: &Torques, d: &Torques) -> Torques {
         Torques { elevation: u.elevation + d.elevation, azimuth: u.azimuth + d.azimuth }
     }
 
-    /// The state derivative at time `t`. `held` is the motor torque in sampled-data runs.
+    /// The rest of the state derivative once the motor torque `u` is known; `dx` holds the
+    /// controller's part already. Returns the accelerations and losses too.
     #[inline]
-    fn derivative(&self, t: f64, x: &ClosedLoopState, n: &NoiseSample, held: &Torques) -> ClosedLoopState {
-        let s = &self.exp.scenario;
+    #[allow(clippy::too_many_arguments)]
+    fn plant_derivative(
+        &self,
+        mut dx: ClosedLoopState,
+        inp: &Inputs,
+        x: &ClosedLoopState,
+        plant: &JointState,
+        trig: &JointTrig,
+        w: &FrameRates,
+        u: &Torques,
+    ) -> (ClosedLoopState, ([f64; 2], JointLosses)) {
         let h = &self.exp.hardware;
-        let base = s.base.sample(t);
-        let (cmd, _) = self.exp.command.at(t);
-        let plant = plant_of(x);
-        let w = frame_rates(&plant, &base.omega);
-        let mut dx = ClosedLoopState::zeros();
-        let u = if self.sampled {
-            *held
-        } else {
-            let m = self.measure(x, &base, n);
-            let xc_dot = self.c.state_derivative(&xc_of(x), &m, &cmd);
-            dx.fixed_rows_mut::<4>(XC).copy_from(&xc_dot);
-            h.motor_limit.apply(self.controller_torque(x, &m, &cmd))
-        };
-        let pd = s.gimbal.derivative(&plant, &base, &self.joint_torque(&u, t));
-        dx.fixed_rows_mut::<4>(0).copy_from(&pd);
+        let acc = self.exp.scenario.gimbal.accelerations_with(
+            plant,
+            trig,
+            &inp.base,
+            &Self::joint_torque(u, &inp.torque),
+        );
+        let [psi_dd, theta_dd] = acc.0;
+        dx[PSI] = plant[PSI_DOT];
+        dx[THETA] = plant[THETA_DOT];
+        dx[PSI_DOT] = psi_dd;
+        dx[THETA_DOT] = theta_dd;
         let g = &h.payload_gyros;
         dx[GYRO_F] = g.pitch.filter_derivative(x[GYRO_F], w.omega_e.y);
         dx[GYRO_F + 1] = g.yaw.filter_derivative(x[GYRO_F + 1], w.omega_e.z);
         for i in 0..3 {
-            dx[BASE_F + i] = h.base_gyro.filter_derivative(x[BASE_F + i], base.omega[i]);
+            dx[BASE_F + i] = h.base_gyro.filter_derivative(x[BASE_F + i], inp.base.omega[i]);
         }
-        dx[ERR_INT] = w.omega_e.y - cmd.omega_ey;
-        dx[ERR_INT + 1] = w.omega_e.z - cmd.omega_ez;
-        dx
+        dx[ERR_INT] = w.omega_e.y - inp.cmd.omega_ey;
+        dx[ERR_INT + 1] = w.omega_e.z - inp.cmd.omega_ez;
+        (dx, acc)
     }
 
+    /// The state derivative at an RK4 stage with inputs `inp`. `held` is the motor torque in
+    /// sampled-data runs. The joint angles' sines and cosines are computed once, here.
     #[inline]
-    fn rk4(&self, t: f64, x: &ClosedLoopState, dt: f64, n: &NoiseSample, held: &Torques) -> ClosedLoopState {
+    fn derivative(
+        &self,
+        inp: &Inputs,
+        x: &ClosedLoopState,
+        n: &NoiseSample,
+        held: &Torques,
+    ) -> ClosedLoopState {
+        let plant = plant_of(x);
+        let trig = JointTrig::of(&plant);
+        let w = frame_rates_with(&plant, &trig, &inp.base.omega);
+        let mut dx = ClosedLoopState::zeros();
+        let u = if self.sampled {
+            *held
+        } else {
+            let m = self.measure(x, &plant, &w, &inp.base, n);
+            let xc = xc_of(x);
+            dx.fixed_rows_mut::<4>(XC).copy_from(&self.c.state_derivative(&xc, &m, &inp.cmd));
+            self.exp.hardware.motor_limit.apply(self.c.output(&xc, &m, &inp.cmd))
+        };
+        self.plant_derivative(dx, inp, x, &plant, &trig, &w, &u).0
+    }
+
+    /// One RK4 step from `x` at the grid time of `k1` (its derivative there), with the inputs at
+    /// the midpoint and the end.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn rk4(
+        &self,
+        x: &ClosedLoopState,
+        dt: f64,
+        k1: &ClosedLoopState,
+        mid: &Inputs,
+        end: &Inputs,
+        n: &NoiseSample,
+        held: &Torques,
+    ) -> ClosedLoopState {
         let h2 = 0.5 * dt;
-        let k1 = self.derivative(t, x, n, held);
-        let k2 = self.derivative(t + h2, &(x + k1 * h2), n, held);
-        let k3 = self.derivative(t + h2, &(x + k2 * h2), n, held);
-        let k4 = self.derivative(t + dt, &(x + k3 * dt), n, held);
+        let k2 = self.derivative(mid, &(x + k1 * h2), n, held);
+        let k3 = self.derivative(mid, &(x + k2 * h2), n, held);
+        let k4 = self.derivative(end, &(x + k3 * dt), n, held);
         x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
     }
 }
@@ -390,6 +511,10 @@ struct Meter<'a> {
     now: f64,
     saturated: u64,
     peak_torque: [f64; 2],
+    /// The certificate's design model has valid parameters (checked once).
+    model_valid: bool,
+    /// The last design theta and its `(sin, cos)` where the design model is defined there.
+    design_theta: (f64, Option<(f64, f64)>),
 }
 
 /// One recorded instant.
@@ -420,25 +545,31 @@ impl<'a> Meter<'a> {
             now: 0.0,
             saturated: 0,
             peak_torque: [0.0; 2],
+            model_valid: exp
+                .certificate
+                .as_ref()
+                .is_some_and(|c| crate::lpv::check_params(&c.model.params).is_ok()),
+            design_theta: (f64::NAN, None),
         }
     }
 
-    /// Measures the instant t with state x, measurement m, raw controller torque `raw` and applied
-    /// motor torque `u`.
+    /// Measures the grid instant of `inp` with state x, the point's evaluation `pt`, the schedule
+    /// the controller used (if any), raw controller torque `raw` and applied motor torque `u`.
+    #[allow(clippy::too_many_arguments)]
     fn push(
         &mut self,
-        lp: &Loop<'_>,
-        t: f64,
+        inp: &Inputs,
         x: &ClosedLoopState,
-        m: &Measurement,
+        pt: &Point,
+        schedule: Option<Schedule>,
         raw: &Torques,
         u: &Torques,
-    ) -> Result<Sample> {
+    ) -> Sample {
+        let t = inp.t;
         self.now = t;
-        let base = self.exp.scenario.base.sample(t);
-        let (cmd, cmd_dot) = self.exp.command.at(t);
+        let (cmd, cmd_dot) = (inp.cmd, inp.cmd_dot);
         let plant = plant_of(x);
-        let w = frame_rates(&plant, &base.omega);
+        let w = &pt.w;
         let e = [cmd.omega_ey - w.omega_e.y, cmd.omega_ez - w.omega_e.z];
         self.pitch.push(t, e[0]);
         self.yaw.push(t, e[1]);
@@ -450,7 +581,7 @@ impl<'a> Meter<'a> {
         if xrx > self.max_xrx.0 {
             self.max_xrx = (xrx, t);
         }
-        if let Some(sch) = lp.c.schedule(m) {
+        if let Some(sch) = schedule {
             self.checked += 1;
             if sch.clamped {
                 self.clamped += 1;
@@ -463,8 +594,7 @@ impl<'a> Meter<'a> {
         self.peak_torque[1] = self.peak_torque[1].max(u.azimuth.abs());
 
         if let Some(cert) = &self.exp.certificate {
-            let tau = lp.joint_torque(u, t);
-            if self.disturbance(cert, &plant, &base, &tau, u, &xt, &cmd_dot).is_none() {
+            if self.disturbance(cert, &plant, inp, pt, u, &xt, &cmd_dot).is_none() {
                 self.undefined += 1;
                 for acc in [&mut self.w_base, &mut self.w_coulomb, &mut self.w_cable, &mut self.w_physical] {
                     acc.gap();
@@ -472,7 +602,16 @@ impl<'a> Meter<'a> {
                 self.w_residual.gap();
             }
         }
-        Ok(Sample { e, cmd, u: *u, xrx })
+        Sample { e, cmd, u: *u, xrx }
+    }
+
+    /// `(sin, cos)` of the design model's theta, remembered: a fixed-theta design's is constant.
+    #[inline]
+    fn design_trig(&mut self, theta: f64) -> Option<(f64, f64)> {
+        if self.design_theta.0.to_bits() != theta.to_bits() {
+            self.design_theta = (theta, crate::lpv::theta_defined(theta));
+        }
+        self.design_theta.1
     }
 
     /// Adds the instant's disturbance to the energies; `None` where the design model is not defined.
@@ -481,27 +620,37 @@ impl<'a> Meter<'a> {
         &mut self,
         cert: &Certificate,
         plant: &JointState,
-        base: &BaseSample,
-        tau: &Torques,
+        inp: &Inputs,
+        pt: &Point,
         u: &Torques,
         xt: &Vector4<f64>,
         cmd_dot: &RateCommand,
     ) -> Option<()> {
+        if !self.model_valid {
+            return None;
+        }
         let t = self.now;
-        let s = &self.exp.scenario;
-        let w = frame_rates(plant, &base.omega);
-        let ([psi_dd, theta_dd], losses) = s.gimbal.accelerations(plant, base, tau);
-        let (st, ct) = plant[THETA].sin_cos();
+        let base = &inp.base;
+        let w = &pt.w;
+        let ([psi_dd, theta_dd], losses) = pt.acc;
+        let (st, ct) = (pt.trig.sin_theta, pt.trig.cos_theta);
+        let (sp, cp) = (pt.trig.sin_psi, pt.trig.cos_psi);
         // channel factor of a joint torque in the design model's w: the azimuth joint torque
         // reaches omega_ez as cos(theta)/Jbar, the Paper form's G has 1/Jbar
         let az_gain = match cert.model.form {
             LpvForm::Paper => ct,
             LpvForm::Derived => 1.0,
         };
-        let pt = SchedulingPoint::from_base(plant[PSI], plant[THETA], &base.omega);
-        let (sp, cp) = plant[PSI].sin_cos();
+        // the scheduling point of eqs 53-54 is the frame rates' (omega_ax, omega_ay)
+        let spt = SchedulingPoint::new(w.omega_a.x, w.omega_a.y, plant[THETA]);
         let w_ax_dot_base = cp * base.omega_dot.x + sp * base.omega_dot.y;
-        let wb = cert.model.base_disturbance(&pt, base.omega.z, w_ax_dot_base).ok()?;
+        // the checks of LpvModel::base_disturbance and ::a, without the error messages; the
+        // parameters were checked once (Meter::new)
+        let finite = [spt.omega_ax, spt.omega_ay, base.omega.z, w_ax_dot_base].iter().all(|v| v.is_finite());
+        if !finite || !(plant[THETA].is_finite() && ct >= crate::lpv::MIN_COS_THETA) {
+            return None;
+        }
+        let wb = cert.model.base_disturbance_sc(&spt, st, ct, base.omega.z, w_ax_dot_base);
         let wc = [losses.coulomb[0], az_gain * losses.coulomb[1]];
         let wk = [losses.cable[0], az_gain * losses.cable[1]];
 
@@ -509,13 +658,14 @@ impl<'a> Meter<'a> {
         // model at the run's scheduling point clamped onto the design box
         let [ax, ay, th] = cert.bounds.sides();
         let dp = SchedulingPoint::new(
-            pt.omega_ax.clamp(ax.0, ax.1),
-            pt.omega_ay.clamp(ay.0, ay.1),
-            pt.theta.clamp(th.0, th.1),
+            spt.omega_ax.clamp(ax.0, ax.1),
+            spt.omega_ay.clamp(ay.0, ay.1),
+            spt.theta.clamp(th.0, th.1),
         );
-        let a = cert.model.a(&dp).ok()?;
-        let b = cert.model.b(dp.theta).ok()?;
-        let g = cert.model.g(dp.theta).ok()?;
+        let (ds, dc) = self.design_trig(dp.theta)?;
+        let a = cert.model.a_sc(&dp, ds, dc);
+        let b = cert.model.b_sc(ds, dc);
+        let g = b;
         let (w_ax, w_ay, w_az) = (w.omega_a.x, w.omega_a.y, w.omega_a.z);
         let (p_dot, q_dot, r_dot) = (base.omega_dot.x, base.omega_dot.y, base.omega_dot.z);
         let (psi_dot, theta_dot) = (plant[PSI_DOT], plant[THETA_DOT]);
@@ -567,14 +717,8 @@ impl<'a> Meter<'a> {
     }
 }
 
-fn record(
-    tr: &mut ClosedLoopTrajectory,
-    t: f64,
-    x: &ClosedLoopState,
-    omega_b: &nalgebra::Vector3<f64>,
-    s: &Sample,
-) {
-    tr.plant.push(t, &plant_of(x), omega_b);
+fn record(tr: &mut ClosedLoopTrajectory, t: f64, x: &ClosedLoopState, w: &FrameRates, s: &Sample) {
+    tr.plant.push_rates(t, &plant_of(x), w);
     tr.e_y.push(s.e[0]);
     tr.e_z.push(s.e[1]);
     tr.cmd_y.push(s.cmd.omega_ey);
@@ -725,36 +869,54 @@ pub fn run_experiment(exp: &Experiment, c: &dyn Controller) -> Result<ClosedLoop
     let mut ns = noise.draw();
     let mut held = Torques::default();
     let mut raw = Torques::default();
-    // the controller's view and torque at step boundary k (sampled runs update at sample instants)
-    let observe =
-        |k: u64, x: &mut ClosedLoopState, ns: &NoiseSample, held: &mut Torques, raw: &mut Torques| {
-            let t = k as f64 * dt;
-            let base = exp.scenario.base.sample(t);
-            let (cmd, _) = exp.command.at(t);
-            let m = lp.measure(x, &base, ns);
-            if sampled {
-                if k.is_multiple_of(per_sample) {
-                    let (u, next) = sampled_update(c, &xc_of(x), &m, &cmd, ts);
-                    *raw = u;
-                    *held = exp.hardware.motor_limit.apply(u);
-                    x.fixed_rows_mut::<4>(XC).copy_from(&next);
-                }
-            } else {
-                *raw = lp.controller_torque(x, &m, &cmd);
-                *held = exp.hardware.motor_limit.apply(*raw);
+    // The loop at grid instant k: the sensors, the controller's torque (sampled runs update at
+    // sample instants), and the full derivative there, which is RK4's first stage of step k and
+    // what the meter reads (nothing is evaluated twice).
+    let observe = |k: u64,
+                   inp: &Inputs,
+                   x: &mut ClosedLoopState,
+                   ns: &NoiseSample,
+                   held: &mut Torques,
+                   raw: &mut Torques|
+     -> (Point, Option<Schedule>) {
+        let plant = plant_of(x);
+        let trig = JointTrig::of(&plant);
+        let w = frame_rates_with(&plant, &trig, &inp.base.omega);
+        let m = lp.measure(x, &plant, &w, &inp.base, ns);
+        let mut dx = ClosedLoopState::zeros();
+        let schedule = if sampled {
+            if k.is_multiple_of(per_sample) {
+                let (u, next) = sampled_update(c, &xc_of(x), &m, &inp.cmd, ts);
+                *raw = u;
+                *held = exp.hardware.motor_limit.apply(u);
+                x.fixed_rows_mut::<4>(XC).copy_from(&next);
             }
-            (m, base)
+            c.schedule(&m)
+        } else {
+            let xc = xc_of(x);
+            let (u, schedule) = c.output_scheduled(&xc, &m, &inp.cmd);
+            *raw = u;
+            *held = exp.hardware.motor_limit.apply(u);
+            dx.fixed_rows_mut::<4>(XC).copy_from(&c.state_derivative(&xc, &m, &inp.cmd));
+            schedule
         };
+        let (dx, acc) = lp.plant_derivative(dx, inp, x, &plant, &trig, &w, held);
+        (Point { trig, w, acc, dx }, schedule)
+    };
 
-    let (m, base) = observe(0, &mut x, &ns, &mut held, &mut raw);
+    let plan = InputPlan::new(exp);
+    let mut now = Inputs::at(exp, &plan, 0.0);
+    let (mut pt, schedule) = observe(0, &now, &mut x, &ns, &mut held, &mut raw);
     // in a sampled run the state just advanced to xc[1]; the measured instant is t = 0 with xc[0]
-    let s = meter.push(&lp, 0.0, &x, &m, &raw, &held)?;
-    record(&mut traj, 0.0, &x, &base.omega, &s);
+    let s = meter.push(&now, &x, &pt, schedule, &raw, &held);
+    record(&mut traj, 0.0, &x, &pt.w, &s);
     let mut countdown = every;
     for k in 0..n_steps {
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
-        let next = lp.rk4(t0, &x, dt, &ns, &held);
+        let mid = Inputs::at(exp, &plan, t0 + 0.5 * dt);
+        let end = Inputs::at(exp, &plan, t0 + dt);
+        let next = lp.rk4(&x, dt, &pt.dx, &mid, &end, &ns, &held);
         if !in_range(&next) {
             return Err(diverged(exp, c, t0, &x, t1, &next));
         }
@@ -762,11 +924,13 @@ pub fn run_experiment(exp: &Experiment, c: &dyn Controller) -> Result<ClosedLoop
         if !sampled || (k + 1).is_multiple_of(per_sample) {
             ns = noise.draw();
         }
-        let (m, base) = observe(k + 1, &mut x, &ns, &mut held, &mut raw);
-        let s = meter.push(&lp, t1, &x, &m, &raw, &held)?;
+        now = end.or_at(exp, &plan, t1);
+        let schedule;
+        (pt, schedule) = observe(k + 1, &now, &mut x, &ns, &mut held, &mut raw);
+        let s = meter.push(&now, &x, &pt, schedule, &raw, &held);
         countdown -= 1;
         if countdown == 0 || k + 1 == n_steps {
-            record(&mut traj, t1, &x, &base.omega, &s);
+            record(&mut traj, t1, &x, &pt.w, &s);
             countdown = every;
         }
     }

@@ -1,7 +1,7 @@
 //! A recorded trajectory, held as columns, and its CSV form.
 
 use crate::error::Result;
-use crate::model::{JointState, PSI, PSI_DOT, THETA, THETA_DOT, frame_rates};
+use crate::model::{FrameRates, JointState, PSI, PSI_DOT, THETA, THETA_DOT, frame_rates};
 use nalgebra::Vector3;
 use std::io::Write;
 use std::path::Path;
@@ -63,7 +63,12 @@ impl Trajectory {
     /// Appends the row for state `x` at time `t` with base rate `omega_b` (rad/s).
     #[inline]
     pub fn push(&mut self, t: f64, x: &JointState, omega_b: &Vector3<f64>) {
-        let w = frame_rates(x, omega_b);
+        self.push_rates(t, x, &frame_rates(x, omega_b));
+    }
+
+    /// Appends the row for state `x` at time `t` with its frame rates `w` already computed.
+    #[inline]
+    pub fn push_rates(&mut self, t: f64, x: &JointState, w: &FrameRates) {
         self.t.push(t);
         self.psi.push(x[PSI]);
         self.theta.push(x[THETA]);
@@ -141,7 +146,6 @@ impl Trajectory {
     }
 }
 
-/// `v` rounded to 12 significant digits: grid times like `3 * 1e-3` print as `0.003`.
 /// Writes a header and one line per row of `cols` (equal lengths, the first one the time, rounded
 /// as [`round_significant`]), numbers as [`push_number`]: the format of every trajectory CSV.
 pub(crate) fn write_columns_csv(w: &mut dyn Write, header: &[&str], cols: &[&[f64]]) -> std::io::Result<()> {
@@ -161,18 +165,12 @@ pub(crate) fn write_columns_csv(w: &mut dyn Write, header: &[&str], cols: &[&[f6
     Ok(())
 }
 
-pub(crate) fn round_significant(v: f64) -> f64 {
-    if v == 0.0 || !v.is_finite() {
-        return v;
-    }
-    format!("{v:.11e}").parse().unwrap_or(v)
-}
+pub(crate) use crate::float::round_significant;
 
+/// Appends `v` in the trajectory CSV's format ([`crate::float::CSV`]).
+#[inline]
 pub(crate) fn push_number(out: &mut String, v: f64) {
-    use std::fmt::Write as _;
-    let a = v.abs();
-    // Plain decimals where they are short, exponent notation for the very small and very large.
-    let _ = if a == 0.0 || (1e-4..1e15).contains(&a) { write!(out, "{v}") } else { write!(out, "{v:e}") };
+    crate::float::push(out, v, crate::float::CSV);
 }
 
 #[cfg(test)]

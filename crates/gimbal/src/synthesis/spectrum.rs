@@ -10,7 +10,7 @@
 
 use super::spec::Scheduling;
 use crate::error::{Error, Result};
-use crate::lpv::{LpvModel, Polytope, SchedulingPoint, paper_weights};
+use crate::lpv::{LpvModel, Polytope, SchedulingPoint, Weights, paper_weights};
 use nalgebra::{DMatrix, Matrix4, Matrix4x2};
 use serde::{Deserialize, Serialize};
 
@@ -68,10 +68,10 @@ fn to_k(k: &DMatrix<f64>) -> Result<nalgebra::Matrix2x4<f64>> {
 }
 
 /// The scheduling weights of a point for a rule.
-pub fn weights(poly: &Polytope, scheduling: Scheduling, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+pub fn weights(poly: &Polytope, scheduling: Scheduling, pt: &SchedulingPoint) -> Result<Weights> {
     match scheduling {
         Scheduling::Exact => poly.convex_weights(pt),
-        Scheduling::Paper => Ok(paper_weights(pt.omega_ax, pt.omega_ay).to_vec()),
+        Scheduling::Paper => Ok(paper_weights(pt.omega_ax, pt.omega_ay).into()),
     }
 }
 

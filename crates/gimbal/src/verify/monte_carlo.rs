@@ -31,7 +31,7 @@ use super::rng::{Rng, run_seed};
 use super::target::Target;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
-use crate::model::{BaseSample, Effects, Gimbal, JointState, Torques, rk4_step};
+use crate::model::{BaseSample, Effects, Gimbal, JointState, JointTrig, Torques, rk4_step};
 use nalgebra::{Matrix2x4, Matrix4, SVector, Vector2, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -281,16 +281,21 @@ impl Prepared {
                 energy_total += wk.norm_squared() * dt;
             }
             let mut f = |_t: f64, y: &SVector<f64, 6>| -> SVector<f64, 6> {
-                let (st, ct) = y[1].sin_cos();
-                let _ = st;
+                let joint = JointState::new(y[0], y[1], y[2], y[3]);
+                // the joint angles' sines and cosines once per stage, shared with the model
+                let trig = JointTrig::of(&joint);
+                let ct = trig.cos_theta;
                 let w_ey = y[3];
                 let w_ez = ct * y[2];
                 let x = Vector4::new(y[4], w_ey, y[5], w_ez);
                 let u = self.gain_at(y[1]) * x;
                 let tau = u + self.injected(&wk, ct);
-                let joint = JointState::new(y[0], y[1], y[2], y[3]);
-                let d =
-                    self.gimbal.derivative(&joint, &still, &Torques { elevation: tau[0], azimuth: tau[1] });
+                let d = self.gimbal.derivative_with(
+                    &joint,
+                    &trig,
+                    &still,
+                    &Torques { elevation: tau[0], azimuth: tau[1] },
+                );
                 SVector::<f64, 6>::from([d[0], d[1], d[2], d[3], w_ey, w_ez])
             };
             y = rk4_step(&mut f, k as f64 * dt, &y, dt);

@@ -2,7 +2,7 @@
 //! certificate that is supposed to prove it.
 
 use crate::error::{Error, Result};
-use crate::lpv::{LpvModel, Polytope, SchedulingPoint, paper_weights};
+use crate::lpv::{LpvModel, Polytope, SchedulingPoint, Weights, paper_weights};
 use nalgebra::{Matrix2, Matrix2x4, Matrix4, Matrix4x2};
 
 /// How the gain is blended from the vertex gains.
@@ -49,10 +49,10 @@ pub struct Target {
 
 impl Target {
     /// The blending weights at a point (clamped onto the box for the exact rule).
-    pub fn weights(&self, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+    pub fn weights(&self, pt: &SchedulingPoint) -> Result<Weights> {
         match self.blend {
             Blend::Exact => self.polytope.convex_weights_clamped(pt),
-            Blend::Paper => Ok(paper_weights(pt.omega_ax, pt.omega_ay).to_vec()),
+            Blend::Paper => Ok(paper_weights(pt.omega_ax, pt.omega_ay).into()),
         }
     }
 
