@@ -484,10 +484,10 @@ pub struct Weights {
 impl Weights {
     /// Weights from a slice of at most [`MAX_VERTICES`] values (the rest is dropped).
     pub fn from_slice(w: &[f64]) -> Self {
-        let mut out = Weights::default();
-        out.len = w.len().min(MAX_VERTICES);
-        out.values[..out.len].copy_from_slice(&w[..out.len]);
-        out
+        let len = w.len().min(MAX_VERTICES);
+        let mut values = [0.0; MAX_VERTICES];
+        values[..len].copy_from_slice(&w[..len]);
+        Weights { values, len }
     }
 }
 

@@ -593,14 +593,14 @@ impl<'a> Meter<'a> {
         self.peak_torque[0] = self.peak_torque[0].max(u.elevation.abs());
         self.peak_torque[1] = self.peak_torque[1].max(u.azimuth.abs());
 
-        if let Some(cert) = &self.exp.certificate {
-            if self.disturbance(cert, &plant, inp, pt, u, &xt, &cmd_dot).is_none() {
-                self.undefined += 1;
-                for acc in [&mut self.w_base, &mut self.w_coulomb, &mut self.w_cable, &mut self.w_physical] {
-                    acc.gap();
-                }
-                self.w_residual.gap();
+        if let Some(cert) = &self.exp.certificate
+            && self.disturbance(cert, &plant, inp, pt, u, &xt, &cmd_dot).is_none()
+        {
+            self.undefined += 1;
+            for acc in [&mut self.w_base, &mut self.w_coulomb, &mut self.w_cable, &mut self.w_physical] {
+                acc.gap();
             }
+            self.w_residual.gap();
         }
         Sample { e, cmd, u: *u, xrx }
     }
@@ -647,7 +647,7 @@ impl<'a> Meter<'a> {
         // the checks of LpvModel::base_disturbance and ::a, without the error messages; the
         // parameters were checked once (Meter::new)
         let finite = [spt.omega_ax, spt.omega_ay, base.omega.z, w_ax_dot_base].iter().all(|v| v.is_finite());
-        if !finite || !(plant[THETA].is_finite() && ct >= crate::lpv::MIN_COS_THETA) {
+        if !(finite && plant[THETA].is_finite() && ct >= crate::lpv::MIN_COS_THETA) {
             return None;
         }
         let wb = cert.model.base_disturbance_sc(&spt, st, ct, base.omega.z, w_ax_dot_base);
