@@ -22,6 +22,19 @@ pub fn build_controller(flags: &ControllerFlags, file: &ControllerRequest) -> Re
     let kind = flags.kind.or(file.kind).ok_or_else(|| {
         Error::input(None, "controller", "no controller given: use --controller pi|pi-matched|ftb")
     })?;
+    if kind == ControllerKind::Pi {
+        // The paper's PI has no design and no scheduling: these flags would be silently ignored.
+        if flags.design.is_some() {
+            return Err(Error::input(
+                None,
+                "--design",
+                "does not apply to --controller pi (the PI of eq 55 uses no design; use pi-matched or ftb)",
+            ));
+        }
+        if flags.weights.is_some() {
+            return Err(Error::input(None, "--weights", "does not apply to --controller pi (no scheduling)"));
+        }
+    }
     let ftb = match flags.design.as_ref().or(file.design.as_ref()) {
         // A design file is loaded with its certificate re-verified against its own vertices.
         Some(d) => {

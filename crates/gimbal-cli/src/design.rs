@@ -1,6 +1,5 @@
 //! `gimbal design`: FTB state-feedback synthesis (paper sec. 3), printed and written as JSON.
 
-use crate::output;
 use gimbal::config::design::{DesignSetup, load_design};
 use gimbal::error::Result;
 use gimbal::synthesis::spec::{Mode, paper_gains};
@@ -34,14 +33,20 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    if let Some(c) = &args.config {
+        gimbal::io::note_input(c);
+    }
     if let Some(out) = &args.out {
-        let inputs: Vec<&std::path::Path> = args.config.iter().map(|p| p.as_path()).collect();
-        output::prepare_file(out, &inputs)?;
+        gimbal::io::prepare_output_file(out)?;
     }
     let setup = match &args.config {
         Some(path) => load_design(path)?,
         None => DesignSetup::paper(),
     };
+    if let Some(out) = &args.out {
+        // again, now that the gimbal file the config names is read too
+        gimbal::io::check_output_file(out)?;
+    }
     let d = design(&setup)?;
     let json = d.to_json()?;
     let mut text = report(&setup, &d);

@@ -8,7 +8,6 @@
 mod closed_loop;
 mod design;
 mod merge;
-mod output;
 mod reproduce;
 mod simulate;
 mod sweep;
@@ -74,6 +73,16 @@ fn main() -> ExitCode {
             exit_code(e.exit_code())
         }
     }
+}
+
+/// `--threads`, capped at the available parallelism (with a note on stderr when capped).
+fn threads(requested: Option<usize>) -> gimbal::error::Result<Option<usize>> {
+    let Some(n) = requested else { return Ok(None) };
+    let (n, note) = gimbal::limits::cap_threads("--threads", n)?;
+    if let Some(note) = note {
+        eprintln!("note: {note}");
+    }
+    Ok(Some(n))
 }
 
 fn exit_code(code: i32) -> ExitCode {

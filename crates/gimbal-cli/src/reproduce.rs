@@ -31,10 +31,11 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
+    let threads = crate::threads(args.threads)?;
     gimbal::io::check_output_dir(&args.out)?;
     let mut opts = Options::default();
-    if let Some(n) = args.threads {
-        opts.threads = n.max(1);
+    if let Some(n) = threads {
+        opts.threads = n;
     }
     opts.sensitivity = !args.no_sensitivity;
     opts.csv_dir = Some(args.out.clone());

@@ -1,13 +1,12 @@
 //! `gimbal simulate`: an open-loop run of the full nonlinear model, written as CSV.
 
 use crate::closed_loop::{self, ControllerFlags, build_controller};
-use crate::output;
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest, experiment_from, is_closed_loop};
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
 use gimbal::control::{Sampling, WeightRule};
-use gimbal::error::Result;
+use gimbal::error::{Error, Result};
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
 use gimbal::sim::{Trajectory, simulate};
 use std::io::Write;
@@ -54,11 +53,22 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    // Inputs first, so that no output can land on one of them (gimbal::io's rule).
+    gimbal::io::note_input(&args.scenario);
+    if let Some(d) = &args.design {
+        gimbal::io::note_input(d);
+    }
+    let mut outputs = vec![("--out", args.out.as_path())];
+    if let Some(m) = &args.metrics {
+        outputs.push(("--metrics", m.as_path()));
+    }
+    gimbal::io::check_distinct(&outputs)?;
     if let Some(experiment) = closed_loop_experiment(&args)? {
         return run_closed_loop(&args, experiment);
     }
-    output::prepare_file(&args.out, &[&args.scenario])?;
     let scenario = load_scenario(&args.scenario)?;
+    refuse_closed_loop_flags(&args)?;
+    gimbal::io::prepare_output_file(&args.out)?;
     let started = Instant::now();
     let traj = simulate(&scenario)?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -79,6 +89,28 @@ pub fn run(args: Args) -> Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// An open-loop run has no controller: the flags that configure one, or its metrics, do not apply.
+fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
+    let given = [
+        ("--metrics", args.metrics.is_some()),
+        ("--design", args.design.is_some()),
+        ("--weights", args.weights.is_some()),
+        ("--sample-rate-hz", args.sample_rate_hz.is_some()),
+    ];
+    match given.iter().find(|(_, g)| *g) {
+        Some((flag, _)) => Err(Error::input(
+            None,
+            *flag,
+            format!(
+                "does not apply to an open-loop run ({} has no [command], [controller] or [sensors] and no \
+                 --controller was given)",
+                args.scenario.display()
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 /// The closed-loop experiment the arguments ask for, if any: a built-in name, or a scenario file
@@ -104,12 +136,6 @@ fn closed_loop_experiment(args: &Args) -> Result<Option<(Experiment, ControllerR
 }
 
 fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerRequest)) -> Result<()> {
-    let inputs: Vec<&std::path::Path> =
-        [Some(args.scenario.as_path()), args.design.as_deref()].into_iter().flatten().collect();
-    output::prepare_file(&args.out, &inputs)?;
-    if let Some(m) = &args.metrics {
-        output::prepare_file(m, &inputs)?;
-    }
     if let Some(rate) = args.sample_rate_hz {
         exp.sampling = Sampling::Sampled { rate_hz: rate };
     }
@@ -122,5 +148,10 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
             .map(|w| if w == "paper" { WeightRule::Paper } else { WeightRule::Exact }),
     };
     let controller = build_controller(&flags, &request)?;
+    // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
+    gimbal::io::prepare_output_file(&args.out)?;
+    if let Some(m) = &args.metrics {
+        gimbal::io::prepare_output_file(m)?;
+    }
     closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref())
 }

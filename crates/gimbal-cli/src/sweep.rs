@@ -38,17 +38,19 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    let threads = crate::threads(args.threads)?;
     let shard = match &args.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
+    gimbal::io::note_input(&args.config);
     gimbal::io::check_output_dir(&args.out)?;
     let sweep = load_sweep(&args.config)?;
     let started = std::time::Instant::now();
     let work = || run_sweep(&sweep, shard, &args.out, Some("points"));
-    let output = match args.threads {
+    let output = match threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
+            .num_threads(n)
             .build()
             .map_err(|e| Error::input(None, "--threads", e.to_string()))?
             .install(work)?,

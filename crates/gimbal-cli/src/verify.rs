@@ -79,6 +79,11 @@ pub struct Args {
     only: Option<usize>,
 }
 
+/// The most Monte-Carlo runs one verification may ask for.
+pub const MAX_RUNS: usize = 10_000_000;
+/// The most grid points per side of the scheduling box (and of the theta range).
+pub const MAX_GRID: usize = 1001;
+
 /// One line about a summary.
 pub fn describe(s: &Summary) -> String {
     format!(
@@ -108,15 +113,22 @@ pub fn verdict(s: &Summary) -> Result<()> {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    let threads = crate::threads(args.threads)?;
     let shard = match &args.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
-    if args.runs > 10_000_000 {
-        return Err(Error::input(None, "--runs", format!("at most 10000000 runs, got {}", args.runs)));
+    if args.runs == 0 || args.runs > MAX_RUNS {
+        return Err(Error::input(None, "--runs", format!("must be in 1..={MAX_RUNS}, got {}", args.runs)));
     }
-    if args.grid == 0 || args.grid > 1001 || args.theta_grid == 0 || args.theta_grid > 1001 {
-        return Err(Error::input(None, "--grid", "grid sizes must be in 1..=1001"));
+    for (flag, n) in [("--grid", args.grid), ("--theta-grid", args.theta_grid)] {
+        if n == 0 || n > MAX_GRID {
+            return Err(Error::input(
+                None,
+                flag,
+                format!("must be in 1..={MAX_GRID} points per side, got {n}"),
+            ));
+        }
     }
     let kinds = args
         .kinds
@@ -131,6 +143,7 @@ pub fn run(args: Args) -> Result<()> {
             })
         })
         .collect::<Result<Vec<_>>>()?;
+    gimbal::io::note_input(&args.design);
     if args.only.is_none() {
         gimbal::io::check_output_dir(&args.out)?;
     }
@@ -166,9 +179,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     let started = std::time::Instant::now();
     let work = || run_verify(&target, &settings, shard, &args.out, Some("runs"));
-    let output = match args.threads {
+    let output = match threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
+            .num_threads(n)
             .build()
             .map_err(|e| Error::input(None, "--threads", e.to_string()))?
             .install(work)?,

@@ -355,3 +355,300 @@ fn unwritable_output_directories_are_refused() {
     left.sort();
     assert_eq!(left, vec![std::ffi::OsString::from("a-file"), "paper.json".into()], "outputs left behind");
 }
+
+/// A snapshot of every file under `dir`: (path, file type, bytes) with links not followed.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut entries: Vec<_> = fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    entries.sort();
+    for p in entries {
+        let ft = fs::symlink_metadata(&p).unwrap().file_type();
+        if ft.is_dir() {
+            out.push((p.clone(), "dir".into(), Vec::new()));
+            out.extend(snapshot(&p));
+        } else if ft.is_file() {
+            out.push((p.clone(), "file".into(), fs::read(&p).unwrap()));
+        } else if ft.is_symlink() {
+            out.push((
+                p.clone(),
+                "link".into(),
+                fs::read_link(&p).unwrap().into_os_string().into_encoded_bytes(),
+            ));
+        } else {
+            out.push((p.clone(), format!("{ft:?}"), Vec::new()));
+        }
+    }
+    out
+}
+
+/// Output safety (the rule in `gimbal::io`), for every command that writes: outputs that are a
+/// FIFO, a device, a directory or a symbolic link, or that are an input of the same run (named
+/// directly, through another file, or by a hard link), and two outputs on one path, are refused
+/// before any work with exit 1 and one line naming the path; every file is unchanged afterwards.
+/// Also the flags that do not apply to a run.
+#[cfg(unix)]
+#[test]
+fn outputs_never_destroy_inputs_or_special_files() {
+    use std::os::unix::fs::symlink;
+    let dir = scratch("output-safety");
+    let w = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    // inputs
+    for f in [
+        "open-loop.toml",
+        "closed-loop.toml",
+        "custom-gimbal.toml",
+        "gimbal-custom.toml",
+        "design-paper.toml",
+    ] {
+        fs::copy(workspace().join("examples").join(f), dir.join(f)).unwrap();
+    }
+    fs::write(
+        dir.join("design-custom.toml"),
+        fs::read_to_string(dir.join("design-paper.toml"))
+            .unwrap()
+            .replace("gimbal = \"paper\"", "gimbal = \"gimbal-custom.toml\""),
+    )
+    .unwrap();
+    let o = gimbal(&["design", "--out", &w("paper.json")]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    fs::hard_link(dir.join("open-loop.toml"), dir.join("hard-link.toml")).unwrap();
+    // special outputs
+    let fifo = w("a-fifo");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    fs::write(dir.join("link-target.csv"), "keep me").unwrap();
+    symlink(dir.join("link-target.csv"), dir.join("link.csv")).unwrap();
+    symlink(dir.join("nowhere.csv"), dir.join("dangling.csv")).unwrap();
+    fs::create_dir(dir.join("a-dir")).unwrap();
+    let before = snapshot(&dir);
+    let dev_null_was_device = {
+        use std::os::unix::fs::FileTypeExt;
+        fs::symlink_metadata("/dev/null").unwrap().file_type().is_char_device()
+    };
+
+    let open = w("open-loop.toml");
+    let closed = w("closed-loop.toml");
+    let custom = w("custom-gimbal.toml");
+    let paper_json = w("paper.json");
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        // special files as --out
+        (vec!["simulate", "--scenario", &open, "--out", &fifo].map_s(), vec!["a-fifo", "FIFO"]),
+        (vec!["simulate", "--scenario", &open, "--out", "/dev/null"].map_s(), vec!["/dev/null", "device"]),
+        (vec!["simulate", "--scenario", &open, "--out", &w("a-dir")].map_s(), vec!["a-dir", "directory"]),
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("link.csv")].map_s(),
+            vec!["link.csv", "symbolic link"],
+        ),
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("dangling.csv")].map_s(),
+            vec!["dangling.csv", "symbolic link"],
+        ),
+        (vec!["design", "--out", &fifo].map_s(), vec!["a-fifo", "FIFO"]),
+        (vec!["design", "--out", "/dev/null"].map_s(), vec!["/dev/null", "device"]),
+        (vec!["design", "--out", &w("link.csv")].map_s(), vec!["link.csv", "symbolic link"]),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                "paper-pitch",
+                "--controller",
+                "pi",
+                "--out",
+                &w("x.csv"),
+                "--metrics",
+                &fifo,
+            ]
+            .map_s(),
+            vec!["a-fifo", "FIFO"],
+        ),
+        (vec!["verify", "--design", &paper_json, "--out", &fifo, "--runs", "1"].map_s(), vec!["a-fifo"]),
+        (vec!["sweep", "--config", &w("open-loop.toml"), "--out", "/dev/null"].map_s(), vec!["/dev/null"]),
+        (vec!["reproduce", "--out", &w("link.csv")].map_s(), vec!["link.csv"]),
+        // an input as --out: named directly, through ./, through a hard link, through another file
+        (vec!["simulate", "--scenario", &open, "--out", &open].map_s(), vec!["open-loop.toml", "input"]),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                &open,
+                "--out",
+                &format!("{}/./a-dir/../open-loop.toml", dir.display()),
+            ]
+            .map_s(),
+            vec!["open-loop.toml", "input"],
+        ),
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("hard-link.toml")].map_s(),
+            vec!["hard-link.toml", "input"],
+        ),
+        (
+            vec!["simulate", "--scenario", &custom, "--out", &w("gimbal-custom.toml")].map_s(),
+            vec!["gimbal-custom.toml", "input"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                &closed,
+                "--controller",
+                "ftb",
+                "--design",
+                &paper_json,
+                "--out",
+                &paper_json,
+            ]
+            .map_s(),
+            vec!["paper.json", "input"],
+        ),
+        (
+            vec!["simulate", "--scenario", &closed, "--out", &w("x.csv"), "--metrics", &closed].map_s(),
+            vec!["closed-loop.toml", "input"],
+        ),
+        (
+            vec!["design", "--config", &w("design-paper.toml"), "--out", &w("design-paper.toml")].map_s(),
+            vec!["design-paper.toml", "input"],
+        ),
+        (
+            vec!["design", "--config", &w("design-custom.toml"), "--out", &w("gimbal-custom.toml")].map_s(),
+            vec!["gimbal-custom.toml", "input"],
+        ),
+        // two outputs on one path
+        (
+            vec!["simulate", "--scenario", &closed, "--out", &w("x.csv"), "--metrics", &w("a-dir/../x.csv")]
+                .map_s(),
+            vec!["--metrics", "--out", "share a path"],
+        ),
+        // flags that do not apply
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("x.csv"), "--metrics", &w("m.json")].map_s(),
+            vec!["error: --metrics: ", "open-loop"],
+        ),
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("x.csv"), "--design", &paper_json].map_s(),
+            vec!["error: --design: ", "open-loop"],
+        ),
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("x.csv"), "--weights", "paper"].map_s(),
+            vec!["error: --weights: ", "open-loop"],
+        ),
+        (
+            vec!["simulate", "--scenario", &open, "--out", &w("x.csv"), "--sample-rate-hz", "1000"].map_s(),
+            vec!["error: --sample-rate-hz: ", "open-loop"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                "paper-pitch",
+                "--controller",
+                "pi",
+                "--design",
+                &paper_json,
+                "--out",
+                &w("x.csv"),
+            ]
+            .map_s(),
+            vec!["error: --design: ", "--controller pi"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                "paper-pitch",
+                "--controller",
+                "pi",
+                "--weights",
+                "exact",
+                "--out",
+                &w("x.csv"),
+            ]
+            .map_s(),
+            vec!["error: --weights: ", "--controller pi"],
+        ),
+        // flag values: the flag named, as `error: --flag: ...`
+        (
+            vec!["verify", "--design", &paper_json, "--out", &w("v"), "--runs", "0"].map_s(),
+            vec!["error: --runs: "],
+        ),
+        (
+            vec!["verify", "--design", &paper_json, "--out", &w("v"), "--grid", "0"].map_s(),
+            vec!["error: --grid: "],
+        ),
+        (
+            vec!["verify", "--design", &paper_json, "--out", &w("v"), "--theta-grid", "0"].map_s(),
+            vec!["error: --theta-grid: "],
+        ),
+        (
+            vec!["verify", "--design", &paper_json, "--out", &w("v"), "--threads", "0"].map_s(),
+            vec!["error: --threads: "],
+        ),
+        (vec!["reproduce", "--out", &w("r"), "--threads", "0"].map_s(), vec!["error: --threads: "]),
+    ];
+    let mut failures = Vec::new();
+    for (args, expects) in &cases {
+        let o = gimbal(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let expects: Vec<String> = expects.iter().map(|s| s.to_string()).collect();
+        let p = problems(&o, &expects, 1);
+        if !p.is_empty() {
+            failures.push(format!("{args:?}: {}\n    stderr: {}", p.join("; "), text(&o.stderr).trim_end()));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} misbehaved:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
+    // `v` and `r` may have been created as (empty) output directories; nothing else changed
+    for d in ["v", "r"] {
+        let p = dir.join(d);
+        if p.exists() {
+            assert_eq!(fs::read_dir(&p).unwrap().count(), 0, "{d} is not empty");
+            fs::remove_dir(&p).unwrap();
+        }
+    }
+    assert_eq!(snapshot(&dir), before, "a file changed");
+    let dev_null_is_device = {
+        use std::os::unix::fs::FileTypeExt;
+        fs::symlink_metadata("/dev/null").unwrap().file_type().is_char_device()
+    };
+    assert_eq!(dev_null_is_device, dev_null_was_device, "/dev/null replaced");
+}
+
+/// `--threads` above the available parallelism is capped, with a note saying so, and the run
+/// goes on.
+#[test]
+fn threads_are_capped_at_the_available_parallelism() {
+    let dir = scratch("threads");
+    let design = dir.join("paper.json");
+    let o = gimbal(&["design", "--out", design.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let out = dir.join("v");
+    let o = gimbal(&[
+        "verify",
+        "--design",
+        design.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--grid",
+        "3",
+        "--theta-grid",
+        "1",
+        "--threads",
+        "100000",
+    ]);
+    let stderr = text(&o.stderr);
+    assert!(stderr.contains("note: --threads 100000 capped at"), "{stderr}");
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(3), "{stderr}");
+}
+
+trait MapS {
+    fn map_s(self) -> Vec<String>;
+}
+impl MapS for Vec<&str> {
+    fn map_s(self) -> Vec<String> {
+        self.into_iter().map(String::from).collect()
+    }
+}

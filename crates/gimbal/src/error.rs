@@ -21,7 +21,7 @@ pub mod exit {
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A value in an input file (or built-in configuration) breaks a rule.
-    #[error("{}: field `{field}`: {reason}", source_name(.file))]
+    #[error("{}", describe_input(.file, .field, .reason))]
     Input {
         /// The file the value came from (`None` for built-in or programmatic input).
         file: Option<PathBuf>,
@@ -32,7 +32,7 @@ pub enum Error {
     },
     /// A file that could not be parsed at all (syntax, type, unknown key), with TOML/JSON's own
     /// location message.
-    #[error("{}: {message}", .file.display())]
+    #[error("{}: {}", cut(&.file.display().to_string(), MAX_PATH_CHARS), cut(.message, MAX_MESSAGE_CHARS))]
     Parse {
         /// The file.
         file: PathBuf,
@@ -40,7 +40,7 @@ pub enum Error {
         message: String,
     },
     /// Reading or writing a file failed.
-    #[error("{}: {action}: {source}", .path.display())]
+    #[error("{}: {action}: {source}", cut(&.path.display().to_string(), MAX_PATH_CHARS))]
     Io {
         /// The path involved.
         path: PathBuf,
@@ -50,17 +50,39 @@ pub enum Error {
         source: std::io::Error,
     },
     /// The design problem has no solution at the requested settings.
-    #[error("infeasible: {0}")]
+    #[error("infeasible: {}", cut(.0, MAX_MESSAGE_CHARS))]
     Infeasible(String),
     /// A numerical failure (solver status, diverging simulation, certificate that does not pass).
-    #[error("numerical failure: {0}")]
+    #[error("numerical failure: {}", cut(.0, MAX_MESSAGE_CHARS))]
     Numerical(String),
 }
 
-fn source_name(file: &Option<PathBuf>) -> String {
+/// The longest field name or path quoted in a message, in characters.
+pub const MAX_PATH_CHARS: usize = 200;
+/// The longest reason or message quoted in full, in characters; longer ones (a 1000x1000 matrix,
+/// a megabyte-long name) are cut, saying how much was left out.
+pub const MAX_MESSAGE_CHARS: usize = 600;
+
+/// `s` cut to at most `max` characters (on a character boundary), saying how much was left out.
+pub fn cut(s: &str, max: usize) -> std::borrow::Cow<'_, str> {
+    match s.char_indices().nth(max) {
+        None => std::borrow::Cow::Borrowed(s),
+        Some((at, _)) => {
+            let rest = s[at..].chars().count();
+            std::borrow::Cow::Owned(format!("{}... ({rest} more characters)", &s[..at]))
+        }
+    }
+}
+
+/// `FILE: field `F`: reason`; for a command-line flag (a field starting with `--` and no file),
+/// `--flag: reason`.
+fn describe_input(file: &Option<PathBuf>, field: &str, reason: &str) -> String {
+    let field = cut(field, MAX_PATH_CHARS);
+    let reason = cut(reason, MAX_MESSAGE_CHARS);
     match file {
-        Some(p) => p.display().to_string(),
-        None => "built-in settings".to_string(),
+        None if field.starts_with("--") => format!("{field}: {reason}"),
+        Some(p) => format!("{}: field `{field}`: {reason}", cut(&p.display().to_string(), MAX_PATH_CHARS)),
+        None => format!("built-in settings: field `{field}`: {reason}"),
     }
 }
 

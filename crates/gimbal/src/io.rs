@@ -1,34 +1,161 @@
-//! Output files: written to a temporary name beside the target and renamed when complete, so an
-//! interrupted or failed run leaves the previous file or none, never a truncated one.
+//! Output files, one rule for every command.
+//!
+//! **The rule.** An output is a regular file or a new path; an output directory is a directory or
+//! a new path. Everything else is refused before any work starts, naming the path and what it is:
+//!
+//! - a FIFO, a character or block device, a socket, or a directory where a file is wanted: writing
+//!   there would block, replace a device node (as root: the system's) or fail late;
+//! - a **symbolic link** as the output file itself (the last component), dangling or not: renaming
+//!   over it would silently replace the link, writing through it would let a link send the output
+//!   anywhere. Give the link's target instead. Symbolic links in the *directories* of a path,
+//!   including an output directory given as a link to a directory, are followed as usual: the
+//!   files written inside are then held to the same rule;
+//! - a path that is also an **input** of the same run, whether named on the command line or
+//!   through another file (a gimbal file named by a scenario, a design, a sweep): every file read
+//!   through [`crate::config::read_text`] is noted with [`note_input`], and writes compare
+//!   canonical paths (and, on Unix, device and inode, so a hard link counts too);
+//! - two outputs of one run on the same path ([`check_distinct`]).
+//!
+//! Files are written to a fresh temporary name beside the target (created exclusively, so a
+//! planted link there is not followed), synced and renamed when complete, so an interrupted or
+//! failed run leaves the previous file or none, never a truncated one. [`write_atomic_with`]
+//! applies the rule again at the moment of writing, so no caller can bypass it.
 
 use crate::error::{Error, Result};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Checks, before any work starts, that `path` can be created as an output file: its directory
-/// exists and is writable, and `path` itself is not a directory.
-pub fn check_output_file(path: &Path) -> Result<()> {
-    if path.is_dir() {
-        return Err(Error::Io {
-            path: path.to_path_buf(),
-            action: "cannot write output file",
-            source: std::io::Error::other("it is a directory"),
-        });
+/// One input file of this process: its canonical path and, on Unix, its device and inode.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct FileId {
+    canonical: PathBuf,
+    dev_ino: Option<(u64, u64)>,
+}
+
+static INPUTS: Mutex<Vec<FileId>> = Mutex::new(Vec::new());
+
+fn file_id(path: &Path) -> Option<FileId> {
+    let canonical = path.canonicalize().ok()?;
+    let dev_ino = {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            fs::metadata(&canonical).ok().map(|m| (m.dev(), m.ino()))
+        }
+        #[cfg(not(unix))]
+        {
+            None
+        }
+    };
+    Some(FileId { canonical, dev_ino })
+}
+
+/// Notes `path` as an input of this process: no output is written onto it afterwards (see the
+/// module documentation). [`crate::config::read_text`] calls it for every file it reads.
+pub fn note_input(path: &Path) {
+    if let Some(id) = file_id(path) {
+        let mut inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
+        if !inputs.contains(&id) {
+            inputs.push(id);
+        }
     }
+}
+
+/// Forgets the inputs noted so far, for a long-lived program that reads and later rewrites a
+/// file on purpose (the command line never calls it).
+pub fn forget_inputs() {
+    INPUTS.lock().unwrap_or_else(|e| e.into_inner()).clear();
+}
+
+/// Whether `path` names a file noted with [`note_input`].
+pub fn is_input(path: &Path) -> bool {
+    let Some(id) = file_id(path) else { return false };
+    let inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
+    inputs.iter().any(|i| i.canonical == id.canonical || (i.dev_ino.is_some() && i.dev_ino == id.dev_ino))
+}
+
+fn refused(path: &Path, action: &'static str, why: impl Into<String>) -> Error {
+    Error::Io { path: path.to_path_buf(), action, source: std::io::Error::other(why.into()) }
+}
+
+/// What a non-regular file is, in words.
+fn kind_of(ft: &fs::FileType) -> &'static str {
+    if ft.is_dir() {
+        return "it is a directory";
+    }
+    if ft.is_symlink() {
+        return "it is a symbolic link (outputs are never written through or over a link: give its target)";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if ft.is_fifo() {
+            return "it is a FIFO (named pipe)";
+        }
+        if ft.is_char_device() || ft.is_block_device() {
+            return "it is a device";
+        }
+        if ft.is_socket() {
+            return "it is a socket";
+        }
+    }
+    "it is not a regular file"
+}
+
+/// The rule for one output file, without touching the disk: `path` is new, or a regular file
+/// (not a link) that is no input of this run.
+fn check_target(path: &Path) -> Result<()> {
+    match fs::symlink_metadata(path) {
+        Err(_) => Ok(()), // a new path (a missing or unreadable directory is reported by the probe)
+        Ok(meta) if meta.file_type().is_file() => {
+            if is_input(path) {
+                Err(refused(
+                    path,
+                    "refusing to overwrite an input file",
+                    "the output is the same file as an input of this run",
+                ))
+            } else {
+                Ok(())
+            }
+        }
+        Ok(meta) => Err(refused(path, "cannot write output file", kind_of(&meta.file_type()))),
+    }
+}
+
+/// Checks, before any work starts, that `path` can be written as an output file (the module's
+/// rule): its directory exists and is writable, and `path` is new or a regular file that is no
+/// input of this run.
+pub fn check_output_file(path: &Path) -> Result<()> {
+    check_target(path)?;
     let dir = parent_dir(path);
     probe_dir(&dir, path)
 }
 
-/// Checks, before any work starts, that `dir` can hold output files: creates it if missing and
-/// proves it writable with a probe file that is removed again.
+/// Prepares `path` as an output file before any work starts: creates its directory if missing,
+/// then [`check_output_file`].
+pub fn prepare_output_file(path: &Path) -> Result<()> {
+    check_target(path)?;
+    check_output_dir(&parent_dir(path))?;
+    check_output_file(path)
+}
+
+/// Checks, before any work starts, that `dir` can hold output files: a directory (a link to one
+/// is followed) or a new path, which is created; proved writable with a probe file that is removed
+/// again.
 pub fn check_output_dir(dir: &Path) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(Error::Io {
-            path: dir.to_path_buf(),
-            action: "cannot use as output directory",
-            source: std::io::Error::other("it exists and is not a directory"),
-        });
+    match fs::metadata(dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(m) => {
+            let why = if m.is_file() { "it exists and is not a directory" } else { kind_of(&m.file_type()) };
+            return Err(refused(dir, "cannot use as output directory", why));
+        }
+        Err(_) => {
+            if fs::symlink_metadata(dir).is_ok() {
+                return Err(refused(dir, "cannot use as output directory", "it is a dangling symbolic link"));
+            }
+        }
     }
     fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
@@ -36,6 +163,41 @@ pub fn check_output_dir(dir: &Path) -> Result<()> {
         source,
     })?;
     probe_dir(dir, dir)
+}
+
+/// Checks that no two outputs of one run share a path: `outputs` are `(flag, path)` pairs, e.g.
+/// `("--out", ...)`, `("--metrics", ...)`. Paths are compared after resolving their directories,
+/// so `out.csv` and `./sub/../out.csv` are the same.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> Result<()> {
+    let resolved: Vec<PathBuf> = outputs.iter().map(|(_, p)| resolve(p)).collect();
+    for i in 0..outputs.len() {
+        for j in 0..i {
+            if resolved[i] == resolved[j] {
+                return Err(Error::input(
+                    None,
+                    outputs[i].0,
+                    format!(
+                        "{} is also the path of {}: two outputs of one run never share a path",
+                        outputs[i].1.display(),
+                        outputs[j].0
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `path` with its directory made canonical where it exists (the file itself may be new).
+fn resolve(path: &Path) -> PathBuf {
+    if let Ok(c) = path.canonicalize() {
+        return c;
+    }
+    let dir = parent_dir(path);
+    match (dir.canonicalize(), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => std::env::current_dir().map(|c| c.join(path)).unwrap_or_else(|_| path.to_path_buf()),
+    }
 }
 
 fn parent_dir(path: &Path) -> PathBuf {
@@ -47,7 +209,7 @@ fn parent_dir(path: &Path) -> PathBuf {
 
 fn probe_dir(dir: &Path, reported: &Path) -> Result<()> {
     let probe = dir.join(format!(".gimbal-probe-{}", std::process::id()));
-    match fs::File::create(&probe) {
+    match fs::OpenOptions::new().write(true).create_new(true).open(&probe) {
         Ok(_) => {
             let _ = fs::remove_file(&probe);
             Ok(())
@@ -59,7 +221,7 @@ fn probe_dir(dir: &Path, reported: &Path) -> Result<()> {
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory, flushed and
-/// synced, then renamed over `path`.
+/// synced, then renamed over `path`. The module's rule is checked first.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
@@ -70,6 +232,7 @@ pub fn write_atomic_with<F>(path: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> std::io::Result<()>,
 {
+    check_target(path)?;
     let dir = parent_dir(path);
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
@@ -77,16 +240,25 @@ where
         let p = path.to_path_buf();
         move |source| Error::Io { path: p, action, source }
     };
+    let mut created = false;
     let result = (|| -> Result<()> {
-        let file = fs::File::create(&tmp).map_err(io_err("cannot create output file"))?;
+        let _ = fs::remove_file(&tmp); // a stale temporary of an earlier, killed run of this PID
+        let file = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(io_err("cannot create output file"))?;
+        created = true;
         let mut w = std::io::BufWriter::new(file);
         fill(&mut w).map_err(io_err("cannot write output file"))?;
         let file = w.into_inner().map_err(|e| e.into_error()).map_err(io_err("cannot write output file"))?;
         file.sync_all().map_err(io_err("cannot write output file"))?;
+        // The target may have changed while the content was produced.
+        check_target(path)?;
         fs::rename(&tmp, path).map_err(io_err("cannot move output file into place"))?;
         Ok(())
     })();
-    if result.is_err() {
+    if result.is_err() && created {
         let _ = fs::remove_file(&tmp);
     }
     result
@@ -96,10 +268,16 @@ where
 mod tests {
     use super::*;
 
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("gimbal-io-test-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
     #[test]
     fn failed_fill_leaves_previous_file() {
-        let dir = std::env::temp_dir().join(format!("gimbal-io-test-{}", std::process::id()));
-        fs::create_dir_all(&dir).unwrap();
+        let dir = scratch("fill");
         let path = dir.join("out.csv");
         write_atomic(&path, b"old").unwrap();
         let r = write_atomic_with(&path, |w| {
@@ -117,5 +295,46 @@ mod tests {
         assert!(check_output_file(Path::new("/nonexistent-dir/x.csv")).is_err());
         assert!(check_output_file(&std::env::temp_dir()).is_err());
         assert!(check_output_dir(Path::new("/proc/version")).is_err());
+        let e = check_output_file(Path::new("/dev/null")).unwrap_err().to_string();
+        assert!(e.contains("it is a device"), "{e}");
+        assert!(write_atomic(Path::new("/dev/null"), b"x").is_err());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_fifos_and_inputs_are_refused() {
+        let dir = scratch("rule");
+        let target = dir.join("target.csv");
+        fs::write(&target, "keep").unwrap();
+        let link = dir.join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let e = check_output_file(&link).unwrap_err().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        assert!(write_atomic(&link, b"x").is_err());
+        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        // an output directory given as a link to a directory is followed
+        let sub = dir.join("sub");
+        fs::create_dir(&sub).unwrap();
+        let dlink = dir.join("dlink");
+        std::os::unix::fs::symlink(&sub, &dlink).unwrap();
+        check_output_dir(&dlink).unwrap();
+
+        let input = dir.join("input.toml");
+        fs::write(&input, "x = 1").unwrap();
+        note_input(&input);
+        let e = write_atomic(&dir.join("./input.toml"), b"y").unwrap_err().to_string();
+        assert!(e.contains("input"), "{e}");
+        let hard = dir.join("hard.toml");
+        fs::hard_link(&input, &hard).unwrap();
+        assert!(check_output_file(&hard).is_err(), "a hard link of an input");
+        assert_eq!(fs::read(&input).unwrap(), b"x = 1");
+        assert_eq!(fs::read(&target).unwrap(), b"keep");
+
+        let a = dir.join("a.csv");
+        let same = dir.join("sub/../a.csv");
+        let e = check_distinct(&[("--out", &a), ("--metrics", &same)]).unwrap_err().to_string();
+        assert!(e.contains("--metrics") && e.contains("--out"), "{e}");
+        check_distinct(&[("--out", &a), ("--metrics", &dir.join("b.json"))]).unwrap();
+        fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -9,6 +9,7 @@ pub mod config;
 pub mod control;
 pub mod error;
 pub mod io;
+pub mod limits;
 pub mod lpv;
 pub mod metrics;
 pub mod model;

@@ -269,6 +269,7 @@ impl Manifest {
     /// Reads `dir/manifest.json`.
     pub fn read(dir: &Path) -> Result<Manifest> {
         let path = dir.join(MANIFEST);
+        crate::io::note_input(&path);
         let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {
             path: path.clone(),
             action: "cannot read shard manifest (is this a sweep or verify output directory?)",
@@ -311,6 +312,7 @@ impl Table {
     /// Reads a CSV written by [`Table::write`]: the first field of every row must be its global
     /// index.
     pub fn read(path: &Path) -> Result<Table> {
+        crate::io::note_input(path);
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             action: "cannot read shard table",

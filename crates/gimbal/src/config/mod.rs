@@ -39,6 +39,7 @@ pub fn read_text(path: &Path) -> Result<String> {
         let what = if meta.is_dir() { "it is a directory" } else { "it is not a regular file" };
         return Err(io_err(std::io::Error::other(what)));
     }
+    crate::io::note_input(path);
     let mut bytes = Vec::new();
     file.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes).map_err(io_err)?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
