@@ -1,6 +1,8 @@
 //! Feeds arbitrary bytes to every input parser and its validation: the gimbal, scenario, design
-//! and sweep TOML files and the design JSON. None may panic; each gives a one-line input error
-//! or a value that passed validation, whose invariants are checked here.
+//! and sweep TOML files, the design JSON and the shard manifest JSON. None may panic; each gives a
+//! one-line input error or a value that passed validation, whose invariants are checked here
+//! (among them the limits of issue #13: inertias in their physical range, names bounded, no
+//! message longer than the cut, initial angles within one turn).
 #![no_main]
 
 use gimbal::config::gimbal::GimbalFile;
@@ -12,7 +14,10 @@ use std::path::Path;
 
 fn input_error(e: &Error) {
     assert_eq!(e.exit_code(), exit::INPUT, "not an input error: {e}");
-    assert!(!e.to_string().contains('\n'), "multi-line message: {e}");
+    let msg = e.to_string();
+    assert!(!msg.contains('\n'), "multi-line message: {e}");
+    // every echoed value is cut: the path, the field and the reason have bounded lengths
+    assert!(msg.chars().count() < 2_000, "a {} character message", msg.chars().count());
 }
 
 fn gimbal_file(text: &str) {
@@ -20,8 +25,10 @@ fn gimbal_file(text: &str) {
     match parse_toml::<GimbalFile>(text, file).and_then(|g| g.validate(file, "fuzz")) {
         Ok(p) => {
             for v in [p.inner.xx, p.inner.yy, p.inner.zz, p.outer.xx, p.outer.yy, p.outer.zz] {
-                assert!(v.is_finite() && v > 0.0);
+                assert!((gimbal::sim::MIN_INERTIA..=gimbal::sim::MAX_INERTIA).contains(&v));
             }
+            assert!(p.name.chars().count() <= gimbal::limits::MAX_NAME_CHARS);
+            assert!(p.param_hash().starts_with("sha256:"));
         }
         Err(e) => input_error(&e),
     }
@@ -36,6 +43,8 @@ fn scenario_file(text: &str) {
             let t = s.timing;
             assert!(t.dt() > 0.0 && t.dt() <= t.duration() && t.steps() <= gimbal::sim::MAX_STEPS);
             assert!(s.initial.iter().all(|v| v.is_finite()));
+            assert!(s.initial[0].abs() <= gimbal::sim::MAX_INITIAL_ANGLE);
+            assert!(s.initial[1].abs() <= gimbal::sim::MAX_INITIAL_ANGLE);
         }
         Err(e) => input_error(&e),
     }
@@ -66,6 +75,26 @@ fn design_json(text: &str) {
     }
 }
 
+fn sweep_file(text: &str) {
+    // Parse and validation only (no point is designed).
+    let file = Some(Path::new("/nonexistent-gimbal-fuzz/fuzz.toml"));
+    let r = parse_toml::<gimbal::config::sweep::SweepFile>(text, file).and_then(|f| {
+        f.resolve(file, "/nonexistent-gimbal-fuzz".into(), "fuzz".into())
+    });
+    if let Err(e) = r {
+        input_error(&e);
+    }
+}
+
+fn manifest(text: &str) {
+    // A shard manifest as `gimbal merge` reads it: checksums are plain strings, compared, never
+    // trusted as anything else.
+    match gimbal::config::parse_json::<gimbal::shard::Manifest>(text, Some(Path::new("manifest.json"))) {
+        Ok(m) => assert!(m.to_json().ends_with('\n')),
+        Err(e) => input_error(&e),
+    }
+}
+
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     gimbal_file(text);
@@ -73,4 +102,6 @@ fuzz_target!(|data: &[u8]| {
     closed_loop_file(text);
     design_file(text);
     design_json(text);
+    sweep_file(text);
+    manifest(text);
 });

@@ -4,7 +4,8 @@
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
 use gimbal::control::{Controller, Pi, ScheduledStateFeedback, WeightRule};
 use gimbal::error::{Error, Result};
-use gimbal::metrics::Metrics;
+use gimbal::metrics::{Metrics, MetricsRecord};
+use gimbal::model::GimbalParams;
 use gimbal::sim::{Experiment, run_experiment};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,10 +16,27 @@ pub struct ControllerFlags {
     pub kind: Option<ControllerKind>,
     pub design: Option<PathBuf>,
     pub weights: Option<WeightRule>,
+    /// `--plant-mismatch allow`: run a design on a plant it was not made for.
+    pub allow_mismatch: bool,
 }
 
-/// Builds the controller: the flags first, then the file's `[controller]`.
-pub fn build_controller(flags: &ControllerFlags, file: &ControllerRequest) -> Result<Box<dyn Controller>> {
+/// The controller and where it came from.
+pub struct Built {
+    pub controller: Box<dyn Controller>,
+    /// The design file, `paper eq 48`, or `none`.
+    pub design: String,
+    /// The design's gimbal, when it is not the plant (only under `--plant-mismatch allow`).
+    pub plant_mismatch: Option<String>,
+}
+
+/// Builds the controller: the flags first, then the file's `[controller]`. A design is refused
+/// on a plant it was not made for (unless allowed), and the paper's eq-48 gains on any gimbal but
+/// the paper's.
+pub fn build_controller(
+    flags: &ControllerFlags,
+    file: &ControllerRequest,
+    plant: &GimbalParams,
+) -> Result<Built> {
     let kind = flags.kind.or(file.kind).ok_or_else(|| {
         Error::input(None, "controller", "no controller given: use --controller pi|pi-matched|ftb")
     })?;
@@ -34,54 +52,111 @@ pub fn build_controller(flags: &ControllerFlags, file: &ControllerRequest) -> Re
         if flags.weights.is_some() {
             return Err(Error::input(None, "--weights", "does not apply to --controller pi (no scheduling)"));
         }
-    }
-    let ftb = match flags.design.as_ref().or(file.design.as_ref()) {
-        // A design file is loaded with its certificate re-verified against its own vertices.
-        Some(d) => {
-            let c = gimbal::synthesis::Design::load(d)?.controller("ftb")?;
-            match flags.weights.or(file.weights) {
-                Some(rule) => c.with_rule(rule)?,
-                None => c,
-            }
-        }
-        None => ScheduledStateFeedback::paper_eq48(flags.weights.or(file.weights).unwrap_or_default()),
-    };
-    Ok(match kind {
-        ControllerKind::Pi => match (file.kp, file.zero) {
+        let controller: Box<dyn Controller> = match (file.kp, file.zero) {
             (None, None) => Box::new(Pi::paper()),
             (kp, zero) => Box::new(Pi::new(
                 "pi",
                 [kp.unwrap_or(gimbal::control::PAPER_KP); 2],
                 [zero.unwrap_or(gimbal::control::PAPER_ZERO); 2],
             )?),
-        },
+        };
+        return Ok(Built { controller, design: "none".into(), plant_mismatch: None });
+    }
+    let field = if flags.design.is_some() { "--design" } else { "controller.design" };
+    let mut plant_mismatch = None;
+    let (ftb, design) = match flags.design.as_ref().or(file.design.as_ref()) {
+        // A design file is loaded with its certificate re-verified against its own vertices.
+        Some(d) => {
+            let loaded = gimbal::synthesis::Design::load(d)?;
+            let made_for = &loaded.settings.gimbal_params;
+            if !made_for.same_plant(plant) {
+                if !flags.allow_mismatch {
+                    return Err(Error::input(
+                        None,
+                        field,
+                        format!(
+                            "{} was made for the gimbal {}, but this run's plant is the gimbal {}: a design is \
+                             certified for its own plant only (use --plant-mismatch allow for a study on a \
+                             perturbed plant; the outputs then record it)",
+                            d.display(),
+                            made_for.identity(),
+                            plant.identity()
+                        ),
+                    ));
+                }
+                plant_mismatch = Some(made_for.identity());
+            }
+            let c = loaded.controller("ftb")?;
+            let c = match flags.weights.or(file.weights) {
+                Some(rule) => c.with_rule(rule)?,
+                None => c,
+            };
+            (c, d.display().to_string())
+        }
+        None => {
+            if !plant.same_plant(&GimbalParams::paper()) {
+                return Err(Error::input(
+                    None,
+                    "--design",
+                    format!(
+                        "--controller {} without a design uses the paper's eq-48 gains, made for the paper's \
+                         gimbal (Table 1), not for the gimbal {}: design one for it (`gimbal design --config` \
+                         with its `gimbal`) and give it with --design",
+                        kind.name(),
+                        plant.identity()
+                    ),
+                ));
+            }
+            let w = flags.weights.or(file.weights).unwrap_or_default();
+            (ScheduledStateFeedback::paper_eq48(w), "paper eq 48".to_string())
+        }
+    };
+    let controller: Box<dyn Controller> = match kind {
         ControllerKind::PiMatched => Box::new(Pi::matched_to(&ftb)?),
-        ControllerKind::Ftb => Box::new(ftb),
-    })
+        _ => Box::new(ftb),
+    };
+    Ok(Built { controller, design, plant_mismatch })
 }
 
 /// Runs the experiment, writes the outputs and prints the summary.
-pub fn run(exp: &Experiment, c: &dyn Controller, out: &Path, metrics_out: Option<&Path>) -> Result<()> {
+pub fn run(exp: &Experiment, built: &Built, out: &Path, metrics_out: Option<&Path>) -> Result<()> {
+    let c = built.controller.as_ref();
     let started = Instant::now();
     let run = run_experiment(exp, c)?;
     let elapsed = started.elapsed().as_secs_f64();
     run.trajectory.write_csv(out)?;
+    let plant = &exp.scenario.gimbal.params;
     if let Some(path) = metrics_out {
-        let json = run.metrics.to_json_pretty();
+        let record = MetricsRecord {
+            scenario: &run.experiment,
+            gimbal: &plant.name,
+            gimbal_hash: plant.param_hash(),
+            controller: &run.controller,
+            design: &built.design,
+            plant_mismatch: built.plant_mismatch.as_deref(),
+            metrics: &run.metrics,
+        };
+        let json = record.to_json_pretty();
         gimbal::io::write_atomic_with(path, |w| writeln!(w, "{json}"))?;
     }
     let mut so = std::io::stdout().lock();
     let _ = writeln!(
         so,
-        "simulated {} closed loop with `{}`: {} s, RK4 step {} s ({}) in {elapsed:.3} s; wrote {} rows to {}",
+        "simulated {} closed loop with `{}` (design: {}): {} s, RK4 step {} s ({}, {}) in {elapsed:.3} s; wrote {} \
+         rows to {}",
         run.experiment,
         run.controller,
+        built.design,
         run.metrics.duration,
         run.dt,
         exp.scenario.describe_plant(),
+        plant.param_hash(),
         run.trajectory.len(),
         out.display()
     );
+    if let Some(m) = &built.plant_mismatch {
+        let _ = writeln!(so, "  plant mismatch (allowed): the design was made for the gimbal {m}");
+    }
     let _ = write!(so, "{}", summary(&run.metrics));
     Ok(())
 }
@@ -115,15 +190,18 @@ pub fn summary(m: &Metrics) -> String {
             f.c1_sq
         );
         let w = &f.w_energy;
+        let mark = |v: f64| if v <= w.d2 { "within d^2" } else { "OVER d^2" };
         s += &format!(
-            "  disturbance energy int w'w: {:.4} N^2 m^2 s (base {:.4}, Coulomb {:.4}, cable {:.4}; residual of the \
-             design model {:.4}) against d^2 = {:.4}: {}\n",
+            "  disturbance energy int w'w against d^2 = {:.4}: physical torques {:.4} N^2 m^2 s ({}; of it base \
+             {:.4}, Coulomb {:.4}, cable {:.4}), residual of the design model {:.4} ({}): {}\n",
+            w.d2,
             w.physical,
+            mark(w.physical),
             w.base,
             w.coulomb,
             w.cable,
             w.residual,
-            w.d2,
+            mark(w.residual),
             if f.hypotheses_hold() {
                 "the certificate's hypotheses hold"
             } else {

@@ -48,8 +48,17 @@ pub fn run(args: Args) -> Result<()> {
         gimbal::io::check_output_file(out)?;
     }
     let d = design(&setup)?;
+    // One verdict with `gimbal verify`: over a theta range, its grid check must pass too.
+    let grid = gimbal::verify::grid::confirm_certificate(&d)?;
     let json = d.to_json()?;
     let mut text = report(&setup, &d);
+    if let Some(g) = grid {
+        let _ = writeln!(
+            text,
+            "grid check (as `gimbal verify`): Theta(p) < 0 holds at all {} points of the box (worst margin {:.4e})",
+            g.points, g.worst.lmi_margin
+        );
+    }
     if let Some(out) = &args.out {
         gimbal::io::write_atomic(out, json.as_bytes())?;
         let _ = writeln!(text, "wrote {}", out.display());

@@ -47,6 +47,10 @@ pub struct Args {
     /// Run the controller sampled at this rate with zero-order hold (default: continuous time)
     #[arg(long, value_name = "HZ")]
     sample_rate_hz: Option<f64>,
+    /// Run a design on a plant other than the one it was made for (`allow`, e.g. a robustness study
+    /// on a perturbed gimbal; the outputs record it). Default: refuse.
+    #[arg(long, value_name = "POLICY", value_parser = ["refuse", "allow"])]
+    plant_mismatch: Option<String>,
     /// Also write the closed-loop metrics (IAE, ISE, max |e|, x'Rx, disturbance energy) as JSON
     #[arg(long, value_name = "FILE.json")]
     metrics: Option<PathBuf>,
@@ -98,6 +102,7 @@ fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
         ("--design", args.design.is_some()),
         ("--weights", args.weights.is_some()),
         ("--sample-rate-hz", args.sample_rate_hz.is_some()),
+        ("--plant-mismatch", args.plant_mismatch.is_some()),
     ];
     match given.iter().find(|(_, g)| *g) {
         Some((flag, _)) => Err(Error::input(
@@ -137,6 +142,7 @@ fn closed_loop_experiment(args: &Args) -> Result<Option<(Experiment, ControllerR
 
 fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerRequest)) -> Result<()> {
     if let Some(rate) = args.sample_rate_hz {
+        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, 1e-3, 1e7)?;
         exp.sampling = Sampling::Sampled { rate_hz: rate };
     }
     let flags = ControllerFlags {
@@ -146,12 +152,17 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
             .weights
             .as_deref()
             .map(|w| if w == "paper" { WeightRule::Paper } else { WeightRule::Exact }),
+        allow_mismatch: args.plant_mismatch.as_deref() == Some("allow"),
     };
-    let controller = build_controller(&flags, &request)?;
+    let built = build_controller(&flags, &request, &exp.scenario.gimbal.params)?;
+    if flags.kind.or(request.kind) != Some(ControllerKind::Ftb) {
+        // The FTB certificate speaks of the FTB controller only: no FTB check for a PI run.
+        exp.certificate = None;
+    }
     // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(m) = &args.metrics {
         gimbal::io::prepare_output_file(m)?;
     }
-    closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref())
+    closed_loop::run(&exp, &built, &args.out, args.metrics.as_deref())
 }

@@ -652,3 +652,174 @@ impl MapS for Vec<&str> {
         self.into_iter().map(String::from).collect()
     }
 }
+
+/// Values of any size are cut in messages: a 5 MB gimbal name and a 1000x1000 weight matrix give
+/// one short line naming the field.
+#[test]
+fn long_values_are_cut_and_names_bounded() {
+    let dir = scratch("long-values");
+    let gimbal_file = dir.join("long-name.toml");
+    let body = fs::read_to_string(corpus().join("gimbals/zero-inertia.toml"))
+        .unwrap()
+        .replace("jzz = 0.0", "jzz = 0.6");
+    fs::write(&gimbal_file, format!("name = \"{}\"\n{body}", "x".repeat(5_000_000))).unwrap();
+    let design_cfg = dir.join("long-name-design.toml");
+    fs::write(&design_cfg, "gimbal = \"long-name.toml\"\n").unwrap();
+    let row = vec!["1.0"; 1000].join(", ");
+    let r = vec![format!("[{row}]"); 1000].join(",\n");
+    let big_r = dir.join("big-r.toml");
+    fs::write(&big_r, format!("R = [{r}]\n")).unwrap();
+    let out = dir.join("out.json");
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (
+            ["design", "--config", design_cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]
+                .map(String::from)
+                .to_vec(),
+            vec!["long-name.toml", "field `name`", "MAX_NAME_CHARS"],
+        ),
+        (
+            ["design", "--config", big_r.to_str().unwrap(), "--out", out.to_str().unwrap()]
+                .map(String::from)
+                .to_vec(),
+            vec!["big-r.toml", "R"],
+        ),
+    ];
+    for (args, expects) in cases {
+        let o = gimbal(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let expects: Vec<String> = expects.into_iter().map(String::from).collect();
+        let p = problems(&o, &expects, 1);
+        assert!(
+            p.is_empty(),
+            "{args:?}: {}\n    stderr: {}",
+            p.join("; "),
+            text(&o.stderr).chars().take(2000).collect::<String>()
+        );
+        assert!(o.stderr.len() < 2000, "{args:?}: a {} byte message", o.stderr.len());
+    }
+    assert!(!out.exists());
+}
+
+/// Plant identity: a design is refused on a plant it was not made for (both named) unless
+/// `--plant-mismatch allow`, which the metrics record; `--controller ftb` without `--design` on a
+/// user's gimbal is refused; metrics JSON records gimbal, hash, controller, design and scenario.
+#[test]
+fn designs_run_only_on_their_own_plant() {
+    let dir = scratch("plant-identity");
+    let w = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let examples = workspace().join("examples");
+    for f in ["custom-gimbal.toml", "gimbal-custom.toml", "closed-loop.toml"] {
+        fs::copy(examples.join(f), dir.join(f)).unwrap();
+    }
+    // the custom gimbal's scenario, closed loop
+    let custom = fs::read_to_string(dir.join("closed-loop.toml"))
+        .unwrap()
+        .replace("gimbal = \"paper\"", "gimbal = \"gimbal-custom.toml\"");
+    fs::write(dir.join("custom-closed.toml"), custom).unwrap();
+    let o = gimbal(&["design", "--out", &w("paper.json")]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let before = snapshot(&dir);
+    let refused: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                &w("custom-closed.toml"),
+                "--controller",
+                "ftb",
+                "--design",
+                &w("paper.json"),
+                "--out",
+                &w("x.csv"),
+            ]
+            .map_s(),
+            vec![
+                "error: --design: ",
+                "paper.json",
+                "paper (sha256:",
+                "small-seeker (sha256:",
+                "--plant-mismatch allow",
+            ],
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                &w("custom-closed.toml"),
+                "--controller",
+                "ftb",
+                "--out",
+                &w("x.csv"),
+            ]
+            .map_s(),
+            vec!["error: --design: ", "eq-48", "small-seeker"],
+        ),
+        (
+            vec![
+                "simulate",
+                "--scenario",
+                &w("custom-closed.toml"),
+                "--controller",
+                "pi-matched",
+                "--out",
+                &w("x.csv"),
+            ]
+            .map_s(),
+            vec!["error: --design: ", "eq-48"],
+        ),
+    ];
+    for (args, expects) in &refused {
+        let o = gimbal(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        let expects: Vec<String> = expects.iter().map(|s| s.to_string()).collect();
+        let p = problems(&o, &expects, 1);
+        assert!(p.is_empty(), "{args:?}: {}\n    stderr: {}", p.join("; "), text(&o.stderr));
+    }
+    assert_eq!(snapshot(&dir), before, "a refused run wrote or changed a file");
+    // allowed, and recorded
+    let o = gimbal(&[
+        "simulate",
+        "--scenario",
+        &w("custom-closed.toml"),
+        "--controller",
+        "ftb",
+        "--design",
+        &w("paper.json"),
+        "--plant-mismatch",
+        "allow",
+        "--out",
+        &w("x.csv"),
+        "--metrics",
+        &w("m.json"),
+    ]);
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(3), "{}", text(&o.stderr));
+    if o.status.code() == Some(0) {
+        let m: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(dir.join("m.json")).unwrap()).unwrap();
+        assert_eq!(m["gimbal"], "small-seeker");
+        assert!(m["plant_mismatch"].as_str().unwrap().starts_with("paper (sha256:"), "{m}");
+        assert_eq!(m["design"], w("paper.json"));
+        assert!(text(&o.stdout).contains("plant mismatch (allowed)"));
+    }
+    // the paper's run records its identity
+    let o = gimbal(&[
+        "simulate",
+        "--scenario",
+        "paper-pitch",
+        "--controller",
+        "pi",
+        "--out",
+        &w("p.csv"),
+        "--metrics",
+        &w("p.json"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("p.json")).unwrap()).unwrap();
+    assert_eq!(m["gimbal"], "paper");
+    assert!(m["gimbal_hash"].as_str().unwrap().starts_with("sha256:"));
+    assert_eq!(m["controller"], "pi");
+    assert_eq!(m["design"], "none");
+    assert_eq!(m["scenario"], "paper-pitch");
+    assert!(m["plant_mismatch"].is_null());
+    assert!(m["ftb"].is_null(), "a PI run carries no FTB check");
+    assert!(!text(&o.stdout).contains("FTB check"), "a PI run prints no FTB check");
+}

@@ -49,7 +49,8 @@ fn builtin_experiment_with_each_controller() {
         let stdout = text(&o.stdout);
         assert_eq!(o.status.code(), Some(0), "{c}: {}", text(&o.stderr));
         assert!(stdout.contains("closed loop with `") && stdout.contains("yaw (tracking)"), "{stdout}");
-        assert!(stdout.contains("FTB certificate promises nothing"), "{stdout}");
+        // only the FTB controller's run is checked against the FTB certificate
+        assert_eq!(stdout.contains("FTB certificate promises nothing"), c == "ftb", "{c}: {stdout}");
         let r = rows(&out);
         assert_eq!(r.len(), 13_001);
         assert!(r.iter().all(|row| row.len() == 18 && row.iter().all(|v| v.is_finite())));

@@ -50,10 +50,10 @@ pub enum Error {
         source: std::io::Error,
     },
     /// The design problem has no solution at the requested settings.
-    #[error("infeasible: {}", cut(.0, MAX_MESSAGE_CHARS))]
+    #[error("infeasible: {}", cut(.0, MAX_REPORT_CHARS))]
     Infeasible(String),
     /// A numerical failure (solver status, diverging simulation, certificate that does not pass).
-    #[error("numerical failure: {}", cut(.0, MAX_MESSAGE_CHARS))]
+    #[error("numerical failure: {}", cut(.0, MAX_REPORT_CHARS))]
     Numerical(String),
 }
 
@@ -62,6 +62,9 @@ pub const MAX_PATH_CHARS: usize = 200;
 /// The longest reason or message quoted in full, in characters; longer ones (a 1000x1000 matrix,
 /// a megabyte-long name) are cut, saying how much was left out.
 pub const MAX_MESSAGE_CHARS: usize = 600;
+/// The longest infeasibility or numerical-failure report printed in full, in characters (these
+/// are written by gimbal, not echoed from input, and name every constraint involved).
+pub const MAX_REPORT_CHARS: usize = 4000;
 
 /// `s` cut to at most `max` characters (on a character boundary), saying how much was left out.
 pub fn cut(s: &str, max: usize) -> std::borrow::Cow<'_, str> {

@@ -190,6 +190,35 @@ pub struct Metrics {
     pub duration: f64,
 }
 
+/// A metrics file (`gimbal simulate --metrics`): which gimbal, controller, design and scenario
+/// made the run, then the [`Metrics`] (flattened, so the metric keys stay at the top level).
+#[derive(Debug, Clone, Serialize)]
+pub struct MetricsRecord<'a> {
+    /// The scenario or built-in experiment.
+    pub scenario: &'a str,
+    /// The plant's gimbal name.
+    pub gimbal: &'a str,
+    /// [`crate::model::GimbalParams::param_hash`] of the plant.
+    pub gimbal_hash: String,
+    /// The controller's name.
+    pub controller: &'a str,
+    /// Where the controller's gains came from: a design file, the paper's eq 48, or none (PI).
+    pub design: &'a str,
+    /// The gimbal the design was made for, when it is another than the plant (run under
+    /// `--plant-mismatch allow`); `null` when the design's plant is the run's.
+    pub plant_mismatch: Option<&'a str>,
+    /// The metrics.
+    #[serde(flatten)]
+    pub metrics: &'a Metrics,
+}
+
+impl MetricsRecord<'_> {
+    /// Pretty-printed JSON.
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a metrics record serialises")
+    }
+}
+
 impl Metrics {
     /// The metrics as pretty-printed JSON (SI units, as the field documentation says).
     pub fn to_json_pretty(&self) -> String {

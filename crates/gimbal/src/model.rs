@@ -86,6 +86,36 @@ impl GimbalParams {
         }
     }
 
+    /// A hash of the physical parameters (not the name): `sha256:` and the first 16 hex digits of
+    /// the SHA-256 of the 12 parameters' IEEE-754 bit patterns (inner, outer inertia; elevation,
+    /// azimuth joint). Two gimbals with equal hashes are the same plant, whatever their names.
+    pub fn param_hash(&self) -> String {
+        use sha2::Digest;
+        let mut h = sha2::Sha256::new();
+        let Inertia { xx, yy, zz } = self.inner;
+        let Inertia { xx: oxx, yy: oyy, zz: ozz } = self.outer;
+        let (e, a) = (self.elevation, self.azimuth);
+        for v in [xx, yy, zz, oxx, oyy, ozz, e.viscous, e.coulomb, e.cable, a.viscous, a.coulomb, a.cable] {
+            h.update(v.to_bits().to_le_bytes());
+        }
+        let digest = h.finalize();
+        let hex: String = digest.iter().take(8).map(|b| format!("{b:02x}")).collect();
+        format!("sha256:{hex}")
+    }
+
+    /// Whether `other` has the same physical parameters (names may differ).
+    pub fn same_plant(&self, other: &GimbalParams) -> bool {
+        self.inner == other.inner
+            && self.outer == other.outer
+            && self.elevation == other.elevation
+            && self.azimuth == other.azimuth
+    }
+
+    /// `NAME (sha256:...)`, for messages and outputs.
+    pub fn identity(&self) -> String {
+        format!("{} ({})", crate::error::cut(&self.name, crate::limits::MAX_NAME_CHARS), self.param_hash())
+    }
+
     /// The azimuth axis' effective inertia Jbar_az = J_azz + sin^2(theta) J_exx + cos^2(theta) J_ezz,
     /// kg m^2.
     pub fn jbar_az(&self, theta: f64) -> f64 {

@@ -241,6 +241,18 @@ pub struct Manifest {
     /// Settings for a person (seed, runs, file names, ...); part of the configuration, so equal
     /// for all shards of one run. Keys sorted.
     pub settings: BTreeMap<String, String>,
+    /// The checksum of every table file as written in this directory: file name to `sha256:` and
+    /// 64 hex digits of the file's bytes (`sha256sum FILE` prints the same digits). [`merge_shards`]
+    /// refuses a shard whose table does not match, naming the file.
+    pub checksums: BTreeMap<String, String>,
+}
+
+/// `sha256:` and the 64 hex digits of the SHA-256 of `bytes`.
+pub fn sha256(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(bytes);
+    let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+    format!("sha256:{hex}")
 }
 
 /// This build's tool string.
@@ -251,7 +263,15 @@ pub fn tool_id() -> String {
 impl Manifest {
     /// A manifest for this build.
     pub fn new(kind: &str, config_hash: String, shard: Shard, tables: Vec<TableInfo>) -> Self {
-        Manifest { tool: tool_id(), kind: kind.into(), config_hash, shard, tables, settings: BTreeMap::new() }
+        Manifest {
+            tool: tool_id(),
+            kind: kind.into(),
+            config_hash,
+            shard,
+            tables,
+            settings: BTreeMap::new(),
+            checksums: BTreeMap::new(),
+        }
     }
 
     /// Pretty JSON with a trailing newline.
@@ -264,6 +284,19 @@ impl Manifest {
     /// Writes `manifest.json` into `dir` atomically.
     pub fn write(&self, dir: &Path) -> Result<()> {
         crate::io::write_atomic(&dir.join(MANIFEST), self.to_json().as_bytes())
+    }
+
+    /// Writes the tables (in the manifest's order, under its file names) and then the manifest
+    /// with their checksums into `dir` (which must exist).
+    pub fn write_with_tables(&mut self, dir: &Path, tables: &[&Table]) -> Result<()> {
+        assert_eq!(tables.len(), self.tables.len(), "one table per TableInfo");
+        self.checksums.clear();
+        for (info, t) in self.tables.iter().zip(tables) {
+            let csv = t.to_csv();
+            crate::io::write_atomic(&dir.join(&info.file), csv.as_bytes())?;
+            self.checksums.insert(info.file.clone(), sha256(csv.as_bytes()));
+        }
+        self.write(dir)
     }
 
     /// Reads `dir/manifest.json`.
@@ -363,12 +396,11 @@ pub struct Merged {
 }
 
 impl Merged {
-    /// Writes the tables and the manifest into `dir` (which must exist).
-    pub fn write(&self, dir: &Path) -> Result<()> {
-        for (info, t) in self.manifest.tables.iter().zip(&self.tables) {
-            t.write(&dir.join(&info.file))?;
-        }
-        self.manifest.write(dir)
+    /// Writes the tables and the manifest (with the merged tables' checksums) into `dir` (which
+    /// must exist).
+    pub fn write(&mut self, dir: &Path) -> Result<()> {
+        let tables: Vec<&Table> = self.tables.iter().collect();
+        self.manifest.write_with_tables(dir, &tables)
     }
 }
 
@@ -472,6 +504,27 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged> {
                     info.total,
                     i - 1,
                     describe_row_mismatch(&expected, &got)
+                )));
+            }
+            let Some(expected_sum) = manifests[k].checksums.get(&info.file) else {
+                return Err(merge_error(format!(
+                    "{}: the manifest has no checksum for {}",
+                    dirs[k].join(MANIFEST).display(),
+                    info.file
+                )));
+            };
+            let bytes = std::fs::read(&path).map_err(|source| Error::Io {
+                path: path.clone(),
+                action: "cannot read shard table",
+                source,
+            })?;
+            let got_sum = sha256(&bytes);
+            if got_sum != *expected_sum {
+                return Err(merge_error(format!(
+                    "{}: the file does not match the checksum in its manifest ({} expected, {got_sum} \
+                     found): edited or damaged after shard {i}/{n} wrote it; rerun that shard",
+                    path.display(),
+                    crate::error::cut(expected_sum, 80),
                 )));
             }
             rows.extend(t.rows);

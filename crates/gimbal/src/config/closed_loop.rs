@@ -93,6 +93,15 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// The name as written on the command line: `pi`, `pi-matched` or `ftb`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Pi => "pi",
+            ControllerKind::PiMatched => "pi-matched",
+            ControllerKind::Ftb => "ftb",
+        }
+    }
+
     /// Parses `pi`, `pi-matched` or `ftb`.
     pub fn parse(s: &str) -> Result<Self> {
         match s {

@@ -21,7 +21,7 @@
 //! ```
 
 use super::check;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::{GimbalParams, Inertia, Joint};
 use serde::Deserialize;
 use std::path::Path;
@@ -73,13 +73,32 @@ impl GimbalFile {
     /// required, since the paper's own Table 1 violates it (0.05 + 0.2 < 0.325) and only some
     /// combinations of the moments enter a two-axis model (see `docs/model.md`).
     pub fn validate(&self, file: Option<&Path>, default_name: &str) -> Result<GimbalParams> {
+        let moment = |field: String, v: f64| -> Result<f64> {
+            use crate::sim::{MAX_INERTIA, MIN_INERTIA};
+            let v = check::positive(file, &field, v)?;
+            if (MIN_INERTIA..=MAX_INERTIA).contains(&v) {
+                Ok(v)
+            } else {
+                Err(Error::input(
+                    file,
+                    field,
+                    format!(
+                        "{v:e} kg m^2 is outside the physical range [{MIN_INERTIA:e}, {MAX_INERTIA:e}] kg m^2 (a \
+                         gimbal from a MEMS mirror to a ship's director)"
+                    ),
+                ))
+            }
+        };
         let inertia = |sec: &str, i: &InertiaFile| -> Result<Inertia> {
             Ok(Inertia {
-                xx: check::positive(file, &format!("{sec}.jxx"), i.jxx)?,
-                yy: check::positive(file, &format!("{sec}.jyy"), i.jyy)?,
-                zz: check::positive(file, &format!("{sec}.jzz"), i.jzz)?,
+                xx: moment(format!("{sec}.jxx"), i.jxx)?,
+                yy: moment(format!("{sec}.jyy"), i.jyy)?,
+                zz: moment(format!("{sec}.jzz"), i.jzz)?,
             })
         };
+        if let Some(n) = &self.name {
+            crate::limits::check_name(file, "name", n)?;
+        }
         let joint = |sec: &str, j: &JointFile| -> Result<Joint> {
             Ok(Joint {
                 viscous: check::non_negative(file, &format!("{sec}.viscous"), j.viscous)?,

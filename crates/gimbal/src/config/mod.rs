@@ -431,25 +431,30 @@ pub mod check {
     use super::*;
     use nalgebra::DMatrix;
 
+    /// A number for a message: [`crate::shard::fmt_f64`] (exponent form outside 1e-5..1e16).
+    fn num(v: f64) -> String {
+        crate::shard::fmt_f64(v)
+    }
+
     /// The value must be a finite number.
     pub fn finite(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(Error::input(file, field, format!("must be a finite number, got {v}")))
+            Err(Error::input(file, field, format!("must be a finite number, got {}", num(v))))
         }
     }
 
     /// The value must be finite and > 0.
     pub fn positive(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
         finite(file, field, v)?;
-        if v > 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be > 0, got {v}"))) }
+        if v > 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be > 0, got {}", num(v)))) }
     }
 
     /// The value must be finite and >= 0.
     pub fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
         finite(file, field, v)?;
-        if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {v}"))) }
+        if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {}", num(v)))) }
     }
 
     /// Every entry must be finite; the error names the entry, `field[i]`.
@@ -466,7 +471,7 @@ pub mod check {
         if (lo..=hi).contains(&v) {
             Ok(v)
         } else {
-            Err(Error::input(file, field, format!("must be in [{lo}, {hi}], got {v}")))
+            Err(Error::input(file, field, format!("must be in [{}, {}], got {}", num(lo), num(hi), num(v))))
         }
     }
 

@@ -48,6 +48,9 @@ use std::path::{Path, PathBuf};
 /// The largest number of points a sweep may have.
 pub const MAX_POINTS: usize = 100_000;
 
+/// The highest frequency of the disturbance-rejection figure, Hz (far above any gimbal loop).
+pub const MAX_REJECTION_HZ: f64 = 1e5;
+
 /// The axis names, slowest-varying first (see the module documentation).
 pub const AXES: [&str; 9] = ["mode", "theta", "omega_ay0", "omega_ax0", "d", "T", "c1", "alpha", "c2"];
 
@@ -658,8 +661,14 @@ impl SweepFile {
         }
         let figures = self.figures.clone().unwrap_or_default();
         check::positive(file, "figures.rejection_hz", figures.rejection_hz)?;
+        check::in_range(file, "figures.rejection_hz", figures.rejection_hz, 1e-6, MAX_REJECTION_HZ)?;
         Ok(Sweep {
-            name: self.name.clone().unwrap_or(default_name),
+            name: {
+                if let Some(n) = &self.name {
+                    crate::limits::check_name(file, "name", n)?;
+                }
+                self.name.clone().unwrap_or(default_name)
+            },
             base,
             base_dir,
             points,

@@ -22,6 +22,13 @@ impl RateProfile {
     /// A profile through the given breakpoints `(t_s, rad/s)`; times must be finite and strictly
     /// increasing, values finite. `field` names the profile in error messages.
     pub fn piecewise_linear(field: &str, points: Vec<(f64, f64)>) -> Result<Self> {
+        if points.is_empty() {
+            return Err(Error::input(
+                None,
+                format!("{field}.t_s"),
+                "is empty: a piecewise-linear command needs at least one (time, rate) point",
+            ));
+        }
         for (i, &(t, v)) in points.iter().enumerate() {
             if !t.is_finite() || !v.is_finite() {
                 return Err(Error::input(

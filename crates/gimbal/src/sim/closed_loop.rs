@@ -676,7 +676,17 @@ impl Experiment {
                     ));
                 }
                 let n = (ts / t.dt() - 1e-9).ceil().max(1.0);
-                Timing::new(t.duration(), ts / n, t.output_every())
+                Timing::new(t.duration(), ts / n, t.output_every()).map_err(|e| {
+                    let why = match &e {
+                        Error::Input { field, reason, .. } => format!("the step {field} {reason}"),
+                        other => other.to_string(),
+                    };
+                    Error::input(
+                        None,
+                        "controller.sample_rate_hz",
+                        format!("{rate} Hz cannot be integrated on this run's time grid: {why}"),
+                    )
+                })
             }
         }
     }

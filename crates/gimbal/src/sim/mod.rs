@@ -162,7 +162,14 @@ impl Scenario {
         let dt = self.timing.dt;
         check_params(&self.gimbal.params)?;
         for (i, field) in ["initial.psi_deg", "initial.theta_deg"].iter().enumerate() {
-            crate::config::check::finite(None, field, self.initial[i])?;
+            let v = crate::config::check::finite(None, field, self.initial[i])?;
+            if v.abs() > MAX_INITIAL_ANGLE {
+                return Err(Error::input(
+                    None,
+                    *field,
+                    format!("{:.6e} deg is more than one turn (360 deg) from zero", v.to_degrees()),
+                ));
+            }
         }
         for (i, field) in [(PSI_DOT, "initial.psi_dot_deg_s"), (THETA_DOT, "initial.theta_dot_deg_s")] {
             let v = crate::config::check::finite(None, field, self.initial[i])?;
@@ -210,12 +217,25 @@ pub fn describe_effects(e: &Effects) -> String {
     if parts.is_empty() { "no friction or restraint".to_string() } else { parts.join(" + ") }
 }
 
+/// The smallest principal moment of inertia accepted, kg m^2.
+pub const MIN_INERTIA: f64 = 1e-9;
+/// The largest principal moment of inertia accepted, kg m^2.
+pub const MAX_INERTIA: f64 = 1e6;
+/// The largest initial joint angle accepted, rad (one turn).
+pub const MAX_INITIAL_ANGLE: f64 = std::f64::consts::TAU;
+
 fn check_params(p: &GimbalParams) -> Result<()> {
     let bad = |what: String| Err(Error::input(None, "gimbal", what));
     for (body, i) in [("inner", &p.inner), ("outer", &p.outer)] {
         for (axis, v) in [("jxx", i.xx), ("jyy", i.yy), ("jzz", i.zz)] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(format!("{body}.{axis} must be a finite number > 0, got {v}"));
+            }
+            if !(MIN_INERTIA..=MAX_INERTIA).contains(&v) {
+                return bad(format!(
+                    "{body}.{axis} = {v:e} kg m^2 is outside the physical range [{MIN_INERTIA:e}, {MAX_INERTIA:e}] \
+                     kg m^2 (a gimbal from a MEMS mirror to a ship's director)"
+                ));
             }
         }
     }

@@ -142,6 +142,8 @@ pub fn experiment_metrics(d: &Design) -> Result<[f64; 8]> {
     let mut out = [f64::NAN; 8];
     for (k, ch) in [Channel::Pitch, Channel::Yaw].into_iter().enumerate() {
         let mut exp = crate::sim::experiments::paper_experiment(ch);
+        // the paper's command, base motion and sensors, on the gimbal the design was made for
+        exp.scenario.gimbal.params = d.settings.gimbal_params.clone();
         exp.scenario.initial[crate::model::THETA] = theta_mid;
         exp.certificate = None;
         let run = crate::sim::closed_loop::run_experiment(&exp, &ctrl)?;
@@ -293,9 +295,24 @@ pub fn run_sweep(sweep: &Sweep, shard: Shard, out_dir: &Path, label: Option<&str
     );
     settings.insert("rejection_hz".to_string(), fmt_f64(sweep.figures.rejection_hz));
     settings.insert("experiments".to_string(), sweep.figures.experiments.to_string());
+    let mut gimbals: Vec<&crate::model::GimbalParams> = Vec::new();
+    for s in &setups {
+        if !gimbals.iter().any(|g| g.same_plant(&s.params) && g.name == s.params.name) {
+            gimbals.push(&s.params);
+        }
+    }
+    settings
+        .insert("gimbal".to_string(), gimbals.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(" "));
+    settings.insert(
+        "gimbal_hash".to_string(),
+        gimbals.iter().map(|g| g.param_hash()).collect::<Vec<_>>().join(" "),
+    );
+    settings.insert("controller".to_string(), "ftb (each point's design, scheduled)".to_string());
+    if sweep.figures.experiments {
+        settings.insert("scenario".to_string(), "paper-pitch paper-yaw (on the sweep's gimbal)".to_string());
+    }
     manifest.settings = settings;
-    points.write(&out_dir.join(POINTS_CSV))?;
-    manifest.write(out_dir)?;
+    manifest.write_with_tables(out_dir, &[&points])?;
     let summary =
         if shard.is_whole() { Some(super::summary::finish(out_dir, &manifest, &points)?) } else { None };
     Ok(SweepOutput { manifest, points, summary })

@@ -65,6 +65,14 @@ pub struct GroupSummary {
 /// The summary of a whole sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepSummary {
+    /// The gimbal(s) of the sweep's points (names, space-separated).
+    pub gimbal: String,
+    /// Their [`crate::model::GimbalParams::param_hash`]es.
+    pub gimbal_hash: String,
+    /// The controller of every point.
+    pub controller: String,
+    /// The closed-loop experiments run (empty without `experiments = true`).
+    pub scenario: String,
     /// Points.
     pub points: usize,
     /// Count per status.
@@ -110,8 +118,10 @@ fn col(t: &Table, name: &str) -> Result<usize> {
 
 /// Summarises the table and writes `summary.json` and the plots into `dir`.
 pub fn finish(dir: &Path, manifest: &Manifest, points: &Table) -> Result<SweepSummary> {
-    let _ = manifest;
-    let (summary, groups) = summarize(points)?;
+    let (mut summary, groups) = summarize(points)?;
+    let text = |k: &str| manifest.settings.get(k).cloned().unwrap_or_default();
+    (summary.gimbal, summary.gimbal_hash) = (text("gimbal"), text("gimbal_hash"));
+    (summary.controller, summary.scenario) = (text("controller"), text("scenario"));
     let mut json = serde_json::to_string_pretty(&summary)
         .map_err(|e| Error::Numerical(format!("cannot serialise the summary: {e}")))?;
     json.push('\n');
@@ -220,7 +230,17 @@ fn summarize(points: &Table) -> Result<(SweepSummary, Groups)> {
         });
         ordered.push((key, rows));
     }
-    Ok((SweepSummary { points: points.rows.len(), status, groups: out_groups, breaks }, ordered))
+    let summary = SweepSummary {
+        gimbal: String::new(),
+        gimbal_hash: String::new(),
+        controller: String::new(),
+        scenario: String::new(),
+        points: points.rows.len(),
+        status,
+        groups: out_groups,
+        breaks,
+    };
+    Ok((summary, ordered))
 }
 
 /// Whether c2 spans more than a decade (then plotted as log10 c2).

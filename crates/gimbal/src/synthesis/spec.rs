@@ -93,18 +93,29 @@ impl FtbSpec {
             if v.is_finite() && ok {
                 Ok(())
             } else {
-                Err(Error::input(None, f, format!("must be {rule}, got {v}")))
+                Err(Error::input(None, f, format!("must be {rule}, got {}", crate::shard::fmt_f64(v))))
             }
         };
         field("c1", self.c1, self.c1 > 0.0, "a finite number > 0")?;
         field("c2", self.c2, self.c2 > self.c1, &format!("a finite number > c1 = {}", self.c1))?;
-        field("T", self.t, self.t > 0.0, "a finite time > 0 s")?;
+        field(
+            "T",
+            self.t,
+            (MIN_T..=MAX_T).contains(&self.t),
+            &format!("a time in [{MIN_T:e}, {MAX_T:e}] s (a finite-time horizon of milliseconds to a day)"),
+        )?;
         field("d", self.d, self.d >= 0.0, "a finite number >= 0")?;
         field("alpha", self.alpha, self.alpha >= 0.0, "a finite rate >= 0 1/s")?;
         check_weight("R", &self.r)?;
         Ok(())
     }
 }
+
+/// The shortest finite-time horizon T accepted, s: below it no gimbal loop moves at all, and the
+/// cap ln(c2^2/c1^2)/T of alpha becomes astronomical (T = 1e-300 was "certified").
+pub const MIN_T: f64 = 1e-3;
+/// The longest T accepted, s (a day).
+pub const MAX_T: f64 = 86_400.0;
 
 /// `ln(c2^2 / c1^2) / T`, see [`FtbSpec::alpha_cap`].
 pub fn alpha_cap(c1: f64, c2: f64, t: f64) -> f64 {

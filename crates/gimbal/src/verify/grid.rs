@@ -93,6 +93,60 @@ pub fn check_point(target: &Target, pt: &SchedulingPoint) -> Result<GridResult> 
     Ok(GridResult { point: *pt, lmi_margin: -lmax, max_real })
 }
 
+/// The grid part of a design's verdict: the check `gimbal verify` runs, at its default density.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridVerdict {
+    /// Grid points checked.
+    pub points: usize,
+    /// Points where `Theta(p) < 0` fails.
+    pub failures: usize,
+    /// The worst point and its margin.
+    pub worst: GridResult,
+}
+
+/// Runs the grid check of `gimbal verify` on `design` (default density: [`GridSettings`]).
+pub fn grid_verdict(design: &crate::synthesis::result::Design) -> Result<GridVerdict> {
+    use rayon::prelude::*;
+    let target = Target::from_design(design)?;
+    let points = grid_points(&target, &GridSettings::default());
+    let results: Vec<GridResult> =
+        points.par_iter().map(|p| check_point(&target, p)).collect::<Result<_>>()?;
+    let failures = results.iter().filter(|r| r.lmi_margin.is_nan() || r.lmi_margin <= 0.0).count();
+    let worst = results
+        .iter()
+        .copied()
+        .min_by(|a, b| a.lmi_margin.total_cmp(&b.lmi_margin))
+        .expect("a grid has at least one point");
+    Ok(GridVerdict { points: results.len(), failures, worst })
+}
+
+/// One verdict: a design is certified only if the grid check `gimbal verify` runs passes too.
+/// The vertex certificate and the grid can disagree only over a theta range (A(p) is not affine
+/// in theta, so the polytope only approximates the model there); for a fixed theta this returns
+/// `Ok(None)` without work. Over a theta range it runs [`grid_verdict`] and refuses a design whose
+/// grid fails, as a numerical failure naming the count and the worst point.
+pub fn confirm_certificate(design: &crate::synthesis::result::Design) -> Result<Option<GridVerdict>> {
+    if design.settings.theta_min == design.settings.theta_max {
+        return Ok(None);
+    }
+    let v = grid_verdict(design)?;
+    if v.failures > 0 {
+        let p = &v.worst.point;
+        return Err(crate::error::Error::Numerical(format!(
+            "not certified: the vertex LMIs hold, but the grid check of `gimbal verify` fails at {} of {} points \
+             of the box (worst margin {:.4e} at omega_ax = {:.4}, omega_ay = {:.4} rad/s, theta = {:.4} deg): \
+             over a theta range the 8-vertex polytope only approximates the model; narrow the theta range",
+            v.failures,
+            v.points,
+            v.worst.lmi_margin,
+            p.omega_ax,
+            p.omega_ay,
+            p.theta.to_degrees()
+        )));
+    }
+    Ok(Some(v))
+}
+
 /// The point-independent conditions, each with its margin (`lambda_min` of the condition written
 /// `F > 0`).
 #[derive(Debug, Clone, PartialEq)]

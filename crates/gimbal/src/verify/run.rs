@@ -181,9 +181,7 @@ pub fn run_verify(
         ],
     );
     manifest.settings = manifest_settings(target, settings);
-    grid.write(&out_dir.join(GRID_CSV))?;
-    runs.write(&out_dir.join(RUNS_CSV))?;
-    manifest.write(out_dir)?;
+    manifest.write_with_tables(out_dir, &[&grid, &runs])?;
     let summary = if shard.is_whole() { Some(finish(out_dir, &manifest, &grid, &runs)?) } else { None };
     Ok(VerifyOutput { manifest, grid, runs, summary })
 }
@@ -209,6 +207,10 @@ fn manifest_settings(t: &Target, s: &VerifySettings) -> BTreeMap<String, String>
         },
     );
     m.insert("vertices".into(), t.polytope.len().to_string());
+    m.insert("gimbal".into(), t.model.params.name.clone());
+    m.insert("gimbal_hash".into(), t.model.params.param_hash());
+    m.insert("controller".into(), "ftb (the design's gains, scheduled)".into());
+    m.insert("scenario".into(), format!("monte-carlo on the {} plant", s.mc.plant.name()));
     m.insert("runs".into(), s.mc.runs.to_string());
     m.insert("seed".into(), s.mc.seed.to_string());
     m.insert("dt".into(), fmt_f64(s.mc.dt));
@@ -278,6 +280,14 @@ pub struct Violation {
 /// The summary of a whole verification.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// The gimbal of the design (its name), the plant of every run.
+    pub gimbal: String,
+    /// [`crate::model::GimbalParams::param_hash`] of that gimbal.
+    pub gimbal_hash: String,
+    /// The controller verified.
+    pub controller: String,
+    /// The scenario of the runs.
+    pub scenario: String,
     /// `pass` when the grid check, (39)-(41) and every covered run hold; `fail` otherwise.
     pub verdict: String,
     /// Why it failed, for a person.
@@ -425,8 +435,20 @@ pub fn summarize(manifest: &Manifest, grid: &Table, runs: &Table) -> Result<Summ
     if v_cov > 0 {
         reasons.push(format!("{v_cov} of {} covered runs exceed c2^2", cov.len()));
     }
+    if !runs.rows.is_empty() && cov.is_empty() {
+        reasons.push(format!(
+            "none of the {} runs is in the class the certificate covers: the Monte-Carlo part proves nothing \
+             (use --plant covered)",
+            runs.rows.len()
+        ));
+    }
     let verdict = if reasons.is_empty() { "pass" } else { "fail" }.to_string();
+    let text = |k: &str| manifest.settings.get(k).cloned().unwrap_or_default();
     Ok(Summary {
+        gimbal: text("gimbal"),
+        gimbal_hash: text("gimbal_hash"),
+        controller: text("controller"),
+        scenario: text("scenario"),
         verdict,
         reasons,
         c2,
