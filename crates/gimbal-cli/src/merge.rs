@@ -36,7 +36,7 @@ pub fn run(args: Args) -> Result<()> {
             }
         }
     }
-    let mut merged = merge_shards(&args.dirs)?;
+    let merged = merge_shards(&args.dirs)?;
     gimbal::io::check_output_dir(&args.out)?;
     merged.write(&args.out)?;
     let m = &merged.manifest;

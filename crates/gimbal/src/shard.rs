@@ -398,9 +398,9 @@ pub struct Merged {
 impl Merged {
     /// Writes the tables and the manifest (with the merged tables' checksums) into `dir` (which
     /// must exist).
-    pub fn write(&mut self, dir: &Path) -> Result<()> {
+    pub fn write(&self, dir: &Path) -> Result<()> {
         let tables: Vec<&Table> = self.tables.iter().collect();
-        self.manifest.write_with_tables(dir, &tables)
+        self.manifest.clone().write_with_tables(dir, &tables)
     }
 }
 
