@@ -7,6 +7,7 @@ use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
 use gimbal::control::{Sampling, WeightRule};
 use gimbal::error::{Error, Result};
+use gimbal::report::qty;
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
 use gimbal::sim::{Trajectory, simulate};
 use std::io::Write;
@@ -51,6 +52,10 @@ pub struct Args {
     /// on a perturbed gimbal; the outputs record it). Default: refuse.
     #[arg(long, value_name = "POLICY", value_parser = ["refuse", "allow"])]
     plant_mismatch: Option<String>,
+    /// Also draw the run as an SVG figure: LOS rates and joint angles (open loop), or commands and
+    /// rates, tracking errors and motor torques (closed loop)
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
     /// Also write the closed-loop metrics (IAE, ISE, max |e|, x'Rx, disturbance energy) as JSON
     #[arg(long, value_name = "FILE.json")]
     metrics: Option<PathBuf>,
@@ -66,6 +71,9 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(m) = &args.metrics {
         outputs.push(("--metrics", m.as_path()));
     }
+    if let Some(p) = &args.plot {
+        outputs.push(("--plot", p.as_path()));
+    }
     gimbal::io::check_distinct(&outputs)?;
     if let Some(experiment) = closed_loop_experiment(&args)? {
         return run_closed_loop(&args, experiment);
@@ -73,22 +81,29 @@ pub fn run(args: Args) -> Result<()> {
     let scenario = load_scenario(&args.scenario)?;
     refuse_closed_loop_flags(&args)?;
     gimbal::io::prepare_output_file(&args.out)?;
+    if let Some(p) = &args.plot {
+        gimbal::io::prepare_output_file(p)?;
+    }
     let started = Instant::now();
     let traj = simulate(&scenario)?;
     let elapsed = started.elapsed().as_secs_f64();
     traj.write_csv(&args.out)?;
+    if let Some(p) = &args.plot {
+        let title = format!("{} (open loop): {}", scenario.name, scenario.describe_plant());
+        gimbal::quicklook::write_svg(&gimbal::quicklook::open_loop_figure(&traj, &title), p)?;
+    }
     let t = &scenario.timing;
     let _ = writeln!(
         std::io::stdout().lock(),
-        "simulated {}: {} s, {} RK4 steps of {} s, {} ({elapsed:.3} s); peak |w_ey| = {:.4e} rad/s, \
-         |w_ez| = {:.4e} rad/s; wrote {} rows to {}",
+        "simulated {}: {}, {} RK4 steps of {}, {} ({}); peak |w_ey| = {}, |w_ez| = {}; wrote {} rows to {}",
         scenario.name,
-        t.end_time(),
+        qty(t.end_time(), "s"),
         t.steps(),
-        t.dt(),
+        qty(t.dt(), "s"),
         scenario.describe_plant(),
-        Trajectory::peak_abs(&traj.w_ey),
-        Trajectory::peak_abs(&traj.w_ez),
+        qty(elapsed, "s"),
+        qty(Trajectory::peak_abs(&traj.w_ey), "rad/s"),
+        qty(Trajectory::peak_abs(&traj.w_ez), "rad/s"),
         traj.len(),
         args.out.display()
     );
@@ -164,5 +179,8 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
     if let Some(m) = &args.metrics {
         gimbal::io::prepare_output_file(m)?;
     }
-    closed_loop::run(&exp, &built, &args.out, args.metrics.as_deref())
+    if let Some(p) = &args.plot {
+        gimbal::io::prepare_output_file(p)?;
+    }
+    closed_loop::run(&exp, &built, &args.out, args.metrics.as_deref(), args.plot.as_deref())
 }
