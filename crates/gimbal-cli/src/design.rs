@@ -1,6 +1,5 @@
 //! `gimbal design`: FTB state-feedback synthesis (paper sec. 3), printed and written as JSON.
 
-use crate::output;
 use gimbal::config::design::{DesignSetup, load_design};
 use gimbal::error::Result;
 use gimbal::synthesis::spec::{Mode, paper_gains};
@@ -34,17 +33,32 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    if let Some(c) = &args.config {
+        gimbal::io::note_input(c);
+    }
     if let Some(out) = &args.out {
-        let inputs: Vec<&std::path::Path> = args.config.iter().map(|p| p.as_path()).collect();
-        output::prepare_file(out, &inputs)?;
+        gimbal::io::prepare_output_file(out)?;
     }
     let setup = match &args.config {
         Some(path) => load_design(path)?,
         None => DesignSetup::paper(),
     };
+    if let Some(out) = &args.out {
+        // again, now that the gimbal file the config names is read too
+        gimbal::io::check_output_file(out)?;
+    }
     let d = design(&setup)?;
+    // One verdict with `gimbal verify`: over a theta range, its grid check must pass too.
+    let grid = gimbal::verify::grid::confirm_certificate(&d)?;
     let json = d.to_json()?;
     let mut text = report(&setup, &d);
+    if let Some(g) = grid {
+        let _ = writeln!(
+            text,
+            "grid check (as `gimbal verify`): Theta(p) < 0 holds at all {} points of the box (worst margin {:.4e})",
+            g.points, g.worst.lmi_margin
+        );
+    }
     if let Some(out) = &args.out {
         gimbal::io::write_atomic(out, json.as_bytes())?;
         let _ = writeln!(text, "wrote {}", out.display());

@@ -1,13 +1,12 @@
 //! `gimbal simulate`: an open-loop run of the full nonlinear model, written as CSV.
 
 use crate::closed_loop::{self, ControllerFlags, build_controller};
-use crate::output;
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest, experiment_from, is_closed_loop};
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
 use gimbal::control::{Sampling, WeightRule};
-use gimbal::error::Result;
+use gimbal::error::{Error, Result};
 use gimbal::report::qty;
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
 use gimbal::sim::{Trajectory, simulate};
@@ -49,6 +48,10 @@ pub struct Args {
     /// Run the controller sampled at this rate with zero-order hold (default: continuous time)
     #[arg(long, value_name = "HZ")]
     sample_rate_hz: Option<f64>,
+    /// Run a design on a plant other than the one it was made for (`allow`, e.g. a robustness study
+    /// on a perturbed gimbal; the outputs record it). Default: refuse.
+    #[arg(long, value_name = "POLICY", value_parser = ["refuse", "allow"])]
+    plant_mismatch: Option<String>,
     /// Also draw the run as an SVG figure: LOS rates and joint angles (open loop), or commands and
     /// rates, tracking errors and motor torques (closed loop)
     #[arg(long, value_name = "FILE.svg")]
@@ -59,14 +62,28 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    // Inputs first, so that no output can land on one of them (gimbal::io's rule).
+    gimbal::io::note_input(&args.scenario);
+    if let Some(d) = &args.design {
+        gimbal::io::note_input(d);
+    }
+    let mut outputs = vec![("--out", args.out.as_path())];
+    if let Some(m) = &args.metrics {
+        outputs.push(("--metrics", m.as_path()));
+    }
+    if let Some(p) = &args.plot {
+        outputs.push(("--plot", p.as_path()));
+    }
+    gimbal::io::check_distinct(&outputs)?;
     if let Some(experiment) = closed_loop_experiment(&args)? {
         return run_closed_loop(&args, experiment);
     }
-    output::prepare_file(&args.out, &[&args.scenario])?;
-    if let Some(p) = &args.plot {
-        output::prepare_file(p, &[&args.scenario, &args.out])?;
-    }
     let scenario = load_scenario(&args.scenario)?;
+    refuse_closed_loop_flags(&args)?;
+    gimbal::io::prepare_output_file(&args.out)?;
+    if let Some(p) = &args.plot {
+        gimbal::io::prepare_output_file(p)?;
+    }
     let started = Instant::now();
     let traj = simulate(&scenario)?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -93,6 +110,29 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
+/// An open-loop run has no controller: the flags that configure one, or its metrics, do not apply.
+fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
+    let given = [
+        ("--metrics", args.metrics.is_some()),
+        ("--design", args.design.is_some()),
+        ("--weights", args.weights.is_some()),
+        ("--sample-rate-hz", args.sample_rate_hz.is_some()),
+        ("--plant-mismatch", args.plant_mismatch.is_some()),
+    ];
+    match given.iter().find(|(_, g)| *g) {
+        Some((flag, _)) => Err(Error::input(
+            None,
+            *flag,
+            format!(
+                "does not apply to an open-loop run ({} has no [command], [controller] or [sensors] and no \
+                 --controller was given)",
+                args.scenario.display()
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// The closed-loop experiment the arguments ask for, if any: a built-in name, or a scenario file
 /// with closed-loop sections or run with `--controller`.
 fn closed_loop_experiment(args: &Args) -> Result<Option<(Experiment, ControllerRequest)>> {
@@ -116,16 +156,8 @@ fn closed_loop_experiment(args: &Args) -> Result<Option<(Experiment, ControllerR
 }
 
 fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerRequest)) -> Result<()> {
-    let inputs: Vec<&std::path::Path> =
-        [Some(args.scenario.as_path()), args.design.as_deref()].into_iter().flatten().collect();
-    output::prepare_file(&args.out, &inputs)?;
-    if let Some(m) = &args.metrics {
-        output::prepare_file(m, &inputs)?;
-    }
-    if let Some(p) = &args.plot {
-        output::prepare_file(p, &[inputs.as_slice(), &[args.out.as_path()]].concat())?;
-    }
     if let Some(rate) = args.sample_rate_hz {
+        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, 1e-3, 1e7)?;
         exp.sampling = Sampling::Sampled { rate_hz: rate };
     }
     let flags = ControllerFlags {
@@ -135,7 +167,20 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
             .weights
             .as_deref()
             .map(|w| if w == "paper" { WeightRule::Paper } else { WeightRule::Exact }),
+        allow_mismatch: args.plant_mismatch.as_deref() == Some("allow"),
     };
-    let controller = build_controller(&flags, &request)?;
-    closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref(), args.plot.as_deref())
+    let built = build_controller(&flags, &request, &exp.scenario.gimbal.params)?;
+    if flags.kind.or(request.kind) != Some(ControllerKind::Ftb) {
+        // The FTB certificate speaks of the FTB controller only: no FTB check for a PI run.
+        exp.certificate = None;
+    }
+    // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
+    gimbal::io::prepare_output_file(&args.out)?;
+    if let Some(m) = &args.metrics {
+        gimbal::io::prepare_output_file(m)?;
+    }
+    if let Some(p) = &args.plot {
+        gimbal::io::prepare_output_file(p)?;
+    }
+    closed_loop::run(&exp, &built, &args.out, args.metrics.as_deref(), args.plot.as_deref())
 }

@@ -11,6 +11,7 @@ pub mod error;
 pub mod export;
 pub mod float;
 pub mod io;
+pub mod limits;
 pub mod lpv;
 pub mod metrics;
 pub mod model;

@@ -40,6 +40,7 @@ pub fn read_text(path: &Path) -> Result<String> {
         let what = if meta.is_dir() { "it is a directory" } else { "it is not a regular file" };
         return Err(io_err(std::io::Error::other(what)));
     }
+    crate::io::note_input(path);
     let mut bytes = Vec::new();
     file.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes).map_err(io_err)?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
@@ -431,25 +432,30 @@ pub mod check {
     use super::*;
     use nalgebra::DMatrix;
 
+    /// A number for a message: [`crate::shard::fmt_f64`] (exponent form outside 1e-5..1e16).
+    fn num(v: f64) -> String {
+        crate::shard::fmt_f64(v)
+    }
+
     /// The value must be a finite number.
     pub fn finite(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
         if v.is_finite() {
             Ok(v)
         } else {
-            Err(Error::input(file, field, format!("must be a finite number, got {v}")))
+            Err(Error::input(file, field, format!("must be a finite number, got {}", num(v))))
         }
     }
 
     /// The value must be finite and > 0.
     pub fn positive(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
         finite(file, field, v)?;
-        if v > 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be > 0, got {v}"))) }
+        if v > 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be > 0, got {}", num(v)))) }
     }
 
     /// The value must be finite and >= 0.
     pub fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
         finite(file, field, v)?;
-        if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {v}"))) }
+        if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {}", num(v)))) }
     }
 
     /// Every entry must be finite; the error names the entry, `field[i]`.
@@ -466,7 +472,7 @@ pub mod check {
         if (lo..=hi).contains(&v) {
             Ok(v)
         } else {
-            Err(Error::input(file, field, format!("must be in [{lo}, {hi}], got {v}")))
+            Err(Error::input(file, field, format!("must be in [{}, {}], got {}", num(lo), num(hi), num(v))))
         }
     }
 
