@@ -7,6 +7,7 @@
 
 mod closed_loop;
 mod design;
+mod designer;
 mod merge;
 mod output;
 mod reproduce;
@@ -37,6 +38,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Design(design::Args),
+    Designer(designer::Args),
     Reproduce(reproduce::Args),
     Simulate(simulate::Args),
     Sweep(sweep::Args),
@@ -48,6 +50,7 @@ impl Command {
     fn run(self) -> gimbal::error::Result<()> {
         match self {
             Command::Design(args) => design::run(args),
+            Command::Designer(args) => designer::run(args),
             Command::Reproduce(args) => reproduce::run(args),
             Command::Simulate(args) => simulate::run(args),
             Command::Sweep(args) => sweep::run(args),

@@ -100,3 +100,238 @@ fn infeasible_settings_exit_2_and_bad_input_exits_1_before_any_work() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(fs::read_to_string(&cfg).unwrap(), "");
 }
+
+// ---- `gimbal designer` (docs/designer.md) ----
+
+/// Writes the designer page into a fresh directory; `None` if this gimbal was built without the
+/// WebAssembly module, which only a build without the wasm step may do (CI builds it: under
+/// CI=true a missing module fails the test).
+fn designer_page(name: &str) -> Option<(PathBuf, String)> {
+    let dir = scratch(name);
+    let o = gimbal(&["designer", "--out", dir.to_str().unwrap()]);
+    let (stdout, stderr) = (text(&o.stdout), text(&o.stderr));
+    if o.status.code() == Some(1) && stderr.contains("without the designer's WebAssembly module") {
+        assert!(std::env::var("CI").is_err(), "CI must build the designer's module first: {stderr}");
+        eprintln!("skipped: {stderr}");
+        return None;
+    }
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert!(stdout.starts_with("wrote ") && stdout.contains("designer.html"), "{stdout}");
+    let page = dir.join("designer.html");
+    let html = fs::read_to_string(&page).unwrap();
+    Some((page, html))
+}
+
+#[test]
+fn designer_writes_one_self_contained_page_that_never_builds_markup_from_values() {
+    let Some((_, html)) = designer_page("page") else { return };
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    // One file: the module and the scripts inlined, nothing fetched.
+    for needle in ["id=\"wasm\"", "id=\"worker-src\"", "id=\"presets\"", "Content-Security-Policy"] {
+        assert!(html.contains(needle), "{needle}");
+    }
+    for banned in ["http://", "https://", " src=", "@import", "url("] {
+        let hits: Vec<&str> = html.matches(banned).collect();
+        // the SVG namespace is the one URL, and it is a name, not a fetch
+        let allowed =
+            if banned == "http://" { html.matches("http://www.w3.org/2000/svg").count() } else { 0 };
+        assert_eq!(hits.len(), allowed, "{banned} in the page");
+    }
+    // Values reach the page as text only: no markup sinks in the scripts.
+    for sink in ["innerHTML", "outerHTML", "insertAdjacentHTML", "document.write", "eval(", "new Function"] {
+        assert!(!html.contains(sink), "{sink} in the page");
+    }
+    // Every key of every shipped preset is a field of the page.
+    let presets = &html[html.find("id=\"presets\">").unwrap() + 13..];
+    let presets: serde_json::Value =
+        serde_json::from_str(&presets[..presets.find("</script>").unwrap()]).unwrap();
+    for p in presets.as_array().unwrap() {
+        for key in p["values"].as_object().unwrap().keys() {
+            assert!(html.contains(&format!("key: \"{key}\"")), "preset {}: no field for {key}", p["name"]);
+        }
+    }
+    // A second run replaces the page atomically and leaves nothing else behind.
+    let dir = scratch("page");
+    for _ in 0..2 {
+        let o = gimbal(&["designer", "--out", dir.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(0));
+    }
+    let names: Vec<String> =
+        fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(names, ["designer.html"]);
+    let o = gimbal(&["designer", "--out", "/proc/version"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+}
+
+/// The relative difference of two equally shaped JSON number trees, at most.
+fn max_rel_diff(a: &serde_json::Value, b: &serde_json::Value) -> f64 {
+    match (a, b) {
+        (serde_json::Value::Array(x), serde_json::Value::Array(y)) => {
+            assert_eq!(x.len(), y.len());
+            x.iter().zip(y).map(|(p, q)| max_rel_diff(p, q)).fold(0.0, f64::max)
+        }
+        _ => {
+            let (p, q) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            (p - q).abs() / p.abs().max(q.abs()).max(1e-300)
+        }
+    }
+}
+
+/// The keys of every object in a JSON tree, by path, to compare two documents' layout.
+fn layout(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, x) in m {
+                out.push(format!("{path}.{k}"));
+                layout(x, &format!("{path}.{k}"), out);
+            }
+        }
+        serde_json::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                layout(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The CLI on the page's own settings: `gimbal design --config designer.toml [--out design.json]`
+/// in `dir`; returns (exit code, stderr, design JSON if written).
+fn cli_on(dir: &Path, toml: &str) -> (Option<i32>, String, Option<serde_json::Value>) {
+    fs::write(dir.join("designer.toml"), toml).unwrap();
+    let _ = fs::remove_file(dir.join("design.json"));
+    let o = Command::new(env!("CARGO_BIN_EXE_gimbal"))
+        .args(["design", "--config", "designer.toml", "--out", "design.json"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let json = fs::read_to_string(dir.join("design.json")).ok().map(|t| serde_json::from_str(&t).unwrap());
+    (o.status.code(), text(&o.stderr), json)
+}
+
+/// The page's design JSON against the CLI's for the same settings: the same layout, the same
+/// settings, gains equal to 1e-9 relative (the WebAssembly build's libm differs from the native
+/// one in the last bits: docs/designer.md).
+fn same_design(dir: &Path, what: &str, shot: &serde_json::Value) {
+    assert_eq!(shot["status"], "certified", "{what}: {shot}");
+    assert!(shot["verdict"].as_str().unwrap().starts_with("certified"), "{what}");
+    let page: serde_json::Value = serde_json::from_str(shot["design_json"].as_str().unwrap()).unwrap();
+    let (code, stderr, cli) = cli_on(dir, shot["design_toml"].as_str().unwrap());
+    assert_eq!(code, Some(0), "{what}: {stderr}");
+    let cli = cli.unwrap();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    layout(&page, "", &mut a);
+    layout(&cli, "", &mut b);
+    assert_eq!(a, b, "{what}: the same keys");
+    let rel = max_rel_diff(&page["gains"], &cli["gains"]);
+    assert!(rel <= 1e-9, "{what}: gains differ by {rel:e} relative");
+    assert_eq!(page["settings"]["mode"], cli["settings"]["mode"]);
+    assert_eq!(page["certificate"]["certified"], true);
+    assert_eq!(
+        page["certificate"]["conditions"].as_array().unwrap().len(),
+        cli["certificate"]["conditions"].as_array().unwrap().len()
+    );
+}
+
+/// The browser test (docs/designer.md): the page in Debian's headless Chromium, driven over the
+/// DevTools protocol by tests/designer/browser.mjs (Node, no packages). .ci/run installs chromium
+/// and runs it:
+/// `cargo test -p gimbal-cli --test design_cli -- --ignored designer_in_chromium`
+#[test]
+#[ignore = "needs chromium and node: .ci/run runs it"]
+fn designer_in_chromium() {
+    let (page, _) = designer_page("chromium").expect("the designer's module must be built for this test");
+    let dir = page.parent().unwrap().to_path_buf();
+    let chromium = std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
+    assert!(Path::new(&chromium).exists(), "no {chromium}: apt-get install chromium (or set CHROMIUM)");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/designer/browser.mjs");
+    let shot_png = Path::new(env!("CARGO_TARGET_TMPDIR")).join("designer.png");
+    let o = Command::new("node")
+        .arg(&script)
+        .args([&chromium, page.to_str().unwrap(), shot_png.to_str().unwrap()])
+        .output()
+        .expect("node must be installed");
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {} {}", text(&o.stdout), text(&o.stderr)));
+    assert!(report["error"].is_null(), "{}\n{}", report["error"].as_str().unwrap_or(""), text(&o.stderr));
+    let sc = &report["scenarios"];
+    let cli_dir = scratch("chromium-cli");
+
+    // A design from the query string: certified, its JSON the CLI's; responses and tables shown.
+    let q = &sc["query"];
+    assert!(q["design_toml"].as_str().unwrap().contains("c2 = 120\n"), "{q}");
+    assert!(q["design_toml"].as_str().unwrap().contains("alpha = 0.3\n"), "{q}");
+    same_design(&cli_dir, "query", q);
+    assert_eq!(q["plots"], 4, "tracking and coupling, both experiments");
+    assert_eq!(q["iae_rows"], 12, "IAE, ISE, max for tracking and coupling, both experiments");
+    assert!(q["margins"].as_u64().unwrap() > 4 && q["poles"].as_u64().unwrap() >= 16);
+
+    // Changing a control re-runs the design.
+    for (what, key, value) in [("changed", "c2", "150"), ("changed_again", "alpha", "0.25")] {
+        let s = &sc[what];
+        assert!(s["designs"].as_u64().unwrap() > q["designs"].as_u64().unwrap(), "re-designed: {s}");
+        assert!(s["design_toml"].as_str().unwrap().contains(&format!("{key} = {value}\n")));
+        same_design(&cli_dir, what, s);
+    }
+    assert_ne!(sc["changed"]["design_json"], q["design_json"]);
+
+    // An infeasible setting says so, as the CLI does (exit 2).
+    let s = &sc["infeasible"];
+    assert_eq!(s["status"], "infeasible", "{s}");
+    assert!(s["verdict"].as_str().unwrap().starts_with("infeasible"), "{s}");
+    let (code, stderr, _) = cli_on(&cli_dir, s["design_toml"].as_str().unwrap());
+    assert_eq!(code, Some(2));
+    assert_eq!(stderr.trim_end(), format!("error: {}", s["verdict"].as_str().unwrap()));
+
+    // A bad value is marked at its field with the CLI's message.
+    for (what, field) in [("bad", "c2"), ("bad_alpha", "alpha")] {
+        let s = &sc[what];
+        assert_eq!(s["status"], "input", "{what}: {s}");
+        let msg =
+            s["field_errors"][field].as_str().unwrap_or_else(|| panic!("{what}: no error at {field}: {s}"));
+        let (code, stderr, _) = cli_on(&cli_dir, s["design_toml"].as_str().unwrap());
+        assert_eq!(code, Some(1));
+        assert_eq!(stderr.trim_end(), format!("error: {msg}"), "{what}");
+    }
+
+    // A script-injection link shows a field error and runs nothing.
+    let s = &sc["injection"];
+    assert_eq!(s["status"], "input", "{s}");
+    let msg = s["field_errors"]["c2"].as_str().unwrap_or_else(|| panic!("no error at c2: {s}"));
+    assert!(msg.contains("<img src=x onerror=alert(1)>"), "the value is shown as text: {msg}");
+    let (_, stderr, _) = cli_on(&cli_dir, s["design_toml"].as_str().unwrap());
+    assert_eq!(stderr.trim_end(), format!("error: {msg}"));
+    let s2 = &sc["injection2"];
+    assert_eq!(s2["status"], "input", "{s2}");
+    assert!(
+        s2["notice"].as_str().unwrap().contains("<b onmouseover=alert(3)>"),
+        "an unknown key, as text: {s2}"
+    );
+    for snap in [s, &s["after"], s2, &s2["after"]] {
+        assert_eq!(snap["imgs"], 0, "no element made from the link: {snap}");
+        assert_eq!(snap["foreign"], 0, "no element made from the link: {snap}");
+        assert_eq!(snap["pwned"], false);
+        assert_eq!(snap["scripts"], sc["query"]["scripts"], "no script added");
+    }
+    assert_eq!(report["dialogs"].as_array().unwrap().len(), 0, "{}", report["dialogs"]);
+
+    // Fixing the value clears the error.
+    let s = &sc["bad_fixed"];
+    assert_eq!(s["status"], "certified", "{s}");
+    assert_eq!(s["field_errors"].as_object().unwrap().len(), 0, "{s}");
+
+    // A panic in the module is an error message, and the page keeps working.
+    let s = &sc["panic"];
+    assert_eq!(s["status"], "panic", "{s}");
+    assert!(s["verdict"].as_str().unwrap().contains("deliberate panic"), "{s}");
+    same_design(&cli_dir, "after_panic", &sc["after_panic"]);
+
+    // A shipped example as a preset.
+    same_design(&cli_dir, "preset", &sc["preset"]);
+    assert!(sc["preset"]["design_toml"].as_str().unwrap().contains("mode = \"min-c2\""));
+
+    assert_eq!(report["console_errors"].as_array().unwrap().len(), 0, "{}", report["console_errors"]);
+    // The times are measured, not asserted (docs/designer.md quotes them).
+    eprintln!("designer timings (ms): {}", report["timings"]);
+    eprintln!("screenshot: {}", shot_png.display());
+}

@@ -7,6 +7,7 @@
 
 pub mod config;
 pub mod control;
+pub mod designer;
 pub mod error;
 pub mod io;
 pub mod lpv;
