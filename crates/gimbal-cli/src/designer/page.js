@@ -466,12 +466,14 @@
     clear(g);
     const t = el("table", null, "gains");
     const head = el("tr");
-    for (const h of ["vertex", "", "int w_ey", "w_ey", "int w_ez", "w_ez"]) head.appendChild(el("th", h));
+    const vh = d.settings.theta_min !== d.settings.theta_max ? "vertex (ωax, ωay, θ)" : "vertex (ωax, ωay)";
+    for (const h of [vh, "", "∫ω_ey", "ω_ey", "∫ω_ez", "ω_ez"]) head.appendChild(el("th", h));
     t.appendChild(el("thead")).appendChild(head);
     const body = el("tbody");
     d.gains.forEach((k, j) => {
       const v = d.vertices[j];
-      const where = "K" + (j + 1) + ": ωax " + sgn(v.omega_ax) + ", ωay " + sgn(v.omega_ay) + ", θ " + num((v.theta * 180) / Math.PI, 3) + "°";
+      const ranged = d.settings.theta_min !== d.settings.theta_max;
+      const where = "K" + (j + 1) + " (" + sgn(v.omega_ax) + ", " + sgn(v.omega_ay) + (ranged ? ", " + num((v.theta * 180) / Math.PI, 3) + "°" : "") + ")";
       k.forEach((row, i) => {
         const tr = el("tr");
         if (i === 0) {
@@ -480,7 +482,7 @@
           tr.appendChild(th);
         }
         tr.appendChild(el("td", i === 0 ? "u_el" : "u_az", "muted"));
-        for (const x of row) tr.appendChild(el("td", num(x, 5), "n"));
+        for (const x of row) tr.appendChild(el("td", num(x, 4), "n"));
         body.appendChild(tr);
       });
     });
