@@ -12,6 +12,7 @@ mod merge;
 mod output;
 mod reproduce;
 mod simulate;
+mod study;
 mod sweep;
 mod verify;
 
@@ -41,6 +42,7 @@ enum Command {
     Designer(designer::Args),
     Reproduce(reproduce::Args),
     Simulate(simulate::Args),
+    Study(study::Args),
     Sweep(sweep::Args),
     Verify(verify::Args),
     Merge(merge::Args),
@@ -53,6 +55,7 @@ impl Command {
             Command::Designer(args) => designer::run(args),
             Command::Reproduce(args) => reproduce::run(args),
             Command::Simulate(args) => simulate::run(args),
+            Command::Study(args) => study::run(args),
             Command::Sweep(args) => sweep::run(args),
             Command::Verify(args) => verify::run(args),
             Command::Merge(args) => merge::run(args),
