@@ -8,6 +8,7 @@
 mod closed_loop;
 mod design;
 mod designer;
+mod export;
 mod merge;
 mod output;
 mod reproduce;
@@ -40,6 +41,7 @@ struct Cli {
 enum Command {
     Design(design::Args),
     Designer(designer::Args),
+    Export(export::Args),
     Reproduce(reproduce::Args),
     Simulate(simulate::Args),
     Study(study::Args),
@@ -53,6 +55,7 @@ impl Command {
         match self {
             Command::Design(args) => design::run(args),
             Command::Designer(args) => designer::run(args),
+            Command::Export(args) => export::run(args),
             Command::Reproduce(args) => reproduce::run(args),
             Command::Simulate(args) => simulate::run(args),
             Command::Study(args) => study::run(args),
