@@ -7,6 +7,7 @@
 
 mod closed_loop;
 mod design;
+mod designer;
 mod export;
 mod merge;
 mod reproduce;
@@ -38,6 +39,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     Design(design::Args),
+    Designer(designer::Args),
     Export(export::Args),
     Reproduce(reproduce::Args),
     Simulate(simulate::Args),
@@ -51,6 +53,7 @@ impl Command {
     fn run(self) -> gimbal::error::Result<()> {
         match self {
             Command::Design(args) => design::run(args),
+            Command::Designer(args) => designer::run(args),
             Command::Export(args) => export::run(args),
             Command::Reproduce(args) => reproduce::run(args),
             Command::Simulate(args) => simulate::run(args),
