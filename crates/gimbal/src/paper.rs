@@ -2,7 +2,7 @@
 //! apart from the full model ([`crate::model`]) so the two can be compared.
 //!
 //! The typos are **kept** on purpose; each is listed in `docs/paper-errata.md` and shown
-//! numerically by a test in `tests/plant_errata.rs`:
+//! numerically by a test in `tests/plant/errata.rs`:
 //!
 //! * eq 10 (and eq 27): the base-rate viscous term is `K_ef (q cos theta - p sin theta)`; the
 //!   derivation gives `K_ef (q cos psi - p sin psi) = K_ef omega_ay`.

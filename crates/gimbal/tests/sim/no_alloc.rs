@@ -1,41 +1,8 @@
 //! The stepping loop does not allocate: a run's allocation count does not grow with its steps.
 
+use crate::allocations;
 use gimbal::model::{Effects, Gimbal, GimbalParams, JointState};
 use gimbal::sim::{BaseMotion, Scenario, Signal, Sine, Timing, TorqueProfile, simulate};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-// Counted per thread: the test harness's own threads allocate at times of their choosing.
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 fn allocations_for(duration: f64) -> usize {
     let sine = |a: f64| Signal::sines(vec![Sine { amplitude: a, frequency_hz: 3.0, phase: 0.0 }]);

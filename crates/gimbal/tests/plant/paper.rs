@@ -1,12 +1,10 @@
 //! The paper's reduced equations (`gimbal::paper`) where they agree with the full model; where
 //! they do not, `plant_errata.rs` shows the documented differences.
 
-mod plant_support;
-
+use crate::support::*;
 use gimbal::model::{BaseSample, CoulombModel, Effects, Gimbal, GimbalParams, Torques, frame_rates};
 use gimbal::paper::{self, PaperInputs, ReducedState};
 use nalgebra::Vector3;
-use plant_support::*;
 
 fn inputs_from(g: &Gimbal, x: &gimbal::model::JointState, base: &BaseSample, u: &Torques) -> PaperInputs {
     let (_, losses) = g.accelerations(x, base, u);
@@ -111,7 +109,7 @@ fn eqs_14_15_reduced_rates_match_the_frame_rates() {
 }
 
 /// The tests' kinematic map from joint accelerations to (omega_ey_dot, omega_ez_dot)
-/// (`plant_support::los_rates_dot`) agrees with finite differences of the frame rates along the
+/// (`crate::support::los_rates_dot`) agrees with finite differences of the frame rates along the
 /// motion, on an accelerating base.
 #[test]
 fn the_kinematic_map_used_by_the_tests_matches_finite_differences() {

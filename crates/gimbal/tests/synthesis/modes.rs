@@ -2,14 +2,12 @@
 //! option, the paper's scheduling weights, theta ranges, the derived LPV form, other vertex counts,
 //! analysis of a closed loop that is FTB but unstable, and badly scaled problems.
 
-mod synthesis_support;
-
+use crate::support::*;
 use gimbal::error::Error;
 use gimbal::lpv::{LpvForm, ThetaRange};
 use gimbal::synthesis::spec::{FtbSpec, Mode, Scheduling, Stability, SynthesisOptions};
 use gimbal::synthesis::{PlantVertex, design, max_gain_norm, synthesize};
 use nalgebra::DMatrix;
-use synthesis_support::*;
 
 #[test]
 fn min_c2_with_a_gain_bound_beats_feasibility_and_respects_the_bound() {

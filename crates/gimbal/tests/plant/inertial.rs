@@ -2,14 +2,12 @@
 //! the base turns under it, and the model runs straight through theta = +-90 deg, where the
 //! paper's reduced equations and the LPV model refuse.
 
-mod plant_support;
-
+use crate::support::*;
 use gimbal::error::Error;
 use gimbal::lpv::{LpvForm, LpvModel, SchedulingBox, SchedulingPoint};
 use gimbal::model::{BaseSample, Effects, JointState, PSI, THETA, THETA_DOT, Torques, frame_rates, rk4_step};
 use gimbal::paper::{self, PaperInputs, ReducedState};
 use nalgebra::Vector3;
-use plant_support::*;
 
 /// Simulates with no torque and no losses on a base turning at the constant rate `omega_b`, for
 /// `t_end` s at `dt`, calling `each` with every state.

@@ -2,11 +2,10 @@
 //! everything it builds is finite, and its convex weights are non-negative and sum to one.
 
 use gimbal::lpv::{LpvForm, LpvModel, MIN_COS_THETA, SchedulingBox, SchedulingPoint, ThetaRange};
-mod robust_support;
 
+use crate::support::gimbal_params;
 use gimbal::model::GimbalParams;
 use proptest::prelude::*;
-use robust_support::gimbal_params;
 
 /// The largest |theta| the LPV model accepts, rad (a hair inside, against rounding).
 fn theta_limit() -> f64 {

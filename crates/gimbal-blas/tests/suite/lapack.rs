@@ -4,9 +4,7 @@
 // Index loops mirror the textbook formulas of the references; keep them.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
-
-use common::{
+use crate::common::{
     Mat, Rng, assert_close, jacobi_eigenvalues, matmul, naive_cholesky, random_orthogonal, random_spd,
     random_symmetric, reference_singular_values, same_bits,
 };

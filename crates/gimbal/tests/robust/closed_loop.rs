@@ -2,14 +2,12 @@
 //! or off) under the paper's controllers, continuous or sampled, give a finite trajectory and
 //! finite metrics (no `null` in the metrics JSON), or a clean input or numerical error.
 
-mod robust_support;
-
+use crate::support::gimbal_params;
 use gimbal::control::{Controller, Pi, Sampling, ScheduledStateFeedback, WeightRule};
 use gimbal::error::{Error, exit};
 use gimbal::model::Effects;
 use gimbal::sim::{Timing, paper_experiment, run_experiment};
 use proptest::prelude::*;
-use robust_support::gimbal_params;
 
 fn controller(k: u8) -> Box<dyn Controller> {
     match k % 3 {

@@ -1,9 +1,7 @@
 //! The BLAS routines (dgemm, dgemv, dsymv, dsyrk, dsyr2k) against naive references, through
 //! the exported Fortran-ABI functions.
 
-mod common;
-
-use common::{Mat, Rng, assert_close, matmul, same_bits};
+use crate::common::{Mat, Rng, assert_close, matmul, same_bits};
 use core::ffi::c_char;
 use gimbal_blas::{dgemm_, dgemv_, dsymv_, dsyr2k_, dsyrk_, take_last_error};
 
@@ -259,7 +257,7 @@ fn dsymv_matches_reference() {
             for incx in INCS {
                 for incy in INCS {
                     let (alpha, beta) = SCALARS[rng.int(0, SCALARS.len() - 1)];
-                    let full = common::random_symmetric(&mut rng, n, 0);
+                    let full = crate::common::random_symmetric(&mut rng, n, 0);
                     // The triangle that must not be read holds NaN.
                     let upper = up == b'U';
                     let a = Mat::from_fn(n, n, rng.int(0, 2), |i, j| {

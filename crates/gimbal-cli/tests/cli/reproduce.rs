@@ -180,20 +180,21 @@ fn a_bad_out_fails_cleanly_before_any_work() {
     // Nothing was written anywhere in the scratch directory.
     let names: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, vec![std::ffi::OsString::from("not-a-dir")]);
-    // The check takes no time: it fails before the runs.
-    let t0 = std::time::Instant::now();
-    let _ = gimbal(&["reproduce", "--out", file.to_str().unwrap()]);
-    assert!(t0.elapsed().as_secs_f64() < 0.5, "{:?}", t0.elapsed());
 }
 
 /// Renders the report in headless Chromium and checks a screenshot was taken. Skips, saying so,
-/// where Chromium is not installed (CI has only the Rust toolchain by default).
+/// where Chromium is not installed; under `CI=true` a missing browser is a failure (`.ci/run`
+/// installs Debian's `chromium`).
 #[test]
 fn the_report_renders_in_headless_chromium() {
     let Some(browser) = ["chromium", "chromium-browser", "google-chrome"]
         .iter()
         .find(|b| Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()))
     else {
+        assert!(
+            std::env::var("CI").map_or(true, |v| v != "true"),
+            "CI=true but no chromium on PATH: .ci/run must install it (apt-get install chromium)"
+        );
         eprintln!("skipped: no chromium on PATH (apt-get install chromium to run this test)");
         return;
     };

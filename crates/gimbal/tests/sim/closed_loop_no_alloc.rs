@@ -3,42 +3,9 @@
 //! weights each controller evaluation allocates inside `lpv::Polytope::convex_weights_clamped`,
 //! which returns a `Vec`; that is measured here too, so a change shows.)
 
+use crate::allocations;
 use gimbal::control::{Channel, Controller, Pi, Sampling, ScheduledStateFeedback, WeightRule};
 use gimbal::sim::{Timing, paper_experiment, run_experiment};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    // per thread: the test harness's own threads allocate at times of their choosing
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 fn allocations_for(c: &dyn Controller, duration: f64, sampling: Sampling) -> usize {
     let mut e = paper_experiment(Channel::Pitch);

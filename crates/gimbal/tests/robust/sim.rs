@@ -3,13 +3,11 @@
 //! naming the field (friction too stiff for the step) or a numerical failure naming the time, the
 //! state and the likely cause. Never a NaN in a trajectory, never a panic.
 
-mod robust_support;
-
+use crate::support::{gimbal_params, log_uniform};
 use gimbal::error::{Error, exit};
 use gimbal::model::{CoulombModel, Effects, Gimbal, JointState};
 use gimbal::sim::{BaseMotion, RATE_LIMIT, Scenario, Signal, Sine, Timing, TorqueProfile, simulate};
 use proptest::prelude::*;
-use robust_support::{gimbal_params, log_uniform};
 
 fn effects() -> impl Strategy<Value = Effects> {
     let model = prop_oneof![

@@ -4,7 +4,7 @@
 //! an unwritable `--out` before doing any work, and binary garbage or an empty file is refused
 //! wherever a file is read.
 //!
-//! Corpus format (as in `tests/cli.rs` for the top-level scenario files): a TOML file's leading
+//! Corpus format (as in `tests/cli/scenarios.rs` for the top-level scenario files): a TOML file's leading
 //! comment lines hold one or more `# expect: <substring>` and optionally `# exit: <code>`
 //! (default 1). The subdirectory says which command reads the file:
 //!
@@ -15,7 +15,7 @@
 //!
 //! JSON files cannot hold comments: `design-json/` is run through `gimbal verify --design FILE
 //! --out DIR` with the expectations of the table [`JSON_CASES`] (the same files are checked through
-//! the library loader in `crates/gimbal/tests/robust_design_json.rs`).
+//! the library loader in `crates/gimbal/tests/robust/design_json.rs`).
 
 use std::fs;
 use std::path::{Path, PathBuf};

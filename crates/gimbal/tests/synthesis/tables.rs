@@ -4,12 +4,10 @@
 //!
 //!   cargo test --release -p gimbal --test synthesis_tables -- --ignored --nocapture
 
-mod synthesis_support;
-
+use crate::support::*;
 use gimbal::synthesis::spec::{Mode, gain_to_dmatrix, paper_gains};
 use gimbal::synthesis::{design, max_gain_norm, sig};
 use nalgebra::DMatrix;
-use synthesis_support::*;
 
 fn gains(d: &gimbal::synthesis::Design) -> Vec<DMatrix<f64>> {
     d.gain_matrices().iter().map(gain_to_dmatrix).collect()

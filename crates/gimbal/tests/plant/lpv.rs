@@ -1,15 +1,13 @@
 //! The LPV design model (`gimbal::lpv`) against the full nonlinear model, and the polytope's
 //! vertices and weights.
 
-mod plant_support;
-
+use crate::support::*;
 use gimbal::error::Error;
 use gimbal::lpv::{
     LpvForm, LpvModel, MIN_COS_THETA, Polytope, SchedulingBox, SchedulingPoint, ThetaRange, paper_weights,
 };
 use gimbal::model::{BaseSample, Effects, GimbalParams, Torques};
 use nalgebra::{Matrix4, Vector3, Vector4};
-use plant_support::*;
 
 fn model(form: LpvForm) -> LpvModel {
     LpvModel::new(GimbalParams::paper(), form)

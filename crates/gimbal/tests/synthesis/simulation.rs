@@ -3,11 +3,9 @@
 //! terminal time, steps, sinusoids, a pulse) and scheduling that varies within the box, `x'Rx` stays
 //! below the certified `c2^2` on `[0, T]`.
 
-mod synthesis_support;
-
+use crate::support::*;
 use gimbal::synthesis::design;
 use nalgebra::{Vector2, Vector4};
-use synthesis_support::*;
 
 /// Runs the whole battery against one design; returns the largest `x'Rx` seen and the largest
 /// frozen-vertex analytic worst case.

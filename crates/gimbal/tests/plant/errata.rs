@@ -1,8 +1,7 @@
 //! One test per entry of `docs/paper-errata.md`: each shows numerically what the paper prints,
 //! what the derivation (the full model) gives, and that the difference is the documented amount.
 
-mod plant_support;
-
+use crate::support::*;
 use gimbal::lpv::{LpvForm, LpvModel, SchedulingBox, SchedulingPoint};
 use gimbal::model::{
     BaseSample, CoulombModel, Effects, Gimbal, GimbalParams, JointState, PSI_DOT, THETA, THETA_DOT, Torques,
@@ -10,7 +9,6 @@ use gimbal::model::{
 };
 use gimbal::paper::{self, PaperInputs, ReducedState};
 use nalgebra::{Matrix3, Vector3};
-use plant_support::*;
 
 /// A random configuration: state, base motion (rates and accelerations) and motor torques.
 struct Case {

@@ -1,11 +1,9 @@
 //! Energy of the full model: conserved without losses (the test of record), decaying
 //! monotonically with viscous friction, conserved with the cable springs counted.
 
-mod plant_support;
-
+use crate::support::*;
 use gimbal::model::{BaseSample, Effects, Gimbal, JointState, PSI, THETA, Torques, rk4_step};
 use nalgebra::Vector3;
-use plant_support::*;
 
 const DT: f64 = 1e-4;
 const STEPS: usize = 100_000; // 10 s

@@ -1,12 +1,10 @@
 //! The FTB design at the paper's setting (sec. 3): existence, certificate, closed-loop poles, the
 //! design JSON and its loader, the alpha cap, infeasible settings, and the published eq 48 gains.
 
-mod synthesis_support;
-
+use crate::support::*;
 use gimbal::error::{Error, exit};
 use gimbal::synthesis::spec::{Mode, paper_gains};
 use gimbal::synthesis::{Design, design};
-use synthesis_support::*;
 
 #[test]
 fn paper_setting_has_a_certified_design_with_hurwitz_vertices() {

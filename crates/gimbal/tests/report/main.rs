@@ -1,0 +1,4 @@
+//! The report's building blocks: the HTML note and the SVG figures.
+
+mod html;
+mod plot;

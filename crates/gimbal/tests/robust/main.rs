@@ -1,0 +1,11 @@
+//! Property tests: random gimbals, designs, files and runs give a result or a clear error, never a
+//! panic or a silent NaN.
+
+mod support;
+
+mod closed_loop;
+mod design;
+mod design_json;
+mod lpv;
+mod parse;
+mod sim;

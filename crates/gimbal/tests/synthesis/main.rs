@@ -1,0 +1,8 @@
+//! The LMI synthesis: the paper's design, the modes, the tables, and designs checked in simulation.
+
+mod support;
+
+mod modes;
+mod paper;
+mod simulation;
+mod tables;
