@@ -2,10 +2,11 @@
 //! writes the CSV (and optionally the metrics as JSON) and prints a summary.
 
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
-use gimbal::control::{Controller, Pi, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Controller, Pi, ScheduledStateFeedback, Scheduling};
 use gimbal::error::{Error, Result};
 use gimbal::metrics::Metrics;
 use gimbal::sim::{Experiment, run_experiment};
+use gimbal::synthesis::{Design, FtbDesign};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -14,26 +15,30 @@ use std::time::Instant;
 pub struct ControllerFlags {
     pub kind: Option<ControllerKind>,
     pub design: Option<PathBuf>,
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
 }
 
-/// Builds the controller: the flags first, then the file's `[controller]`.
-pub fn build_controller(flags: &ControllerFlags, file: &ControllerRequest) -> Result<Box<dyn Controller>> {
+/// Builds the controller: the flags first, then the file's `[controller]`. Also returns the FTB
+/// design in play (the design file's, else the paper's eq 48), whose settings the run is measured
+/// against, whichever controller runs.
+pub fn build_controller(
+    flags: &ControllerFlags,
+    file: &ControllerRequest,
+) -> Result<(Box<dyn Controller>, FtbDesign)> {
     let kind = flags.kind.or(file.kind).ok_or_else(|| {
         Error::input(None, "controller", "no controller given: use --controller pi|pi-matched|ftb")
     })?;
-    let ftb = match flags.design.as_ref().or(file.design.as_ref()) {
+    let design = match flags.design.as_ref().or(file.design.as_ref()) {
         // A design file is loaded with its certificate re-verified against its own vertices.
-        Some(d) => {
-            let c = gimbal::synthesis::Design::load(d)?.controller("ftb")?;
-            match flags.weights.or(file.weights) {
-                Some(rule) => c.with_rule(rule)?,
-                None => c,
-            }
-        }
-        None => ScheduledStateFeedback::paper_eq48(flags.weights.or(file.weights).unwrap_or_default()),
+        Some(d) => FtbDesign::from_design(&Design::load(d)?)?,
+        None => FtbDesign::paper_eq48(),
     };
-    Ok(match kind {
+    let ftb = ScheduledStateFeedback::from_design("ftb", &design)?;
+    let ftb = match flags.weights.or(file.weights) {
+        Some(rule) => ftb.with_rule(rule)?,
+        None => ftb,
+    };
+    let controller: Box<dyn Controller> = match kind {
         ControllerKind::Pi => match (file.kp, file.zero) {
             (None, None) => Box::new(Pi::paper()),
             (kp, zero) => Box::new(Pi::new(
@@ -44,7 +49,8 @@ pub fn build_controller(flags: &ControllerFlags, file: &ControllerRequest) -> Re
         },
         ControllerKind::PiMatched => Box::new(Pi::matched_to(&ftb)?),
         ControllerKind::Ftb => Box::new(ftb),
-    })
+    };
+    Ok((controller, design))
 }
 
 /// Runs the experiment, writes the outputs and prints the summary.

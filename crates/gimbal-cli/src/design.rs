@@ -3,7 +3,8 @@
 use crate::output;
 use gimbal::config::design::{DesignSetup, load_design};
 use gimbal::error::Result;
-use gimbal::synthesis::spec::{Mode, paper_gains};
+use gimbal::paper::eq48_gains;
+use gimbal::synthesis::spec::Mode;
 use gimbal::synthesis::{Design, design, sig};
 use std::fmt::Write as _;
 use std::io::Write;
@@ -111,7 +112,7 @@ fn report(setup: &DesignSetup, d: &Design) -> String {
         o,
         "\nvertex gains K_j (u = K(p) x, x = [int w_ey rad, w_ey rad/s, int w_ez rad, w_ez rad/s]; N m/rad, N m s/rad)"
     );
-    let paper = d.paper_comparison.as_ref().map(|_| paper_gains());
+    let paper = d.paper_comparison.as_ref().map(|_| eq48_gains());
     let ours = d.gain_matrices();
     for (j, (k, v)) in ours.iter().zip(&d.vertices).enumerate() {
         let label = format!("K{} (omega_ax {:+}, omega_ay {:+})", j + 1, v.omega_ax, v.omega_ay);

@@ -6,7 +6,7 @@ use gimbal::config::closed_loop::{ControllerKind, ControllerRequest, experiment_
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
-use gimbal::control::{Sampling, WeightRule};
+use gimbal::control::{Sampling, Scheduling};
 use gimbal::error::Result;
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
 use gimbal::sim::{Trajectory, simulate};
@@ -119,8 +119,10 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
         weights: args
             .weights
             .as_deref()
-            .map(|w| if w == "paper" { WeightRule::Paper } else { WeightRule::Exact }),
+            .map(|w| if w == "paper" { Scheduling::Paper } else { Scheduling::Exact }),
     };
-    let controller = build_controller(&flags, &request)?;
+    let (controller, design) = build_controller(&flags, &request)?;
+    // The run is judged against the FTB settings of the design it runs (c1, c2, R, d).
+    exp.certificate = Some(design);
     closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref())
 }

@@ -3,9 +3,10 @@
 use gimbal::error::{Error, Result};
 use gimbal::shard::{Shard, fmt_f64};
 use gimbal::synthesis::result::Design;
+use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::GridSettings;
 use gimbal::verify::{
-    DisturbanceKind, InitialSet, McSettings, PlantSet, Summary, Target, VerifySettings, run_verify,
+    DisturbanceKind, InitialSet, McSettings, PlantSet, Summary, VerifySettings, run_verify,
 };
 use std::io::Write;
 use std::path::PathBuf;
@@ -135,7 +136,7 @@ pub fn run(args: Args) -> Result<()> {
         gimbal::io::check_output_dir(&args.out)?;
     }
     let design = Design::load(&args.design)?;
-    let mut target = Target::from_design(&design)?;
+    let mut target = FtbDesign::from_design(&design)?;
     if let Some(f) = args.scale_gains {
         gimbal::config::check::finite(None, "--scale-gains", f)?;
         target = target.with_gains_scaled(f);

@@ -14,8 +14,9 @@ use gimbal::config::design::DesignSetup;
 use gimbal::config::sweep::load_sweep;
 use gimbal::shard::{Shard, par_map_indexed};
 use gimbal::sweep::run_sweep;
+use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::{GridSettings, check_point, grid_points};
-use gimbal::verify::{McSettings, Prepared, Target};
+use gimbal::verify::{McSettings, Prepared};
 use std::hint::black_box;
 use std::path::Path;
 
@@ -34,7 +35,7 @@ fn benches(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&out);
 
     let design = gimbal::synthesis::design(&DesignSetup::paper()).unwrap();
-    let target = Target::from_design(&design).unwrap();
+    let target = FtbDesign::from_design(&design).unwrap();
     let prepared = Prepared::new(&target, &McSettings::default()).unwrap();
     let runs: Vec<usize> = (0..20).collect();
     let mut g = c.benchmark_group("verify");

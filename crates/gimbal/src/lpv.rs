@@ -47,7 +47,7 @@
 use crate::error::{Error, Result};
 use crate::model::GimbalParams;
 use crate::paper;
-use nalgebra::{Matrix4, Matrix4x2, Vector2, Vector3, Vector4};
+use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
 /// The smallest `cos theta` the reduced and LPV equations accept: `|theta| <= acos(1e-3)`, about
@@ -175,6 +175,45 @@ impl SchedulingBox {
             (-self.omega_ay0, self.omega_ay0),
             (self.theta.min, self.theta.max),
         ]
+    }
+
+    /// The nearest point of the box (each coordinate clamped to its side).
+    pub fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
+        let [ax, ay, th] = self.sides();
+        SchedulingPoint {
+            omega_ax: pt.omega_ax.clamp(ax.0, ax.1),
+            omega_ay: pt.omega_ay.clamp(ay.0, ay.1),
+            theta: pt.theta.clamp(th.0, th.1),
+        }
+    }
+}
+
+/// How the vertex weights `p_j` of `K(p) = sum_j p_j K_j` (eq 46) are computed from the scheduling
+/// point. The rule is part of a design: it decides the relaxation of (42)-(43) the synthesis uses,
+/// and the certificate covers only the rule it was made for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheduling {
+    /// The polytope's own convex (multilinear) weights ([`Polytope::convex_weights`]), the same ones
+    /// that give `A(p) = sum_i p_i A_i`: the pairwise conditions `Theta_ii < 0`,
+    /// `Theta_ij + Theta_ji < 0` (i < j) of eqs 42-43 suffice.
+    #[default]
+    Exact,
+    /// The paper's weights of eqs 49-52 as printed ([`paper_weights`]), applied to K_1..K_4 in the
+    /// printed order. They do not reproduce `A(p)` from the vertices, so the plant and the gain are
+    /// blended with different weights; the certificate then needs `Theta_ij < 0` for every ordered
+    /// pair (i, j). Only for the paper's 4-vertex box with `omega_ax0 + omega_ay0 <= 1` rad/s (where
+    /// eqs 49-52 are non-negative).
+    Paper,
+}
+
+impl Scheduling {
+    /// The name used in files and on the command line (`exact`, `paper`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Scheduling::Exact => "exact",
+            Scheduling::Paper => "paper",
+        }
     }
 }
 
@@ -522,6 +561,18 @@ impl Polytope {
         Ok(w)
     }
 
+    /// The vertex weights of `rule` at a point clamped onto the box first ([`SchedulingBox::clamp`]),
+    /// in vertex order. Only non-finite coordinates are an error.
+    pub fn scheduled_weights(&self, rule: Scheduling, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+        match rule {
+            Scheduling::Exact => self.convex_weights_clamped(pt),
+            Scheduling::Paper => {
+                let c = self.bounds.clamp(pt);
+                Ok(paper_weights(c.omega_ax, c.omega_ay).to_vec())
+            }
+        }
+    }
+
     /// The weighted sums `(sum w_j A_j, sum w_j B_j, sum w_j G_j)`; `weights` must have one entry
     /// per vertex.
     pub fn blend(&self, weights: &[f64]) -> Result<(Matrix4<f64>, Matrix4x2<f64>, Matrix4x2<f64>)> {
@@ -542,6 +593,16 @@ impl Polytope {
         }
         Ok((a, b, g))
     }
+}
+
+/// `K(p) = sum_j p_j K_j` (eq 46): the vertex gains blended with the weights `p` (one per gain, in
+/// vertex order). The one blending of gains; [`Polytope::blend`] blends the plant.
+pub fn blend_gains(p: &[f64], gains: &[Matrix2x4<f64>]) -> Matrix2x4<f64> {
+    let mut k = Matrix2x4::zeros();
+    for (pj, kj) in p.iter().zip(gains) {
+        k += kj * *pj;
+    }
+    k
 }
 
 /// The paper's scheduling weights, eqs 49-52 exactly as printed, `[p1, p2, p3, p4]`, for

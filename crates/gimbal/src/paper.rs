@@ -29,6 +29,23 @@
 use crate::error::Result;
 use crate::lpv::{check_params, check_theta};
 use crate::model::{BaseSample, GimbalParams};
+use nalgebra::Matrix2x4;
+
+/// The published state-feedback gains of eq 48, `K1..K4` as printed (rows: elevation, azimuth
+/// torque; columns: the design state `[int e_y, e_y, int e_z, e_z]`; N m/rad and N m s/rad), in
+/// the vertex order A1 (-,-), A2 (+,-), A3 (-,+), A4 (+,+) of eqs 33-34.
+#[rustfmt::skip]
+pub const EQ48_GAINS: [[[f64; 4]; 2]; 4] = [
+    [[-0.0396, -68.3903, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -132.5956]],
+    [[-0.0396, -68.3903, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -132.5956]],
+    [[-0.0396, -28.8318, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -35.2223]],
+    [[-0.0396, -28.8318, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -35.2223]],
+];
+
+/// [`EQ48_GAINS`] as matrices.
+pub fn eq48_gains() -> Vec<Matrix2x4<f64>> {
+    EQ48_GAINS.iter().map(|k| Matrix2x4::from_fn(|i, j| k[i][j])).collect()
+}
 
 /// The state of the reduced equations: joint angles and the two LOS rates.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -32,11 +32,11 @@
 
 use super::check;
 use crate::control::{
-    CommandProfile, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile, Sampling, WeightRule,
+    CommandProfile, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile, Sampling, Scheduling,
 };
 use crate::error::{Error, Result};
 use crate::sim::Experiment;
-use crate::sim::closed_loop::Certificate;
+use crate::synthesis::FtbDesign;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -113,7 +113,7 @@ pub struct ControllerFile {
     /// A design file, relative to the scenario file.
     pub design: Option<String>,
     /// Scheduling weights of the FTB controller.
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
     /// Sample rate of a sampled-data controller, Hz.
     pub sample_rate_hz: Option<f64>,
     /// PI proportional gain, N m s/rad, both axes.
@@ -161,7 +161,7 @@ pub struct ControllerRequest {
     /// A design file (resolved against the scenario file's directory).
     pub design: Option<PathBuf>,
     /// FTB weight rule, if the file says.
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
     /// PI gain override, N m s/rad.
     pub kp: Option<f64>,
     /// PI zero override, rad/s.
@@ -270,7 +270,8 @@ pub fn is_closed_loop(f: &super::scenario::ScenarioFile) -> bool {
 /// Reads a scenario file as a closed-loop experiment: the open-loop sections as for
 /// [`super::scenario::load_scenario`], then `[command]` (default: no command), `[sensors]`
 /// (default: the paper's 15 deg/h payload gyro drift, everything else ideal) and `[controller]`.
-/// The certificate checked is the paper's ([`Certificate::paper`]). Returns the experiment and what
+/// The run is measured against the paper's design ([`FtbDesign::paper_eq48`]); `gimbal simulate`
+/// replaces it by the design the controller comes from. Returns the experiment and what
 /// the file asks of the controller.
 pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
     let f: super::scenario::ScenarioFile = super::read_toml(path)?;
@@ -288,7 +289,7 @@ pub fn experiment_from(
     let command = f.command.clone().unwrap_or_default().validate(file)?;
     let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
     let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
-    let exp = Experiment { scenario, command, hardware, sampling, certificate: Some(Certificate::paper()) };
+    let exp = Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
     exp.check().map_err(|e| super::scenario::in_file(e, file))?;
     Ok((exp, request))
 }
@@ -331,7 +332,7 @@ mod tests {
         b.scenario.name = "t".into();
         assert_eq!(e, b);
         assert_eq!(req.kind, Some(ControllerKind::Ftb));
-        assert_eq!(req.weights, Some(WeightRule::Paper));
+        assert_eq!(req.weights, Some(Scheduling::Paper));
     }
 
     #[test]

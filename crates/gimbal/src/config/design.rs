@@ -47,7 +47,7 @@ use crate::lpv::{LpvForm, LpvModel, SchedulingBox, ThetaRange};
 use crate::model::GimbalParams;
 use crate::synthesis::spec::{
     AlphaSearch, FtbSpec, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T,
-    PAPER_THETA_DEG, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix, paper_gains,
+    PAPER_THETA_DEG, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
 };
 use nalgebra::DMatrix;
 use serde::Deserialize;
@@ -356,7 +356,7 @@ impl DesignFile {
             None => None,
             Some(toml::Value::String(s)) if s == "paper" => {
                 gains_are_paper = true;
-                Some(paper_gains().iter().map(gain_to_dmatrix).collect())
+                Some(crate::paper::eq48_gains().iter().map(gain_to_dmatrix).collect())
             }
             Some(toml::Value::String(s)) => {
                 return Err(Error::input(

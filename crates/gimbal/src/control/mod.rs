@@ -31,7 +31,8 @@ mod state_feedback;
 pub use command::{Channel, CommandProfile, RateProfile};
 pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
-pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback, WeightRule};
+pub use crate::lpv::Scheduling;
+pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 
 use crate::model::Torques;
 use nalgebra::{SVector, Vector3};

@@ -2,26 +2,15 @@
 
 use super::{Controller, ControllerState, Measurement, RateCommand};
 use crate::error::{Error, Result};
-use crate::lpv::{LpvForm, LpvModel, Polytope, SchedulingBox, SchedulingPoint, paper_weights};
-use crate::model::{GimbalParams, Torques};
+use crate::lpv::{Polytope, Scheduling, SchedulingPoint, blend_gains, paper_weights};
+use crate::model::Torques;
+use crate::synthesis::FtbDesign;
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 /// One state-feedback gain: 2 torques (elevation, azimuth) by 4 design states
 /// `[int e_y, e_y, int e_z, e_z]`, in N m/rad and N m s/rad.
 pub type Gain = SMatrix<f64, 2, 4>;
-
-/// How the vertex weights p_j(t) of eq 46 are computed from the scheduling point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum WeightRule {
-    /// The exact convex (multilinear) coordinates of the point in the scheduling box: non-negative,
-    /// summing to one, and reproducing the point (so A(p) = sum p_j A_j is the model at the point).
-    #[default]
-    Exact,
-    /// The paper's eqs 49-52 as printed, applied to K_1..K_4 in the printed order.
-    Paper,
-}
 
 /// Where a measurement puts the controller in its scheduling box.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -52,15 +41,15 @@ pub struct Schedule {
 /// ([`SchedulingPoint::from_base`]), theta from the elevation encoder. A point outside the design
 /// box is clamped onto it (each coordinate clamped to its side: the nearest point of the box, as
 /// [`Polytope::convex_weights_clamped`] does), which [`Controller::schedule`] reports so the closed
-/// loop can count it. The weights of [`WeightRule::Exact`] are the polytope's own
-/// ([`Polytope::convex_weights_clamped`]); those of [`WeightRule::Paper`] are eqs 49-52
+/// loop can count it. The weights of [`Scheduling::Exact`] are the polytope's own
+/// ([`Polytope::convex_weights_clamped`]); those of [`Scheduling::Paper`] are eqs 49-52
 /// ([`paper_weights`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScheduledStateFeedback {
     name: String,
     gains: Vec<Gain>,
     polytope: Polytope,
-    rule: WeightRule,
+    rule: Scheduling,
 }
 
 impl ScheduledStateFeedback {
@@ -70,7 +59,7 @@ impl ScheduledStateFeedback {
         name: impl Into<String>,
         gains: Vec<Gain>,
         polytope: Polytope,
-        rule: WeightRule,
+        rule: Scheduling,
     ) -> Result<Self> {
         if gains.len() != polytope.len() {
             return Err(Error::input(
@@ -84,7 +73,7 @@ impl ScheduledStateFeedback {
                 return Err(Error::input(None, format!("gains[{j}]"), "must be finite"));
             }
         }
-        if rule == WeightRule::Paper && polytope.len() != 4 {
+        if rule == Scheduling::Paper && polytope.len() != 4 {
             return Err(Error::input(
                 None,
                 "weights",
@@ -97,33 +86,15 @@ impl ScheduledStateFeedback {
         Ok(ScheduledStateFeedback { name: name.into(), gains, polytope, rule })
     }
 
-    /// The scheduling box of the paper's design as this project reads it: |omega_ax|, |omega_ay|
-    /// <= 0.5 rad/s (the 0.5 of the printed weights, eqs 49-52) at theta = 0 (the paper does not
-    /// state its design elevation; 0 is the level gimbal, where the printed and derived input
-    /// matrices agree).
-    pub fn paper_box() -> SchedulingBox {
-        SchedulingBox::fixed_theta(0.5, 0.5, 0.0)
+    /// The controller of a design (eq 46), scheduled with the design's own rule.
+    pub fn from_design(name: impl Into<String>, d: &FtbDesign) -> Result<Self> {
+        ScheduledStateFeedback::new(name, d.gains.clone(), d.polytope.clone(), d.scheduling)
     }
 
-    /// The published gains of eq 48 (K_1..K_4 as printed, in the vertex order of eqs 33-34) on the
-    /// paper's design model ([`LpvForm::Paper`]) over [`ScheduledStateFeedback::paper_box`], with
-    /// the given weight rule.
-    pub fn paper_eq48(rule: WeightRule) -> Self {
-        #[rustfmt::skip]
-        let gains = vec![
-            Gain::new(-0.0396, -68.3903, -0.001, 0.0290,
-                      -0.003, 0.0118, -0.0967, -132.5956),
-            Gain::new(-0.0396, -68.3903, 0.001, -0.0290,
-                      0.003, -0.0118, -0.0967, -132.5956),
-            Gain::new(-0.0396, -28.8318, -0.001, 0.0290,
-                      -0.003, 0.0118, -0.0967, -35.2223),
-            Gain::new(-0.0396, -28.8318, 0.001, -0.0290,
-                      0.003, -0.0118, -0.0967, -35.2223),
-        ];
-        let polytope = LpvModel::new(GimbalParams::paper(), LpvForm::Paper)
-            .polytope(&Self::paper_box())
-            .expect("the paper's box is valid");
-        ScheduledStateFeedback::new("ftb", gains, polytope, rule).expect("the paper's gains are valid")
+    /// The published gains of eq 48 ([`FtbDesign::paper_eq48`]) with the given weight rule.
+    pub fn paper_eq48(rule: Scheduling) -> Self {
+        let d = FtbDesign { scheduling: rule, ..FtbDesign::paper_eq48() };
+        ScheduledStateFeedback::from_design("ftb", &d).expect("the paper's gains are valid")
     }
 
     /// The vertex gains K_1..K_N.
@@ -137,12 +108,12 @@ impl ScheduledStateFeedback {
     }
 
     /// The weight rule in use.
-    pub fn rule(&self) -> WeightRule {
+    pub fn rule(&self) -> Scheduling {
         self.rule
     }
 
     /// The same design with another weight rule (the paper's rule needs four vertices).
-    pub fn with_rule(self, rule: WeightRule) -> Result<Self> {
+    pub fn with_rule(self, rule: Scheduling) -> Result<Self> {
         ScheduledStateFeedback::new(self.name, self.gains, self.polytope, rule)
     }
 
@@ -152,20 +123,10 @@ impl ScheduledStateFeedback {
         self
     }
 
-    /// The nearest point of the box (each coordinate clamped to its side).
-    fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
-        let [ax, ay, th] = self.polytope.bounds.sides();
-        SchedulingPoint {
-            omega_ax: pt.omega_ax.clamp(ax.0, ax.1),
-            omega_ay: pt.omega_ay.clamp(ay.0, ay.1),
-            theta: pt.theta.clamp(th.0, th.1),
-        }
-    }
-
     /// The scheduling point of a measurement, clamped onto the box.
     pub fn schedule_of(&self, m: &Measurement) -> Schedule {
         let measured = SchedulingPoint::from_base(m.psi, m.theta, &m.base_omega);
-        let point = self.clamp(&measured);
+        let point = self.polytope.bounds.clamp(&measured);
         let th = self.polytope.bounds.theta;
         let clamped = point.omega_ax != measured.omega_ax
             || point.omega_ay != measured.omega_ay
@@ -175,21 +136,7 @@ impl ScheduledStateFeedback {
 
     /// The vertex weights p_j at a scheduling point (clamped onto the box first), in vertex order.
     pub fn weights(&self, pt: &SchedulingPoint) -> Result<Vec<f64>> {
-        match self.rule {
-            WeightRule::Exact => self.polytope.convex_weights_clamped(pt),
-            WeightRule::Paper => {
-                let c = self.clamp(pt);
-                Ok(paper_weights(c.omega_ax, c.omega_ay).to_vec())
-            }
-        }
-    }
-
-    fn blend(&self, p: &[f64]) -> Gain {
-        let mut k = Gain::zeros();
-        for (pj, kj) in p.iter().zip(&self.gains) {
-            k += kj * *pj;
-        }
-        k
+        self.polytope.scheduled_weights(self.rule, pt)
     }
 
     /// The scheduled gain K(p) = sum_j p_j K_j at a scheduling point (clamped onto the box first).
@@ -197,10 +144,10 @@ impl ScheduledStateFeedback {
     /// [`Polytope::convex_weights_clamped`], which returns a `Vec`.
     pub fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
         Ok(match self.rule {
-            WeightRule::Exact => self.blend(&self.polytope.convex_weights_clamped(pt)?),
-            WeightRule::Paper => {
-                let c = self.clamp(pt);
-                self.blend(&paper_weights(c.omega_ax, c.omega_ay))
+            Scheduling::Exact => blend_gains(&self.polytope.convex_weights_clamped(pt)?, &self.gains),
+            Scheduling::Paper => {
+                let c = self.polytope.bounds.clamp(pt);
+                blend_gains(&paper_weights(c.omega_ax, c.omega_ay), &self.gains)
             }
         })
     }
@@ -263,7 +210,7 @@ mod tests {
 
     #[test]
     fn scheduled_gain_is_the_vertex_gain_at_each_vertex() {
-        let k = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         assert_eq!(k.polytope().len(), 4);
         for (j, v) in k.polytope().vertices.iter().enumerate() {
             let s = k.schedule_of(&at(v.point.omega_ax, v.point.omega_ay));
@@ -285,7 +232,7 @@ mod tests {
 
     #[test]
     fn weights_are_convex_and_reproduce_the_point() {
-        for rule in [WeightRule::Exact, WeightRule::Paper] {
+        for rule in [Scheduling::Exact, Scheduling::Paper] {
             let k = ScheduledStateFeedback::paper_eq48(rule);
             for i in 0..=20 {
                 for j in 0..=20 {
@@ -295,7 +242,7 @@ mod tests {
                     assert_eq!(p.len(), 4);
                     assert!(p.iter().all(|&v| v >= -1e-15), "{rule:?} ({ax},{ay}): {p:?}");
                     assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{rule:?}: {p:?}");
-                    if rule == WeightRule::Exact {
+                    if rule == Scheduling::Exact {
                         // the exact weights reproduce the (clamped) point from the vertices
                         let v = &k.polytope().vertices;
                         let rx: f64 = p.iter().zip(v).map(|(pj, vj)| pj * vj.point.omega_ax).sum();
@@ -311,7 +258,7 @@ mod tests {
 
     #[test]
     fn out_of_box_points_are_clamped_and_flagged() {
-        let k = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let s = k.schedule_of(&at(0.8, -0.1));
         assert!(s.clamped);
         assert!((s.point.omega_ax - 0.5).abs() < 1e-12 && (s.point.omega_ay + 0.1).abs() < 1e-12);
@@ -326,7 +273,7 @@ mod tests {
 
     #[test]
     fn output_is_gain_times_tracking_state() {
-        let k = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let mut m = at(0.1, -0.2);
         m.omega_ey = 0.03;
         m.omega_ez = -0.01;
@@ -342,22 +289,22 @@ mod tests {
 
     #[test]
     fn nominal_gain_is_the_vertex_mean() {
-        let k = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let n = k.nominal_gain();
         assert!((n[(0, 1)] + (68.3903 + 28.8318) / 2.0).abs() < 1e-12);
         assert!((n[(1, 3)] + (132.5956 + 35.2223) / 2.0).abs() < 1e-12);
-        let paper = k.clone().with_rule(WeightRule::Paper).unwrap().nominal_gain();
+        let paper = k.clone().with_rule(Scheduling::Paper).unwrap().nominal_gain();
         assert!((paper - n).abs().max() < 1e-12);
     }
 
     #[test]
     fn gains_must_match_the_polytope() {
-        let k = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let e = ScheduledStateFeedback::new(
             "x",
             k.gains()[..3].to_vec(),
             k.polytope().clone(),
-            WeightRule::Exact,
+            Scheduling::Exact,
         );
         assert!(e.unwrap_err().to_string().contains("3 gains for a polytope of 4"));
     }

@@ -1,11 +1,12 @@
 //! The FTB design the reproduction runs: what the report and `summary.json` say about it.
 
-use crate::control::{Gain, ScheduledStateFeedback, WeightRule};
+use crate::control::{Gain, ScheduledStateFeedback};
+use crate::synthesis::FtbDesign;
 use serde::Serialize;
 
 /// The paper's published gains, eq 48, K_1..K_4 in the printed order.
 pub fn paper_gains() -> Vec<Gain> {
-    ScheduledStateFeedback::paper_eq48(WeightRule::Exact).gains().to_vec()
+    crate::paper::eq48_gains()
 }
 
 /// A gain as rows, for JSON.
@@ -30,23 +31,17 @@ pub struct Setting {
     pub source: String,
 }
 
-/// The design in a form the report needs, whatever produced it.
+/// The design as the report presents it: the design itself ([`FtbDesign`], whose `c1`, `c2`, `T`,
+/// `d` and gains the report quotes) and what is said about it.
 #[derive(Clone, Debug, Serialize)]
 pub struct DesignView {
+    /// The design the FTB runs use and are measured against.
+    #[serde(skip)]
+    pub ftb: FtbDesign,
     /// How it was obtained, in words.
     pub origin: String,
     /// The settings (c1, c2, T, d, alpha, R, box, model form, weights).
     pub settings: Vec<Setting>,
-    /// c1, c2, T, d as numbers.
-    pub c1: f64,
-    /// Bound on x'Rx over [0, T] is c2^2.
-    pub c2: f64,
-    /// The finite time, s.
-    pub t: f64,
-    /// Disturbance budget: integral of w'w <= d^2.
-    pub d: f64,
-    /// The vertex gains, in vertex order.
-    pub gains: Vec<[[f64; 4]; 2]>,
     /// Whether an independent check passed, and its findings, as lines.
     pub certificate: Vec<String>,
     /// Whether the design carries a certificate that was checked.
@@ -60,24 +55,23 @@ pub struct DesignView {
     pub json: String,
 }
 
+impl DesignView {
+    /// The vertex gains as rows, in vertex order.
+    pub fn gain_rows(&self) -> Vec<[[f64; 4]; 2]> {
+        self.ftb.gains.iter().map(rows).collect()
+    }
+}
+
 /// The design the reproduction uses: the synthesis with the built-in paper setting
-/// (`gimbal design` without a file), its controller, and the certificate its runs are measured
-/// against.
-pub fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedback, crate::sim::Certificate)> {
+/// (`gimbal design` without a file) and its controller. The view carries the design, whose
+/// settings the FTB runs are measured against.
+pub fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedback)> {
     use crate::report::sig_trim;
     let setup = crate::config::design::DesignSetup::paper();
     let d = crate::synthesis::design(&setup)?;
-    let ftb = d.controller("ftb")?;
+    let design = FtbDesign::from_design(&d)?;
+    let ftb = ScheduledStateFeedback::from_design("ftb", &design)?;
     let st = &d.settings;
-    let cert = crate::sim::Certificate {
-        model: st.model(),
-        bounds: st.bounds(),
-        r: nalgebra::Matrix4::from_fn(|i, j| st.r[i][j]),
-        c1: st.c1,
-        c2: st.c2,
-        d: st.d,
-        t: st.t,
-    };
     let identity = (0..4).all(|i| (0..4).all(|j| st.r[i][j] == if i == j { 1.0 } else { 0.0 }));
     let theta = if st.theta_min == st.theta_max {
         format!("theta = {} deg", sig_trim(st.theta_min.to_degrees(), 4))
@@ -168,19 +162,15 @@ pub fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedbac
             st.mode.name(),
             d.gains.len()
         ),
+        ftb: design,
         settings,
-        c1: st.c1,
-        c2: st.c2,
-        t: st.t,
-        d: st.d,
-        gains: d.gains.iter().map(|g| std::array::from_fn(|i| std::array::from_fn(|j| g[i][j]))).collect(),
         certificate,
         certified: Some(c.certified),
         spectra,
         warnings,
         json: d.to_json()?,
     };
-    Ok((view, ftb, cert))
+    Ok((view, ftb))
 }
 
 fn setting(name: &str, value: &str, source: &str) -> Setting {

@@ -20,9 +20,10 @@ pub mod report;
 pub mod summary;
 pub mod tables;
 
-use crate::control::{Channel, Controller, Pi, ScheduledStateFeedback, WeightRule};
+use crate::control::{Channel, Controller, Pi, ScheduledStateFeedback};
 use crate::error::{Error, Result};
-use crate::sim::{Certificate, ClosedLoopRun, Experiment, paper_experiment, run_experiment};
+use crate::sim::{ClosedLoopRun, Experiment, paper_experiment, run_experiment};
+use crate::synthesis::FtbDesign;
 use design::DesignView;
 use paper_results::{Ctl, Exp, Role};
 use std::path::{Path, PathBuf};
@@ -165,8 +166,8 @@ pub fn experiment(exp: Exp, variant: Variant) -> Experiment {
 /// Runs the whole pipeline (no files written).
 pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     let started = Instant::now();
-    let (design, ftb, ftb_cert) = design::paper_design()?;
-    let eq48 = ScheduledStateFeedback::paper_eq48(WeightRule::Exact).named("ftb-eq48");
+    let (design, ftb) = design::paper_design()?;
+    let eq48 = ScheduledStateFeedback::from_design("ftb-eq48", &FtbDesign::paper_eq48())?;
     let design_s = started.elapsed().as_secs_f64();
 
     let pi = Pi::paper();
@@ -201,8 +202,8 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
                     // in the FTB runs only: they cost as much as the rest of the run.
                     let mut x = experiment(exp, variant);
                     x.certificate = match ctl {
-                        Ctl::Ftb => Some(ftb_cert.clone()),
-                        Ctl::FtbEq48 => Some(Certificate::paper()),
+                        Ctl::Ftb => Some(design.ftb.clone()),
+                        Ctl::FtbEq48 => Some(FtbDesign::paper_eq48()),
                         Ctl::Pi | Ctl::PiMatched => None,
                     };
                     let x = &x;

@@ -63,7 +63,7 @@ fn max_abs(v: &[f64]) -> f64 {
 
 /// The mean of this design's vertex gains: the gain at the box centre with exact weights.
 fn nominal(rep: &Reproduction) -> [[f64; 4]; 2] {
-    nominal_of(&rep.design.gains)
+    nominal_of(&rep.design.gain_rows())
 }
 
 /// The mean of vertex gains.
@@ -89,7 +89,7 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
         "Two-axis gimbal line-of-sight stabilization. Produced by gimbal {} (`gimbal reproduce`): the FTB design, \
          both experiments of the paper's sec. 4 with four controllers, T = {} s.",
         env!("CARGO_PKG_VERSION"),
-        sig_trim(rep.design.t, 4)
+        sig_trim(rep.design.ftb.t, 4)
     ));
     let get = rep.errors_of(Variant::Paper);
     let e = |exp, ctl, role| get(exp, ctl, role).expect("every main run is present");
@@ -429,10 +429,10 @@ fn setup_section(r: &mut Report, rep: &Reproduction) {
 
 fn gain_table(rep: &Reproduction) -> Table {
     let paper = super::design::paper_gains();
-    let same = rep.design.gains.len() == paper.len()
+    let same = rep.design.ftb.gains.len() == paper.len()
         && rep
             .design
-            .gains
+            .gain_rows()
             .iter()
             .zip(&paper)
             .all(|(a, b)| (0..2).all(|i| (0..4).all(|j| a[i][j] == b[(i, j)])));
@@ -461,7 +461,7 @@ fn gain_table(rep: &Reproduction) -> Table {
         let c = Cell::num_str(if same || muted { sig_trim(v, 7) } else { sig(v, 5) });
         if muted { c.mark(Mark::Muted) } else { c }
     };
-    for (j, g) in rep.design.gains.iter().enumerate() {
+    for (j, g) in rep.design.gain_rows().iter().enumerate() {
         let nrows = if same { 2 } else { 4 };
         for (i, name) in ["T_el", "T_az"].iter().enumerate() {
             let mut row = Vec::new();
@@ -505,13 +505,13 @@ fn design_section(r: &mut Report, rep: &Reproduction) {
         ),
     ] {
         let (tp, ty) = (ratio(k[0][1].abs(), k[0][0].abs()), ratio(k[1][3].abs(), k[1][2].abs()));
-        let integral = if tp > 2.0 * d.t && ty > 2.0 * d.t {
+        let integral = if tp > 2.0 * d.ftb.t && ty > 2.0 * d.ftb.t {
             format!(
                 "far beyond T = {} s: in effect P control of the rates, with no integral action to speak of",
-                sig_trim(d.t, 3)
+                sig_trim(d.ftb.t, 3)
             )
         } else {
-            format!("within T = {} s: real integral action", sig_trim(d.t, 3))
+            format!("within T = {} s: real integral action", sig_trim(d.ftb.t, 3))
         };
         r.para(format!(
             "At the centre of the box the gain of {name} is K = [{}; {}]: rate feedback of {} (pitch) and {} N m s/rad (yaw), \
@@ -774,12 +774,12 @@ fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
         .collect();
     let fmax: f64 = ftb.iter().map(|(_, t)| max_abs(t.xrx)).fold(0.0, f64::max);
     r.figure(
-        &figures::state_bound(&ftb, rep.design.c2),
+        &figures::state_bound(&ftb, rep.design.ftb.c2),
         format!(
             "x'Rx of the FTB runs on a logarithmic scale, against c2\u{b2}: the largest value, {}, is {} decades below the bound. \
              With R = I and c2 = 165 (in rad and rad/s) the bound says nothing useful about errors of a few hundredths of a rad/s.",
             sig(fmax, 3),
-            sig((rep.design.c2 * rep.design.c2 / fmax).log10(), 2)
+            sig((rep.design.ftb.c2 * rep.design.ftb.c2 / fmax).log10(), 2)
         ),
         Some("fig-xrx"),
     )?;

@@ -20,6 +20,7 @@
 //! ```
 
 use super::paper_results::{Ctl, Exp, Role, published};
+use super::design::DesignView;
 use super::{Reproduction, Run, Variant};
 use serde_json::{Map, Value, json};
 
@@ -100,6 +101,17 @@ fn paper() -> Value {
     Value::Object(out)
 }
 
+/// The design as the report shows it, with its FTB settings and gains.
+fn design_json(d: &DesignView) -> Value {
+    let mut v = serde_json::to_value(d).expect("the view serialises");
+    v["c1"] = json!(d.ftb.c1);
+    v["c2"] = json!(d.ftb.c2);
+    v["t"] = json!(d.ftb.t);
+    v["d"] = json!(d.ftb.d);
+    v["gains"] = json!(d.gain_rows());
+    v
+}
+
 /// The whole summary.
 pub fn summary(rep: &Reproduction) -> Value {
     let d = &rep.design;
@@ -115,13 +127,13 @@ pub fn summary(rep: &Reproduction) -> Value {
         "paper": "Chen, Chu, Sun, Guo, Zhang: Two-axis gimbal platform controller design in finite time application occasions: LMI approach",
         "units": "SI; errors in rad/s (eq 56): iae in rad, ise in rad^2/s, max_abs in rad/s (max_abs_deg_s in deg/s); w_energy in N^2 m^2 s",
         "settings": {
-            "c1": d.c1,
-            "c2": d.c2,
-            "t": d.t,
-            "d": d.d,
+            "c1": d.ftb.c1,
+            "c2": d.ftb.c2,
+            "t": d.ftb.t,
+            "d": d.ftb.d,
             "items": d.settings,
         },
-        "design": d,
+        "design": design_json(d),
         "controllers": {
             "pi": rep.pi,
             "pi-matched": rep.pi_matched,

@@ -42,7 +42,8 @@ use crate::control::{
     sampled_update,
 };
 use crate::error::{Error, Result};
-use crate::lpv::{LpvForm, LpvModel, SchedulingBox, SchedulingPoint};
+use crate::lpv::{LpvForm, SchedulingPoint};
+use crate::synthesis::FtbDesign;
 use crate::metrics::{DisturbanceEnergy, EnergyAccumulator, ErrorAccumulator, FtbMetrics, Metrics};
 use crate::model::{
     BaseSample, GimbalParams, JointState, PSI, PSI_DOT, THETA, THETA_DOT, Torques, frame_rates,
@@ -84,46 +85,6 @@ pub const CLOSED_LOOP_COLUMNS: [&str; 18] = [
     "xRx",
 ];
 
-/// What a finite-time-boundedness design promises, and on which model: the settings
-/// `(c1, c2, T, R, d)` of eq 37 and the design model whose exogenous input w the run's disturbance
-/// is measured in.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Certificate {
-    /// The design model (its form fixes the torque channels of w).
-    pub model: LpvModel,
-    /// The scheduling box of the design (the residual w is computed at the run's scheduling point
-    /// clamped onto it; for a fixed-theta design, at the design theta).
-    pub bounds: SchedulingBox,
-    /// The weight R > 0 of x'Rx.
-    pub r: Matrix4<f64>,
-    /// Bound on the initial state, x(0)'Rx(0) <= c1^2.
-    pub c1: f64,
-    /// Bound on the state over [0, T], x'Rx <= c2^2.
-    pub c2: f64,
-    /// Disturbance budget, integral of w'w <= d^2.
-    pub d: f64,
-    /// The finite time T, s.
-    pub t: f64,
-}
-
-impl Certificate {
-    /// The paper's settings (sec. 3): c1 = 1, c2 = 165, T = 13 s, d = 1, on the paper's design model
-    /// ([`LpvForm::Paper`]) over the paper's box
-    /// ([`crate::control::ScheduledStateFeedback::paper_box`]). The paper does not print R; it is
-    /// taken as the identity.
-    pub fn paper() -> Self {
-        Certificate {
-            model: LpvModel::new(GimbalParams::paper(), LpvForm::Paper),
-            bounds: crate::control::ScheduledStateFeedback::paper_box(),
-            r: Matrix4::identity(),
-            c1: 1.0,
-            c2: 165.0,
-            d: 1.0,
-            t: 13.0,
-        }
-    }
-}
-
 /// A closed-loop experiment: an open-loop scenario (gimbal, effects, initial state, base motion,
 /// time grid; its `torque` acts as an extra disturbance torque at the motors) plus the command,
 /// the hardware, the sampling and, optionally, the certificate to check against.
@@ -137,8 +98,9 @@ pub struct Experiment {
     pub hardware: Hardware,
     /// Continuous-time or sampled-data controller.
     pub sampling: Sampling,
-    /// The FTB settings to measure the run against (x'Rx, disturbance energy).
-    pub certificate: Option<Certificate>,
+    /// The FTB design whose claim `(c1, c2, T, R, d)` the run is measured against (x'Rx, the
+    /// disturbance energy on its design model and box): the design the run's controller comes from.
+    pub certificate: Option<FtbDesign>,
 }
 
 /// A closed-loop trajectory: the open-loop columns plus the closed-loop signals (see the module
@@ -479,7 +441,7 @@ impl<'a> Meter<'a> {
     #[allow(clippy::too_many_arguments)]
     fn disturbance(
         &mut self,
-        cert: &Certificate,
+        cert: &FtbDesign,
         plant: &JointState,
         base: &BaseSample,
         tau: &Torques,
@@ -507,12 +469,7 @@ impl<'a> Meter<'a> {
 
         // residual: x' - A x - B u = G w along the run, with the true tracking state, on the design
         // model at the run's scheduling point clamped onto the design box
-        let [ax, ay, th] = cert.bounds.sides();
-        let dp = SchedulingPoint::new(
-            pt.omega_ax.clamp(ax.0, ax.1),
-            pt.omega_ay.clamp(ay.0, ay.1),
-            pt.theta.clamp(th.0, th.1),
-        );
+        let dp = cert.polytope.bounds.clamp(&pt);
         let a = cert.model.a(&dp).ok()?;
         let b = cert.model.b(dp.theta).ok()?;
         let g = cert.model.g(dp.theta).ok()?;
@@ -651,7 +608,7 @@ impl Experiment {
             }
         }
         if let Some(c) = &self.certificate {
-            c.bounds.validate()?;
+            c.polytope.bounds.validate()?;
             for (f, v) in [("certificate.c1", c.c1), ("certificate.c2", c.c2), ("certificate.d", c.d)] {
                 crate::config::check::non_negative(None, f, v)?;
             }

@@ -8,11 +8,12 @@
 //! 4 s, ramp to -6 deg/s in 2 s, hold 4 s, ramp to 0 in 1 s, rest 1 s. Its angle rises to 30 deg at
 //! t = 6 s and returns to 0 at t = 12 s. It drives the pitch channel with yaw commanded to zero
 //! (`paper-pitch`), or the reverse (`paper-yaw`). Initial state: at rest at psi = 0, theta = 0, the
-//! design elevation of [`ScheduledStateFeedback::paper_box`]. RK4 step 1e-4 s, a row every 10 steps.
-//! Continuous-time controller, ideal base gyro and encoders, no torque limit; the certificate is
-//! the paper's ([`Certificate::paper`]).
+//! design elevation of [`FtbDesign::paper_box`]. RK4 step 1e-4 s, a row every 10 steps.
+//! Continuous-time controller, ideal base gyro and encoders, no torque limit; runs are measured
+//! against the paper's design ([`FtbDesign::paper_eq48`]).
 
-use super::closed_loop::{Certificate, Experiment};
+use super::closed_loop::Experiment;
+use crate::synthesis::FtbDesign;
 use super::{BaseMotion, Scenario, Signal, Sine, Timing, TorqueProfile};
 use crate::control::{Channel, CommandProfile, Hardware, RateProfile, Sampling, ScheduledStateFeedback};
 use crate::error::{Error, Result};
@@ -40,7 +41,7 @@ pub fn paper_command(channel: Channel) -> CommandProfile {
 
 /// The paper's experiment with the command on `channel` (see the module documentation).
 pub fn paper_experiment(channel: Channel) -> Experiment {
-    let theta0 = ScheduledStateFeedback::paper_box().theta.min;
+    let theta0 = FtbDesign::paper_box().theta.min;
     Experiment {
         scenario: Scenario {
             name: format!("paper-{}", channel.as_str()),
@@ -53,7 +54,7 @@ pub fn paper_experiment(channel: Channel) -> Experiment {
         command: paper_command(channel),
         hardware: Hardware::paper(),
         sampling: Sampling::Continuous,
-        certificate: Some(Certificate::paper()),
+        certificate: Some(FtbDesign::paper_eq48()),
     }
 }
 

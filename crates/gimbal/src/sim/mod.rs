@@ -25,7 +25,7 @@ mod signal;
 mod trajectory;
 
 pub use closed_loop::{
-    CLOSED_LOOP_COLUMNS, Certificate, ClosedLoopRun, ClosedLoopTrajectory, Experiment, run_experiment,
+    CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, Experiment, run_experiment,
 };
 pub use experiments::{BUILTIN_EXPERIMENTS, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};

@@ -131,13 +131,8 @@ pub fn design_figures(d: &Design, rejection_hz: f64) -> Figures {
 /// The paper's two experiments with a design's scheduled controller: `[iae_pitch, ise_pitch,
 /// iae_yaw, ise_yaw, coupling_iae_yaw, coupling_ise_yaw, coupling_iae_pitch, coupling_ise_pitch]`.
 pub fn experiment_metrics(d: &Design) -> Result<[f64; 8]> {
-    use crate::control::{Channel, ScheduledStateFeedback, WeightRule};
-    use crate::synthesis::spec::Scheduling;
-    let rule = match d.settings.scheduling {
-        Scheduling::Exact => WeightRule::Exact,
-        Scheduling::Paper => WeightRule::Paper,
-    };
-    let ctrl = ScheduledStateFeedback::new("ftb", d.gain_matrices(), d.polytope()?, rule)?;
+    use crate::control::{Channel, ScheduledStateFeedback};
+    let ctrl = ScheduledStateFeedback::new("ftb", d.gain_matrices(), d.polytope()?, d.settings.scheduling)?;
     let theta_mid = 0.5 * (d.settings.theta_min + d.settings.theta_max);
     let mut out = [f64::NAN; 8];
     for (k, ch) in [Channel::Pitch, Channel::Yaw].into_iter().enumerate() {

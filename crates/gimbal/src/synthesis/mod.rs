@@ -7,6 +7,7 @@
 //! * [`verify`]: the independent `f64` check of a certificate.
 //! * [`spectrum`]: closed-loop eigenvalues at the vertices and on a grid of the box.
 
+pub mod ftb;
 pub mod result;
 pub mod solve;
 pub mod spec;
@@ -74,6 +75,7 @@ pub fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOp
     Ok(())
 }
 
+pub use ftb::{FtbDesign, LyapunovCertificate};
 pub use result::Design;
 pub use solve::LmiSolution;
 pub use verify::{PlantVertex, Verification};
@@ -483,7 +485,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
         warnings.push(format!("the solves took {:.3} s in all (limit {tl} s per solve)", syn.solve_time_s));
     }
     let paper_comparison = (is_paper_box(&setup.bounds) && poly.len() == 4).then(|| {
-        let pg: Vec<DMatrix<f64>> = spec::paper_gains().iter().map(spec::gain_to_dmatrix).collect();
+        let pg: Vec<DMatrix<f64>> = crate::paper::eq48_gains().iter().map(spec::gain_to_dmatrix).collect();
         PaperComparison {
             paper_gains: pg.iter().map(to_rows).collect(),
             relative_difference: syn

@@ -10,7 +10,6 @@
 use super::spec::{AlphaSearch, FtbSpec, Mode, Scheduling, SolverOptions, Stability};
 use super::spectrum::Spectra;
 use super::verify::{CertificateValues, CheckInput, ConditionCheck, PlantVertex, verify, x_from_q1};
-use crate::control::{ScheduledStateFeedback, WeightRule};
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, Polytope, SchedulingBox, ThetaRange};
 use crate::model::GimbalParams;
@@ -252,16 +251,6 @@ impl Design {
     /// The gains as 2 x 4 matrices.
     pub fn gain_matrices(&self) -> Vec<Matrix2x4<f64>> {
         self.gains.iter().map(|k| Matrix2x4::from_fn(|i, j| k[i][j])).collect()
-    }
-
-    /// The gain-scheduled controller of this design (eq 46) for the closed-loop simulations,
-    /// scheduled with the design's own rule (the certificate covers exactly that rule).
-    pub fn controller(&self, name: &str) -> Result<ScheduledStateFeedback> {
-        let rule = match self.settings.scheduling {
-            Scheduling::Exact => WeightRule::Exact,
-            Scheduling::Paper => WeightRule::Paper,
-        };
-        ScheduledStateFeedback::new(name, self.gain_matrices(), self.polytope()?, rule)
     }
 
     /// The polytope the design was made for, rebuilt from its settings.

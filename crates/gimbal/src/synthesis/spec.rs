@@ -28,19 +28,6 @@ pub const PAPER_THETA_DEG: f64 = 20.0;
 /// (41).
 pub const PAPER_ALPHA: f64 = 0.2;
 
-/// The published state-feedback gains of eq 48, `K1..K4` (N m/rad, N m s/rad), in the vertex
-/// order A1 (-,-), A2 (+,-), A3 (-,+), A4 (+,+) of eqs 33-34.
-pub fn paper_gains() -> Vec<Matrix2x4<f64>> {
-    #[rustfmt::skip]
-    let k = [
-        [[-0.0396, -68.3903, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -132.5956]],
-        [[-0.0396, -68.3903, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -132.5956]],
-        [[-0.0396, -28.8318, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -35.2223]],
-        [[-0.0396, -28.8318, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -35.2223]],
-    ];
-    k.iter().map(|m| Matrix2x4::from_fn(|i, j| m[i][j])).collect()
-}
-
 /// The finite-time boundedness specification of eq 37 and the scalar alpha of eqs 41, 45:
 /// `x(0)' R x(0) <= c1^2  =>  x(t)' R x(t) < c2^2` for all `t in [0, T]` and every disturbance with
 /// `int_0^T w'w dt <= d^2`.
@@ -175,31 +162,7 @@ impl Mode {
     }
 }
 
-/// How the gain `K(p) = sum_j p_j K_j` is scheduled, which decides the relaxation of (42)-(43).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scheduling {
-    /// The polytope's own convex weights ([`crate::lpv::Polytope::convex_weights`]), the same ones
-    /// that give `A(p) = sum_i p_i A_i`: the pairwise conditions `Theta_ii < 0`,
-    /// `Theta_ij + Theta_ji < 0` (i < j) of eqs 42-43 suffice.
-    Exact,
-    /// The paper's weights of eqs 49-52 ([`crate::lpv::paper_weights`]). They do not reproduce
-    /// `A(p)` from the vertices, so the plant and the gain are blended with different weights
-    /// `q`, `r`; the certificate then needs `Theta_ij < 0` for every ordered pair (i, j), which
-    /// covers any pair of weight vectors. Only for the paper's 4-vertex box with
-    /// `omega_ax0 + omega_ay0 <= 1` rad/s (where eqs 49-52 are non-negative).
-    Paper,
-}
-
-impl Scheduling {
-    /// The name used in files (`exact`, `paper`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Scheduling::Exact => "exact",
-            Scheduling::Paper => "paper",
-        }
-    }
-}
+pub use crate::lpv::Scheduling;
 
 /// The optional quadratic-stability / decay-rate condition: with the same X and L_j,
 /// `A_i X + B_i L_j + (.)' + 2 beta X < 0` (relaxed like Theta), so that `V = x' X^-1 x` decays at

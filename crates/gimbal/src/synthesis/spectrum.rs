@@ -10,7 +10,7 @@
 
 use super::spec::Scheduling;
 use crate::error::{Error, Result};
-use crate::lpv::{LpvModel, Polytope, SchedulingPoint, paper_weights};
+use crate::lpv::{LpvModel, Polytope, SchedulingPoint, blend_gains};
 use nalgebra::{DMatrix, Matrix4, Matrix4x2};
 use serde::{Deserialize, Serialize};
 
@@ -67,29 +67,6 @@ fn to_k(k: &DMatrix<f64>) -> Result<nalgebra::Matrix2x4<f64>> {
     Ok(nalgebra::Matrix2x4::from_fn(|i, j| k[(i, j)]))
 }
 
-/// The scheduling weights of a point for a rule.
-pub fn weights(poly: &Polytope, scheduling: Scheduling, pt: &SchedulingPoint) -> Result<Vec<f64>> {
-    match scheduling {
-        Scheduling::Exact => poly.convex_weights(pt),
-        Scheduling::Paper => Ok(paper_weights(pt.omega_ax, pt.omega_ay).to_vec()),
-    }
-}
-
-/// The gain `K(p) = sum_j p_j K_j` at a point.
-pub fn scheduled_gain(
-    poly: &Polytope,
-    scheduling: Scheduling,
-    gains: &[DMatrix<f64>],
-    pt: &SchedulingPoint,
-) -> Result<nalgebra::Matrix2x4<f64>> {
-    let w = weights(poly, scheduling, pt)?;
-    let mut k = nalgebra::Matrix2x4::zeros();
-    for (wj, kj) in w.iter().zip(gains) {
-        k += to_k(kj)? * *wj;
-    }
-    Ok(k)
-}
-
 /// The closed-loop spectra at the vertices and on a grid of `GRID_POINTS_PER_SIDE` points per
 /// non-degenerate side of the box (the model's own `A(p)`, `B(theta)` at each grid point).
 pub fn closed_loop_spectra(
@@ -101,9 +78,10 @@ pub fn closed_loop_spectra(
     if gains.len() != poly.len() {
         return Err(Error::Numerical(format!("{} gains for {} vertices", gains.len(), poly.len())));
     }
+    let ks = gains.iter().map(to_k).collect::<Result<Vec<_>>>()?;
     let mut vertices = Vec::with_capacity(poly.len());
-    for (v, k) in poly.vertices.iter().zip(gains) {
-        let acl: Matrix4<f64> = v.a + v.b * to_k(k)?;
+    for (v, k) in poly.vertices.iter().zip(&ks) {
+        let acl: Matrix4<f64> = v.a + v.b * k;
         vertices.push(point_spectrum(&v.point, &acl));
     }
     let sides = poly.bounds.sides();
@@ -126,7 +104,7 @@ pub fn closed_loop_spectra(
         for &omega_ay in &levels[1] {
             for &omega_ax in &levels[0] {
                 let pt = SchedulingPoint { omega_ax, omega_ay, theta };
-                let k = scheduled_gain(poly, scheduling, gains, &pt)?;
+                let k = blend_gains(&poly.scheduled_weights(scheduling, &pt)?, &ks);
                 let acl = model.a(&pt)? + b * k;
                 let s = point_spectrum(&pt, &acl);
                 count += 1;

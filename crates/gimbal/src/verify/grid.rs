@@ -19,7 +19,7 @@
 //! time-varying p in the box (X is constant). The grid is a sample: the report gives its worst
 //! point, not a proof between grid points.
 
-use super::target::Target;
+use crate::synthesis::FtbDesign;
 use crate::error::Result;
 use crate::lpv::SchedulingPoint;
 use nalgebra::{SMatrix, SymmetricEigen};
@@ -48,7 +48,7 @@ fn levels(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 /// The grid points in global-index order: omega_ax fastest, then omega_ay, then theta.
-pub fn grid_points(target: &Target, s: &GridSettings) -> Vec<SchedulingPoint> {
+pub fn grid_points(target: &FtbDesign, s: &GridSettings) -> Vec<SchedulingPoint> {
     let [ax, ay, th] = target.polytope.bounds.sides();
     let (lx, ly, lt) =
         (levels(ax.0, ax.1, s.per_side), levels(ay.0, ay.1, s.per_side), levels(th.0, th.1, s.theta_points));
@@ -75,18 +75,19 @@ pub struct GridResult {
 }
 
 /// Checks one point.
-pub fn check_point(target: &Target, pt: &SchedulingPoint) -> Result<GridResult> {
+pub fn check_point(target: &FtbDesign, pt: &SchedulingPoint) -> Result<GridResult> {
     let (a, b, g) = target.plant(pt)?;
     let k = target.gain(pt)?;
     let acl = a + b * k;
-    let x = target.x;
+    let cert = target.lyapunov()?;
+    let x = cert.x;
     let mut theta = SMatrix::<f64, 6, 6>::zeros();
-    let top = acl * x + x * acl.transpose() - x * target.alpha;
-    let gq = g * target.q2;
+    let top = acl * x + x * acl.transpose() - x * cert.alpha;
+    let gq = g * cert.q2;
     theta.fixed_view_mut::<4, 4>(0, 0).copy_from(&top);
     theta.fixed_view_mut::<4, 2>(0, 4).copy_from(&gq);
     theta.fixed_view_mut::<2, 4>(4, 0).copy_from(&gq.transpose());
-    theta.fixed_view_mut::<2, 2>(4, 4).copy_from(&(-target.q2));
+    theta.fixed_view_mut::<2, 2>(4, 4).copy_from(&(-cert.q2));
     let sym = (theta + theta.transpose()) * 0.5;
     let lmax = SymmetricEigen::new(sym).eigenvalues.max();
     let max_real = acl.complex_eigenvalues().iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
@@ -120,19 +121,20 @@ fn dyn_of<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> nalgebra::D
 }
 
 /// Checks (39)-(41) of the certificate against the claimed `(c1, c2, T, d, alpha)`.
-pub fn fixed_conditions(t: &Target) -> FixedConditions {
-    let [l1, l2, l3] = t.lambdas;
+pub fn fixed_conditions(t: &FtbDesign) -> Result<FixedConditions> {
+    let c = t.lyapunov()?;
+    let [l1, l2, l3] = c.lambdas;
     let i4 = nalgebra::Matrix4::<f64>::identity();
     let i2 = nalgebra::Matrix2::<f64>::identity();
     let m41 =
-        nalgebra::Matrix3::new(t.c2 * t.c2 * (-t.alpha * t.t).exp(), t.c1, t.d, t.c1, l1, 0.0, t.d, 0.0, l2);
+        nalgebra::Matrix3::new(t.c2 * t.c2 * (-c.alpha * t.t).exp(), t.c1, t.d, t.c1, l1, 0.0, t.d, 0.0, l2);
     let margins = vec![
-        ("(39) Q1 > lambda1 I".to_string(), min_eig(dyn_of(&(t.q1 - i4 * l1)))),
-        ("(39) Q1 < I".to_string(), min_eig(dyn_of(&(i4 - t.q1)))),
-        ("(40) Q2 > lambda2 I".to_string(), min_eig(dyn_of(&(t.q2 - i2 * l2)))),
-        ("(40) Q2 < lambda3 I".to_string(), min_eig(dyn_of(&(i2 * l3 - t.q2)))),
+        ("(39) Q1 > lambda1 I".to_string(), min_eig(dyn_of(&(c.q1 - i4 * l1)))),
+        ("(39) Q1 < I".to_string(), min_eig(dyn_of(&(i4 - c.q1)))),
+        ("(40) Q2 > lambda2 I".to_string(), min_eig(dyn_of(&(c.q2 - i2 * l2)))),
+        ("(40) Q2 < lambda3 I".to_string(), min_eig(dyn_of(&(i2 * l3 - c.q2)))),
         ("(41) with the claimed c2".to_string(), min_eig(dyn_of(&m41))),
     ];
-    let c2_certified = ((t.alpha * t.t).exp() * (t.c1 * t.c1 / l1 + t.d * t.d / l2)).sqrt();
-    FixedConditions { margins, c2_certified }
+    let c2_certified = ((c.alpha * t.t).exp() * (t.c1 * t.c1 / l1 + t.d * t.d / l2)).sqrt();
+    Ok(FixedConditions { margins, c2_certified })
 }

@@ -3,55 +3,47 @@
 //! states on the ellipsoid), a dense grid check of the design's LMIs, and Monte-Carlo runs on the
 //! nonlinear plant. See `docs/sweep-verify.md`.
 
-pub mod design;
 pub mod disturbance;
 pub mod grid;
 pub mod monte_carlo;
 pub mod plots;
 pub mod rng;
 pub mod run;
-pub mod target;
 
 pub use disturbance::{DisturbanceKind, DisturbanceSettings, InitialSet, LinearLoop, SampledDisturbance};
 pub use monte_carlo::{McSettings, PlantSet, Prepared, RunResult};
 pub use rng::Rng;
 pub use run::{Summary, VerifyOutput, VerifySettings, run_verify};
-pub use target::{Blend, Target};
 
 #[cfg(test)]
 pub(crate) mod test_support {
-    use super::target::{Blend, Target};
-    use crate::lpv::{LpvForm, LpvModel, SchedulingBox};
+    use crate::lpv::{LpvForm, LpvModel, Scheduling, SchedulingBox};
     use crate::model::GimbalParams;
-    use nalgebra::{Matrix2, Matrix2x4, Matrix4};
+    use crate::synthesis::{FtbDesign, LyapunovCertificate};
+    use nalgebra::{Matrix2, Matrix4};
 
     /// The paper's published gains (eq 48) on the paper's box at theta = 20 deg, with a placeholder
     /// certificate (X = I, Q2 = I): for the simulation tests only.
-    pub fn paper_gain_target(t: f64) -> Target {
-        #[rustfmt::skip]
-        let k = [
-            [[-0.0396, -68.3903, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -132.5956]],
-            [[-0.0396, -68.3903, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -132.5956]],
-            [[-0.0396, -28.8318, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -35.2223]],
-            [[-0.0396, -28.8318, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -35.2223]],
-        ];
+    pub fn paper_gain_target(t: f64) -> FtbDesign {
         let model = LpvModel::new(GimbalParams::paper(), LpvForm::Paper);
         let polytope = model.polytope(&SchedulingBox::fixed_theta(0.5, 0.5, 20f64.to_radians())).unwrap();
-        Target {
+        FtbDesign {
             model,
             polytope,
-            gains: k.iter().map(|m| Matrix2x4::from_fn(|i, j| m[i][j])).collect(),
-            blend: Blend::Exact,
+            gains: crate::paper::eq48_gains(),
+            scheduling: Scheduling::Exact,
             c1: 1.0,
             c2: 165.0,
             t,
             d: 1.0,
-            alpha: 0.2,
             r: Matrix4::identity(),
-            q1: Matrix4::identity() * 0.5,
-            x: Matrix4::identity() * 0.5,
-            q2: Matrix2::identity(),
-            lambdas: [0.1, 0.1, 2.0],
+            certificate: Some(LyapunovCertificate {
+                alpha: 0.2,
+                q1: Matrix4::identity() * 0.5,
+                x: Matrix4::identity() * 0.5,
+                q2: Matrix2::identity(),
+                lambdas: [0.1, 0.1, 2.0],
+            }),
         }
     }
 }

@@ -28,7 +28,7 @@ use super::disturbance::{
     sqrt_and_inv_sqrt,
 };
 use super::rng::{Rng, run_seed};
-use super::target::Target;
+use crate::synthesis::FtbDesign;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
 use crate::model::{BaseSample, Effects, Gimbal, JointState, Torques, rk4_step};
@@ -138,7 +138,7 @@ pub const DIVERGENCE_RATE: f64 = 1.0e4;
 #[derive(Debug, Clone)]
 pub struct Prepared {
     /// The design.
-    pub target: Target,
+    pub target: FtbDesign,
     /// The settings.
     pub settings: McSettings,
     /// Steps per run.
@@ -155,7 +155,7 @@ pub struct Prepared {
 
 impl Prepared {
     /// Checks the settings against the target and precomputes what the runs share.
-    pub fn new(target: &Target, settings: &McSettings) -> Result<Prepared> {
+    pub fn new(target: &FtbDesign, settings: &McSettings) -> Result<Prepared> {
         crate::config::check::positive(None, "dt", settings.dt)?;
         let steps = (target.t / settings.dt).round();
         if !(1.0..=1e9).contains(&steps) {

@@ -14,7 +14,7 @@
 
 use super::grid::{GridResult, GridSettings, check_point, fixed_conditions, grid_points};
 use super::monte_carlo::{McSettings, Prepared, RunResult};
-use super::target::{Blend, Target};
+use crate::synthesis::FtbDesign;
 use crate::error::{Error, Result};
 use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, fmt_f64, par_map_indexed};
 use serde::Serialize;
@@ -98,12 +98,13 @@ fn mat_text(out: &mut String, name: &str, m: impl Iterator<Item = f64>) {
 
 /// The canonical text of a verification's configuration (hashed into the manifest): every number
 /// of the target and the settings with [`fmt_f64`].
-pub fn canonical(t: &Target, s: &VerifySettings) -> String {
+pub fn canonical(t: &FtbDesign, s: &VerifySettings) -> Result<String> {
+    let cert = t.lyapunov()?;
     let mut c = String::new();
-    let _ = writeln!(c, "form={:?} blend={:?}", t.model.form, t.blend);
+    let _ = writeln!(c, "form={:?} blend={:?}", t.model.form, t.scheduling);
     let _ = writeln!(c, "params={:?}", t.model.params);
     let bx = t.polytope.bounds;
-    for v in [bx.omega_ax0, bx.omega_ay0, bx.theta.min, bx.theta.max, t.c1, t.c2, t.t, t.d, t.alpha] {
+    for v in [bx.omega_ax0, bx.omega_ay0, bx.theta.min, bx.theta.max, t.c1, t.c2, t.t, t.d, cert.alpha] {
         c.push_str(&fmt_f64(v));
         c.push(' ');
     }
@@ -112,9 +113,9 @@ pub fn canonical(t: &Target, s: &VerifySettings) -> String {
         mat_text(&mut c, &format!("K{j}"), k.iter().copied());
     }
     mat_text(&mut c, "R", t.r.iter().copied());
-    mat_text(&mut c, "Q1", t.q1.iter().copied());
-    mat_text(&mut c, "Q2", t.q2.iter().copied());
-    mat_text(&mut c, "lambdas", t.lambdas.iter().copied());
+    mat_text(&mut c, "Q1", cert.q1.iter().copied());
+    mat_text(&mut c, "Q2", cert.q2.iter().copied());
+    mat_text(&mut c, "lambdas", cert.lambdas.iter().copied());
     let m = &s.mc;
     let _ = writeln!(
         c,
@@ -128,7 +129,7 @@ pub fn canonical(t: &Target, s: &VerifySettings) -> String {
         m.disturbance,
         s.grid
     );
-    c
+    Ok(c)
 }
 
 /// What a verification (or a shard of one) computed.
@@ -148,7 +149,7 @@ pub struct VerifyOutput {
 /// must exist). A whole run (`1/1`) also writes the summary, the histogram and the report.
 /// `label` turns on the progress bar (on a terminal).
 pub fn run_verify(
-    target: &Target,
+    target: &FtbDesign,
     settings: &VerifySettings,
     shard: Shard,
     out_dir: &Path,
@@ -173,14 +174,14 @@ pub fn run_verify(
 
     let mut manifest = Manifest::new(
         KIND,
-        config_hash(KIND, &canonical(target, settings)),
+        config_hash(KIND, &canonical(target, settings)?),
         shard,
         vec![
             TableInfo { file: GRID_CSV.into(), total: points.len() },
             TableInfo { file: RUNS_CSV.into(), total: settings.mc.runs },
         ],
     );
-    manifest.settings = manifest_settings(target, settings);
+    manifest.settings = manifest_settings(target, settings)?;
     grid.write(&out_dir.join(GRID_CSV))?;
     runs.write(&out_dir.join(RUNS_CSV))?;
     manifest.write(out_dir)?;
@@ -188,14 +189,14 @@ pub fn run_verify(
     Ok(VerifyOutput { manifest, grid, runs, summary })
 }
 
-fn manifest_settings(t: &Target, s: &VerifySettings) -> BTreeMap<String, String> {
+fn manifest_settings(t: &FtbDesign, s: &VerifySettings) -> Result<BTreeMap<String, String>> {
     let mut m = BTreeMap::new();
-    let fixed = fixed_conditions(t);
+    let fixed = fixed_conditions(t)?;
     m.insert("c1".into(), fmt_f64(t.c1));
     m.insert("c2".into(), fmt_f64(t.c2));
     m.insert("T".into(), fmt_f64(t.t));
     m.insert("d".into(), fmt_f64(t.d));
-    m.insert("alpha".into(), fmt_f64(t.alpha));
+    m.insert("alpha".into(), fmt_f64(t.lyapunov()?.alpha));
     m.insert("c2_certified".into(), fmt_f64(fixed.c2_certified));
     for (k, (name, margin)) in fixed.margins.iter().enumerate() {
         m.insert(format!("fixed{k}"), format!("{name}|{}", fmt_f64(*margin)));
@@ -203,10 +204,7 @@ fn manifest_settings(t: &Target, s: &VerifySettings) -> BTreeMap<String, String>
     m.insert("form".into(), format!("{:?}", t.model.form).to_lowercase());
     m.insert(
         "blend".into(),
-        match t.blend {
-            Blend::Exact => "exact".into(),
-            Blend::Paper => "paper".into(),
-        },
+        t.scheduling.name().into(),
     );
     m.insert("vertices".into(), t.polytope.len().to_string());
     m.insert("runs".into(), s.mc.runs.to_string());
@@ -216,7 +214,7 @@ fn manifest_settings(t: &Target, s: &VerifySettings) -> BTreeMap<String, String>
     m.insert("initial".into(), format!("{:?}", s.mc.initial).to_lowercase());
     m.insert("kinds".into(), s.mc.kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(" "));
     m.insert("grid".into(), format!("{}x{}x{}", s.grid.per_side, s.grid.per_side, s.grid.theta_points));
-    m
+    Ok(m)
 }
 
 /// Distribution figures of a sample.

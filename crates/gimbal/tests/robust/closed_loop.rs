@@ -3,7 +3,7 @@
 //! finite metrics (no `null` in the metrics JSON), or a clean input or numerical error.
 
 use crate::support::gimbal_params;
-use gimbal::control::{Controller, Pi, Sampling, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Controller, Pi, Sampling, ScheduledStateFeedback, Scheduling};
 use gimbal::error::{Error, exit};
 use gimbal::model::Effects;
 use gimbal::sim::{Timing, paper_experiment, run_experiment};
@@ -11,8 +11,8 @@ use proptest::prelude::*;
 
 fn controller(k: u8) -> Box<dyn Controller> {
     match k % 3 {
-        0 => Box::new(ScheduledStateFeedback::paper_eq48(WeightRule::Exact)),
-        1 => Box::new(ScheduledStateFeedback::paper_eq48(WeightRule::Paper)),
+        0 => Box::new(ScheduledStateFeedback::paper_eq48(Scheduling::Exact)),
+        1 => Box::new(ScheduledStateFeedback::paper_eq48(Scheduling::Paper)),
         _ => Box::new(Pi::paper()),
     }
 }

@@ -2,14 +2,14 @@
 //! the box, divergence reporting and the CSV.
 
 use gimbal::control::{
-    Channel, CommandProfile, Controller, GyroModel, Pi, Sampling, ScheduledStateFeedback, WeightRule,
+    Channel, CommandProfile, Controller, GyroModel, Pi, Sampling, ScheduledStateFeedback, Scheduling,
 };
 use gimbal::error::Error;
 use gimbal::model::Effects;
 use gimbal::sim::{CLOSED_LOOP_COLUMNS, Experiment, Signal, Sine, paper_experiment, run_experiment};
 
 fn ftb() -> ScheduledStateFeedback {
-    ScheduledStateFeedback::paper_eq48(WeightRule::Exact)
+    ScheduledStateFeedback::paper_eq48(Scheduling::Exact)
 }
 
 /// Short runs keep these tests fast.

@@ -4,7 +4,7 @@
 //! which returns a `Vec`; that is measured here too, so a change shows.)
 
 use crate::allocations;
-use gimbal::control::{Channel, Controller, Pi, Sampling, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Channel, Controller, Pi, Sampling, ScheduledStateFeedback, Scheduling};
 use gimbal::sim::{Timing, paper_experiment, run_experiment};
 
 fn allocations_for(c: &dyn Controller, duration: f64, sampling: Sampling) -> usize {
@@ -21,7 +21,7 @@ fn allocations_for(c: &dyn Controller, duration: f64, sampling: Sampling) -> usi
 #[test]
 fn closed_loop_allocations_do_not_grow_with_steps_except_in_the_exact_weights() {
     let pi = Pi::paper();
-    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Paper);
+    let ftb = ScheduledStateFeedback::paper_eq48(Scheduling::Paper);
     // warm up: one-time allocations of the first run (lazily initialised runtime state)
     allocations_for(&pi, 0.01, Sampling::Continuous);
     for sampling in [Sampling::Continuous, Sampling::Sampled { rate_hz: 2000.0 }] {
@@ -36,7 +36,7 @@ fn closed_loop_allocations_do_not_grow_with_steps_except_in_the_exact_weights() 
             );
         }
     }
-    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let ftb = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
     let short = allocations_for(&ftb, 0.01, Sampling::Continuous);
     let long = allocations_for(&ftb, 1.0, Sampling::Continuous);
     assert!(long > short, "if this fails the exact weights became allocation-free: merge the two tests");

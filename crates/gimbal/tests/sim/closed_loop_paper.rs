@@ -2,7 +2,7 @@
 //! as claims. Every assertion states what this reproduction shows (see docs/experiments.md for the
 //! numbers and the reasons); none of the settings was tuned to make a claim hold.
 
-use gimbal::control::{Channel, Controller, Pi, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Channel, Controller, Pi, ScheduledStateFeedback, Scheduling};
 use gimbal::metrics::Metrics;
 use gimbal::sim::{ClosedLoopRun, Experiment, paper_experiment, run_experiment};
 use std::collections::HashMap;
@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 const CONTROLLERS: [&str; 3] = ["pi", "pi-matched", "ftb"];
 
 fn controller(name: &str) -> Box<dyn Controller> {
-    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let ftb = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
     match name {
         "pi" => Box::new(Pi::paper()),
         "pi-matched" => Box::new(Pi::matched_to(&ftb).unwrap()),
@@ -94,7 +94,7 @@ fn both_controllers_are_stable_and_track() {
 /// steady error of T_c / |K_rate| (K_rate = -48.6 pitch, -83.9 yaw at the nominal point).
 #[test]
 fn ftb_steady_error_is_coulomb_over_rate_gain() {
-    let k = ScheduledStateFeedback::paper_eq48(WeightRule::Exact).nominal_gain();
+    let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact).nominal_gain();
     for (ch, krate, col) in [(Channel::Pitch, k[(0, 1)], "e_y"), (Channel::Yaw, k[(1, 3)], "e_z")] {
         let r = &runs()[&(ch, true, "ftb")];
         let t = r.trajectory.column("t").unwrap();
@@ -226,7 +226,7 @@ fn without_coulomb_friction_the_magnitudes_match_the_paper() {
 #[test]
 fn paper_weights_change_little_in_the_paper_experiment() {
     let e = experiment(Channel::Pitch, true);
-    let pw = ScheduledStateFeedback::paper_eq48(WeightRule::Paper);
+    let pw = ScheduledStateFeedback::paper_eq48(Scheduling::Paper);
     let r = run_experiment(&e, &pw).unwrap();
     let exact = m(Channel::Pitch, true, "ftb");
     assert_eq!(r.metrics.schedule_clamped, 0);

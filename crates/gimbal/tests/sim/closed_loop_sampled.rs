@@ -1,7 +1,7 @@
 //! Numerical convergence of the closed loop: sampled-data runs approach the continuous-time one as
 //! the sample rate rises, and the continuous-time run is converged in the step.
 
-use gimbal::control::{Channel, Controller, Pi, Sampling, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Channel, Controller, Pi, Sampling, ScheduledStateFeedback, Scheduling};
 use gimbal::metrics::ErrorStats;
 use gimbal::sim::{Timing, paper_experiment, run_experiment};
 
@@ -36,12 +36,12 @@ fn sampled_data_converges_to_continuous_time_pi() {
 
 #[test]
 fn sampled_data_converges_to_continuous_time_ftb() {
-    check(&ScheduledStateFeedback::paper_eq48(WeightRule::Exact));
+    check(&ScheduledStateFeedback::paper_eq48(Scheduling::Exact));
 }
 
 #[test]
 fn continuous_time_run_is_converged_in_dt() {
-    let c = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let c = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
     let e = paper_experiment(Channel::Pitch);
     let a = run_experiment(&e, &c).unwrap().metrics;
     let mut fine = e.clone();

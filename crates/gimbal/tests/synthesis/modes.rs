@@ -190,7 +190,7 @@ fn badly_scaled_problems_solve_or_fail_clearly() {
     let mut s = paper_setup();
     s.options.mode = Mode::Analysis;
     s.options.gains = Some(
-        gimbal::synthesis::spec::paper_gains()
+        gimbal::paper::eq48_gains()
             .iter()
             .map(|k| gimbal::synthesis::spec::gain_to_dmatrix(&(k * 100.0)))
             .collect(),

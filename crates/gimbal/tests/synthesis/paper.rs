@@ -3,7 +3,8 @@
 
 use crate::support::*;
 use gimbal::error::{Error, exit};
-use gimbal::synthesis::spec::{Mode, paper_gains};
+use gimbal::paper::eq48_gains as paper_gains;
+use gimbal::synthesis::spec::Mode;
 use gimbal::synthesis::{Design, design};
 
 #[test]
@@ -243,8 +244,12 @@ fn shipped_design_examples_load_and_the_paper_one_is_the_default() {
 #[test]
 fn design_gives_the_scheduled_controller_of_eq_46() {
     let d = design(&paper_setup()).unwrap();
-    let c = d.controller("ftb-syn").unwrap();
+    let c = gimbal::control::ScheduledStateFeedback::from_design(
+        "ftb-syn",
+        &gimbal::synthesis::FtbDesign::from_design(&d).unwrap(),
+    )
+    .unwrap();
     assert_eq!(c.gains(), &d.gain_matrices()[..]);
     assert_eq!(c.polytope().len(), 4);
-    assert_eq!(c.rule(), gimbal::control::WeightRule::Exact);
+    assert_eq!(c.rule(), gimbal::control::Scheduling::Exact);
 }

@@ -5,7 +5,8 @@
 //!   cargo test --release -p gimbal --test synthesis_tables -- --ignored --nocapture
 
 use crate::support::*;
-use gimbal::synthesis::spec::{Mode, gain_to_dmatrix, paper_gains};
+use gimbal::paper::eq48_gains as paper_gains;
+use gimbal::synthesis::spec::{Mode, gain_to_dmatrix};
 use gimbal::synthesis::{design, max_gain_norm, sig};
 use nalgebra::DMatrix;
 

@@ -5,14 +5,15 @@
 
 use gimbal::config::design::DesignSetup;
 use gimbal::shard::Shard;
+use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::{GridSettings, fixed_conditions};
 
-use gimbal::verify::{McSettings, Summary, Target, VerifySettings, run_verify};
+use gimbal::verify::{McSettings, Summary, VerifySettings, run_verify};
 use std::path::PathBuf;
 
-fn paper_target() -> Target {
+fn paper_target() -> FtbDesign {
     let design = gimbal::synthesis::design(&DesignSetup::paper()).expect("the paper setting is feasible");
-    Target::from_design(&design).unwrap()
+    FtbDesign::from_design(&design).unwrap()
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -22,7 +23,7 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-fn verify(t: &Target, runs: usize, dt: f64, name: &str) -> Summary {
+fn verify(t: &FtbDesign, runs: usize, dt: f64, name: &str) -> Summary {
     let dir = tmp(name);
     let s = VerifySettings {
         mc: McSettings { runs, seed: 2024, dt, ..McSettings::default() },
@@ -68,7 +69,7 @@ fn gains_scaled_down_by_100_are_flagged() {
 #[test]
 fn a_c2_claimed_below_the_certificate_is_flagged() {
     let t = paper_target();
-    let certified = fixed_conditions(&t).c2_certified;
+    let certified = fixed_conditions(&t).unwrap().c2_certified;
     // Below what (41) admits: the certificate check fails, although no run reaches it.
     let s = verify(&t.with_claimed_c2(0.5 * certified), 5, 5e-4, "claim-half");
     assert_eq!(s.verdict, "fail");

@@ -1,41 +1,37 @@
 //! Sharding and reproducibility of `verify`: N shards merged equal the single run byte for byte,
 //! the thread count does not change anything, and bad shard sets are refused with a clear error.
 
-use gimbal::lpv::{LpvForm, LpvModel, SchedulingBox};
+use gimbal::lpv::{LpvForm, LpvModel, Scheduling, SchedulingBox};
 use gimbal::model::GimbalParams;
 use gimbal::shard::{Shard, merge_shards};
 use gimbal::verify::grid::GridSettings;
-use gimbal::verify::{Blend, McSettings, Target, VerifySettings, run_verify};
-use nalgebra::{Matrix2, Matrix2x4, Matrix4};
+use gimbal::synthesis::{FtbDesign, LyapunovCertificate};
+use gimbal::verify::{McSettings, VerifySettings, run_verify};
+use nalgebra::{Matrix2, Matrix4};
 use std::path::{Path, PathBuf};
 
 /// The paper's published gains (eq 48) at theta = 20 deg with a plain certificate (X = Q1 = I/2,
 /// Q2 = I): enough to exercise the machinery; the short horizon keeps the test quick.
-fn target() -> Target {
-    #[rustfmt::skip]
-    let k = [
-        [[-0.0396, -68.3903, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -132.5956]],
-        [[-0.0396, -68.3903, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -132.5956]],
-        [[-0.0396, -28.8318, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -35.2223]],
-        [[-0.0396, -28.8318, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -35.2223]],
-    ];
+fn target() -> FtbDesign {
     let model = LpvModel::new(GimbalParams::paper(), LpvForm::Paper);
     let polytope = model.polytope(&SchedulingBox::fixed_theta(0.5, 0.5, 20f64.to_radians())).unwrap();
-    Target {
+    FtbDesign {
         model,
         polytope,
-        gains: k.iter().map(|m| Matrix2x4::from_fn(|i, j| m[i][j])).collect(),
-        blend: Blend::Exact,
+        gains: gimbal::paper::eq48_gains(),
+        scheduling: Scheduling::Exact,
         c1: 1.0,
         c2: 165.0,
         t: 0.4,
         d: 1.0,
-        alpha: 0.2,
         r: Matrix4::identity(),
-        q1: Matrix4::identity() * 0.5,
-        x: Matrix4::identity() * 0.5,
-        q2: Matrix2::identity(),
-        lambdas: [0.1, 0.1, 2.0],
+        certificate: Some(LyapunovCertificate {
+            alpha: 0.2,
+            q1: Matrix4::identity() * 0.5,
+            x: Matrix4::identity() * 0.5,
+            q2: Matrix2::identity(),
+            lambdas: [0.1, 0.1, 2.0],
+        }),
     }
 }
 
