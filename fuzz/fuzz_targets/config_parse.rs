@@ -44,7 +44,7 @@ fn scenario_file(text: &str) {
 fn closed_loop_file(text: &str) {
     let file = Some(Path::new("/nonexistent-gimbal-fuzz/fuzz.toml"));
     let r = parse_toml::<ScenarioFile>(text, file)
-        .and_then(|s| gimbal::config::closed_loop::experiment_from(&s, file, "fuzz"));
+        .and_then(|s| gimbal::config::scenario::experiment_from(&s, file, "fuzz"));
     if let Err(e) = r {
         input_error(&e);
     }
@@ -59,7 +59,7 @@ fn design_file(text: &str) {
 }
 
 fn design_json(text: &str) {
-    match gimbal::synthesis::Design::from_json(text, Some(Path::new("fuzz.json"))) {
+    match gimbal::config::design::parse_design_json(text, Some(Path::new("fuzz.json"))) {
         // Anything accepted passed the independent re-verification: its gains are finite.
         Ok(d) => assert!(d.gains.iter().flatten().flatten().all(|v| v.is_finite())),
         Err(e) => input_error(&e),

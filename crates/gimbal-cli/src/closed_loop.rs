@@ -30,7 +30,7 @@ pub fn build_controller(
     })?;
     let design = match flags.design.as_ref().or(file.design.as_ref()) {
         // A design file is loaded with its certificate re-verified against its own vertices.
-        Some(d) => FtbDesign::from_design(&Design::load(d)?)?,
+        Some(d) => FtbDesign::from_design(&gimbal::config::design::read_design_json(d)?)?,
         None => FtbDesign::paper_eq48(),
     };
     let ftb = ScheduledStateFeedback::from_design("ftb", &design)?;

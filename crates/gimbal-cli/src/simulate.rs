@@ -2,7 +2,8 @@
 
 use crate::closed_loop::{self, ControllerFlags, build_controller};
 use crate::output;
-use gimbal::config::closed_loop::{ControllerKind, ControllerRequest, experiment_from, is_closed_loop};
+use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
+use gimbal::config::scenario::{experiment_from, is_closed_loop};
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;

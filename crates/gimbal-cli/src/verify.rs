@@ -135,7 +135,7 @@ pub fn run(args: Args) -> Result<()> {
     if args.only.is_none() {
         gimbal::io::check_output_dir(&args.out)?;
     }
-    let design = Design::load(&args.design)?;
+    let design = gimbal::config::design::read_design_json(&args.design)?;
     let mut target = FtbDesign::from_design(&design)?;
     if let Some(f) = args.scale_gains {
         gimbal::config::check::finite(None, "--scale-gains", f)?;

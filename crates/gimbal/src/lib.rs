@@ -5,6 +5,7 @@
 //! control -> sim -> metrics -> report. SI units throughout (rad, rad/s, N m, kg m^2, s);
 //! configuration files accept degrees where their field names say so (`*_deg`, `*_deg_s`).
 
+pub mod check;
 pub mod config;
 pub mod control;
 pub mod error;

@@ -45,37 +45,12 @@
 //! singularity. The formulas are written out and compared in `docs/lpv.md`.
 
 use crate::error::{Error, Result};
-use crate::model::GimbalParams;
+use crate::model::{GimbalParams, check_params};
 use crate::paper;
 use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-/// The smallest `cos theta` the reduced and LPV equations accept: `|theta| <= acos(1e-3)`, about
-/// 89.94 deg. Beyond it the `1/cos theta` entries exceed 1000 times their theta = 0 size.
-pub const MIN_COS_THETA: f64 = 1.0e-3;
-
-/// Checks that theta is finite and away from +-90 deg; returns `(sin theta, cos theta)`.
-///
-/// `field` names the value in the error (e.g. `theta`, `theta.max`).
-pub fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
-    if !theta.is_finite() {
-        return Err(Error::input(None, field, format!("theta must be a finite angle in rad, got {theta}")));
-    }
-    let (s, c) = theta.sin_cos();
-    if c < MIN_COS_THETA {
-        return Err(Error::input(
-            None,
-            field,
-            format!(
-                "theta = {theta:.6} rad ({:.4} deg) is too close to +-90 deg (or beyond): cos(theta) = \
-                 {c:.3e} < {MIN_COS_THETA:e}. The reduced and LPV equations divide by cos(theta) \
-                 (paper eqs 14-15); only the full model (model.rs) is valid there",
-                theta.to_degrees()
-            ),
-        ));
-    }
-    Ok((s, c))
-}
+pub use crate::model::{MIN_COS_THETA, check_theta};
 
 /// One value of the scheduling parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -266,35 +241,6 @@ pub struct Polytope {
     pub bounds: SchedulingBox,
     /// The form the matrices come from.
     pub form: LpvForm,
-}
-
-fn positive(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::input(None, field, format!("must be finite and > 0, got {v}")))
-    }
-}
-
-fn non_negative(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::input(None, field, format!("must be finite and >= 0, got {v}")))
-    }
-}
-
-/// Checks the parameters the LPV and reduced equations use.
-pub(crate) fn check_params(p: &GimbalParams) -> Result<()> {
-    positive("inner.jxx", p.inner.xx)?;
-    positive("inner.jyy", p.inner.yy)?;
-    positive("inner.jzz", p.inner.zz)?;
-    positive("outer.jxx", p.outer.xx)?;
-    positive("outer.jyy", p.outer.yy)?;
-    positive("outer.jzz", p.outer.zz)?;
-    non_negative("elevation.viscous", p.elevation.viscous)?;
-    non_negative("azimuth.viscous", p.azimuth.viscous)?;
-    Ok(())
 }
 
 fn check_rate(field: &str, v: f64) -> Result<f64> {

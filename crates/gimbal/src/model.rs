@@ -30,8 +30,10 @@
 //!
 //! SI units throughout: rad, rad/s, rad/s^2, N m, kg m^2, N m s/rad, N m/rad.
 
+use crate::error::{Error, Result};
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// Principal moments of inertia of one gimbal body about its own frame axes, kg m^2.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -333,6 +335,87 @@ where
     let k4 = f(t + dt, &(x + k3 * dt));
     x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
 }
+
+// Validation of what the reduced and LPV equations (paper.rs, lpv.rs) need of the model: they
+// divide by cos theta and by the inertias.
+
+/// The smallest `cos theta` the reduced and LPV equations accept: `|theta| <= acos(1e-3)`, about
+/// 89.94 deg. Beyond it the `1/cos theta` entries exceed 1000 times their theta = 0 size.
+pub const MIN_COS_THETA: f64 = 1.0e-3;
+
+/// Checks that theta is finite and away from +-90 deg; returns `(sin theta, cos theta)`.
+///
+/// `field` names the value in the error (e.g. `theta`, `theta.max`).
+pub fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
+    if !theta.is_finite() {
+        return Err(Error::input(None, field, format!("theta must be a finite angle in rad, got {theta}")));
+    }
+    let (s, c) = theta.sin_cos();
+    if c < MIN_COS_THETA {
+        return Err(Error::input(
+            None,
+            field,
+            format!(
+                "theta = {theta:.6} rad ({:.4} deg) is too close to +-90 deg (or beyond): cos(theta) = \
+                 {c:.3e} < {MIN_COS_THETA:e}. The reduced and LPV equations divide by cos(theta) \
+                 (paper eqs 14-15); only the full model (model.rs) is valid there",
+                theta.to_degrees()
+            ),
+        ));
+    }
+    Ok((s, c))
+}
+
+fn positive(field: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::input(None, field, format!("must be finite and > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::input(None, field, format!("must be finite and >= 0, got {v}")))
+    }
+}
+
+/// Checks the parameters the LPV and reduced equations use.
+pub(crate) fn check_params(p: &GimbalParams) -> Result<()> {
+    positive("inner.jxx", p.inner.xx)?;
+    positive("inner.jyy", p.inner.yy)?;
+    positive("inner.jzz", p.inner.zz)?;
+    positive("outer.jxx", p.outer.xx)?;
+    positive("outer.jyy", p.outer.yy)?;
+    positive("outer.jzz", p.outer.zz)?;
+    non_negative("elevation.viscous", p.elevation.viscous)?;
+    non_negative("azimuth.viscous", p.azimuth.viscous)?;
+    Ok(())
+}
+
+/// An elevation angle in degrees for the reduced and LPV equations: finite and strictly
+/// inside (-90, 90) deg, no closer to +-90 deg than those equations accept
+/// (`cos theta >= MIN_COS_THETA`, |theta| <= 89.94 deg). Returns the value unchanged
+/// (degrees).
+pub fn angle_deg_below_90(file: Option<&Path>, field: &str, deg: f64) -> Result<f64> {
+    crate::check::finite(file, field, deg)?;
+    let limit = MIN_COS_THETA.acos().to_degrees();
+    if deg.abs() <= limit && deg.to_radians().cos() >= MIN_COS_THETA {
+        Ok(deg)
+    } else {
+        Err(Error::input(
+            file,
+            field,
+            format!(
+                "must satisfy |theta| < 90 deg (at most {limit:.2} deg: the design model divides by \
+                 cos theta), got {deg} deg"
+            ),
+        ))
+    }
+}
+
 
 #[cfg(test)]
 mod tests {

@@ -27,8 +27,7 @@
 //! `cos theta` and refuses `cos theta < MIN_COS_THETA` with an error naming theta.
 
 use crate::error::Result;
-use crate::lpv::{check_params, check_theta};
-use crate::model::{BaseSample, GimbalParams};
+use crate::model::{BaseSample, GimbalParams, check_params, check_theta};
 use nalgebra::Matrix2x4;
 
 /// The published state-feedback gains of eq 48, `K1..K4` as printed (rows: elevation, azimuth

@@ -109,3 +109,41 @@ fn bad_closed_loop_requests_are_refused() {
     assert_eq!(o.status.code(), Some(1));
     assert!(!out.exists());
 }
+
+/// `simulate --design` measures the run against the design's own FTB settings (its c2 and d, on its
+/// R), not the paper's c2 = 165, d = 1: a design with c2 = 150, d = 0.5 and R = diag(2, 1, 2, 1).
+#[test]
+fn a_design_run_is_judged_against_the_designs_own_certificate() {
+    let dir = scratch("own-certificate");
+    let config = dir.join("design.toml");
+    fs::write(&config, "c2 = 150.0\nd = 0.5\nR = [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]]\n")
+        .unwrap();
+    let design = dir.join("design.json");
+    let o = gimbal(&["design", "--config", config.to_str().unwrap(), "--out", design.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let run = |design: Option<&Path>, name: &str| {
+        let out = dir.join(format!("{name}.csv"));
+        let metrics = dir.join(format!("{name}.json"));
+        let mut args = vec!["simulate", "--scenario", "paper-yaw", "--controller", "ftb"];
+        if let Some(d) = design {
+            args.extend(["--design", d.to_str().unwrap()]);
+        }
+        args.extend(["--out", out.to_str().unwrap(), "--metrics", metrics.to_str().unwrap()]);
+        let o = gimbal(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        let m: serde_json::Value = serde_json::from_str(&fs::read_to_string(&metrics).unwrap()).unwrap();
+        (text(&o.stdout), m["ftb"].clone(), rows(&out))
+    };
+    let (stdout, ftb, rows) = run(Some(&design), "own");
+    assert_eq!(ftb["c2_sq"], 150.0 * 150.0, "{ftb}");
+    assert_eq!(ftb["w_energy"]["d2"], 0.25, "{ftb}");
+    assert!(stdout.contains("c2^2 = 2.2500e4") && stdout.contains("d^2 = 0.2500"), "{stdout}");
+    // The reported peak is the CSV's x'Rx column (with the design's R).
+    let max_xrx = rows.iter().map(|r| r[17]).fold(0.0, f64::max);
+    assert_eq!(ftb["max_xrx"].as_f64().unwrap(), max_xrx);
+    // Without a design the paper's eq-48 design and its settings are the reference.
+    let (stdout, ftb, _) = run(None, "paper");
+    assert_eq!(ftb["c2_sq"], 165.0 * 165.0, "{ftb}");
+    assert_eq!(ftb["w_energy"]["d2"], 1.0, "{ftb}");
+    assert!(stdout.contains("c2^2 = 2.7225e4"), "{stdout}");
+}

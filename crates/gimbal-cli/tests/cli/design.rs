@@ -51,7 +51,7 @@ fn default_design_prints_the_report_and_writes_a_loadable_json() {
         assert!(stdout.contains(needle), "missing '{needle}' in:\n{stdout}");
     }
     let json = fs::read_to_string(&out).unwrap();
-    let d = gimbal::synthesis::Design::from_json(&json, Some(&out)).expect("the written design loads");
+    let d = gimbal::config::design::parse_design_json(&json, Some(&out)).expect("the written design loads");
     assert!(d.certificate.certified);
     assert_eq!(fs::read_dir(out.parent().unwrap()).unwrap().count(), 1, "no temporary file left");
 }

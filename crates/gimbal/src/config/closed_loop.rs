@@ -192,7 +192,7 @@ impl RateProfileFile {
                 RateProfile::piecewise_linear(field, pts)
             }
         };
-        r.map_err(|e| super::scenario::in_file(e, file))
+        r.map_err(|e| super::in_file(e, file))
     }
 }
 
@@ -237,7 +237,7 @@ impl SensorsFile {
             },
             noise_seed: self.noise_seed,
         };
-        h.validate().map_err(|e| super::scenario::in_file(e, file))?;
+        h.validate().map_err(|e| super::in_file(e, file))?;
         Ok(h)
     }
 }
@@ -261,42 +261,10 @@ impl ControllerFile {
     }
 }
 
-/// Whether a parsed scenario file describes a closed-loop experiment (has `[command]`,
-/// `[controller]` or `[sensors]`).
-pub fn is_closed_loop(f: &super::scenario::ScenarioFile) -> bool {
-    f.command.is_some() || f.controller.is_some() || f.sensors.is_some()
-}
-
-/// Reads a scenario file as a closed-loop experiment: the open-loop sections as for
-/// [`super::scenario::load_scenario`], then `[command]` (default: no command), `[sensors]`
-/// (default: the paper's 15 deg/h payload gyro drift, everything else ideal) and `[controller]`.
-/// The run is measured against the paper's design ([`FtbDesign::paper_eq48`]); `gimbal simulate`
-/// replaces it by the design the controller comes from. Returns the experiment and what
-/// the file asks of the controller.
-pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
-    let f: super::scenario::ScenarioFile = super::read_toml(path)?;
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    experiment_from(&f, Some(path), &stem)
-}
-
-/// Builds a closed-loop experiment from a parsed scenario file (see [`load_experiment`]).
-pub fn experiment_from(
-    f: &super::scenario::ScenarioFile,
-    file: Option<&Path>,
-    name: &str,
-) -> Result<(Experiment, ControllerRequest)> {
-    let scenario = f.validate(file, name)?;
-    let command = f.command.clone().unwrap_or_default().validate(file)?;
-    let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
-    let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
-    let exp = Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
-    exp.check().map_err(|e| super::scenario::in_file(e, file))?;
-    Ok((exp, request))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::scenario::experiment_from;
     use crate::control::Channel;
 
     const FILE: &str = r#"

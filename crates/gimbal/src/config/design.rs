@@ -40,11 +40,12 @@
 //! verbose = false
 //! ```
 
-use super::{check, read_toml};
+use super::{check, in_file, read_toml};
 use crate::config::gimbal::load_gimbal;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingBox, ThetaRange};
 use crate::model::GimbalParams;
+use crate::synthesis::Design;
 use crate::synthesis::spec::{
     AlphaSearch, FtbSpec, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T,
     PAPER_THETA_DEG, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
@@ -141,48 +142,22 @@ pub struct DesignFile {
     pub gains: Option<toml::Value>,
 }
 
-/// A design problem, resolved and validated: everything `synthesis::design` needs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DesignSetup {
-    /// How the gimbal was named: `"paper"` or the path as written in the file.
-    pub gimbal_ref: String,
-    /// The gimbal's parameters.
-    pub params: GimbalParams,
-    /// LPV form.
-    pub form: LpvForm,
-    /// The scheduling box.
-    pub bounds: SchedulingBox,
-    /// The FTB specification.
-    pub spec: FtbSpec,
-    /// Mode and options.
-    pub options: SynthesisOptions,
-    /// Whether the analysis gains are the paper's published ones (eq 48).
-    pub gains_are_paper: bool,
-    /// The design file, if any.
-    pub source: Option<PathBuf>,
+pub use crate::synthesis::spec::DesignSetup;
+
+/// Parses and checks a design JSON (see [`crate::synthesis::result`]); `file` is used in messages.
+pub fn parse_design_json(text: &str, file: Option<&Path>) -> Result<Design> {
+    let d: Design = super::parse_json(text, Some(file.unwrap_or(Path::new("design JSON"))))?;
+    d.check(file)?;
+    Ok(d)
 }
 
-impl DesignSetup {
-    /// The paper's design problem (the built-in default): Table 1, the paper's LPV form,
-    /// `omega_ax0 = omega_ay0 = 0.5` rad/s, theta = 20 deg, `c1 = 1`, `c2 = 165`, `T = 13`,
-    /// `d = 1`, `alpha = 0.2`, `R = I`, feasibility mode, exact scheduling.
-    pub fn paper() -> Self {
-        DesignSetup {
-            gimbal_ref: "paper".into(),
-            params: GimbalParams::paper(),
-            form: LpvForm::Paper,
-            bounds: SchedulingBox::fixed_theta(PAPER_OMEGA0, PAPER_OMEGA0, PAPER_THETA_DEG.to_radians()),
-            spec: FtbSpec::paper(),
-            options: SynthesisOptions::default(),
-            gains_are_paper: false,
-            source: None,
-        }
-    }
-
-    /// The LPV model of the setup.
-    pub fn model(&self) -> LpvModel {
-        LpvModel::new(self.params.clone(), self.form)
-    }
+/// Reads a design JSON and checks it (see [`parse_design_json`]). Reading goes through
+/// [`super::read_json`]: binary or oversized files, syntax errors, wrong types and unknown keys are
+/// reported with the line, column, the field's path and a suggestion.
+pub fn read_design_json(path: &Path) -> Result<Design> {
+    let d: Design = super::read_json(path)?;
+    d.check(Some(path))?;
+    Ok(d)
 }
 
 /// Reads, parses and validates a design file.
@@ -197,16 +172,6 @@ pub fn load_design(path: &Path) -> Result<DesignSetup> {
 pub fn parse_design(text: &str, file: Option<&Path>, base_dir: Option<&Path>) -> Result<DesignSetup> {
     let f: DesignFile = super::parse_toml(text, file)?;
     f.resolve(file, base_dir)
-}
-
-/// Gives an error without a file the file's name.
-fn in_file(e: Error, file: Option<&Path>) -> Error {
-    match e {
-        Error::Input { file: None, field, reason } => {
-            Error::Input { file: file.map(Path::to_path_buf), field, reason }
-        }
-        other => other,
-    }
 }
 
 fn matrix_from_value(
@@ -268,7 +233,7 @@ impl DesignFile {
         // Also refuses 89.94 < |theta| < 90 deg by this field's name (the LPV model's limit), which
         // would otherwise surface later as `theta.min`.
         let angle = |field: &str, deg: f64| -> Result<f64> {
-            Ok(check::angle_deg_below_90(file, field, deg)?.to_radians())
+            Ok(crate::model::angle_deg_below_90(file, field, deg)?.to_radians())
         };
         let theta = match (self.theta_deg, self.theta_min_deg, self.theta_max_deg) {
             (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {

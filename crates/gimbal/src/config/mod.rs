@@ -424,128 +424,18 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// Validation helpers shared by every input file. Each returns an [`Error::Input`] naming the
-/// field, the value and the rule.
-pub mod check {
-    use super::*;
-    use nalgebra::DMatrix;
-
-    /// The value must be a finite number.
-    pub fn finite(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(Error::input(file, field, format!("must be a finite number, got {v}")))
+/// Attributes a file-less input error (from a domain constructor) to `file`.
+pub(crate) fn in_file(e: Error, file: Option<&Path>) -> Error {
+    match e {
+        Error::Input { file: None, field, reason } => {
+            Error::Input { file: file.map(Path::to_path_buf), field, reason }
         }
-    }
-
-    /// The value must be finite and > 0.
-    pub fn positive(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
-        finite(file, field, v)?;
-        if v > 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be > 0, got {v}"))) }
-    }
-
-    /// The value must be finite and >= 0.
-    pub fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
-        finite(file, field, v)?;
-        if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {v}"))) }
-    }
-
-    /// Every entry must be finite; the error names the entry, `field[i]`.
-    pub fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
-        for (i, &x) in v.iter().enumerate() {
-            finite(file, &format!("{field}[{i}]"), x)?;
-        }
-        Ok(())
-    }
-
-    /// The value must be finite and in the closed range `[lo, hi]`.
-    pub fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
-        finite(file, field, v)?;
-        if (lo..=hi).contains(&v) {
-            Ok(v)
-        } else {
-            Err(Error::input(file, field, format!("must be in [{lo}, {hi}], got {v}")))
-        }
-    }
-
-    /// The list must have at most `max` entries.
-    pub fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> Result<()> {
-        if v.len() <= max {
-            Ok(())
-        } else {
-            Err(Error::input(file, field, format!("has {} entries, at most {max} are allowed", v.len())))
-        }
-    }
-
-    /// An elevation angle in degrees for the reduced and LPV equations: finite and strictly
-    /// inside (-90, 90) deg, no closer to +-90 deg than those equations accept
-    /// (`cos theta >= lpv::MIN_COS_THETA`, |theta| <= 89.94 deg). Returns the value unchanged
-    /// (degrees).
-    pub fn angle_deg_below_90(file: Option<&Path>, field: &str, deg: f64) -> Result<f64> {
-        finite(file, field, deg)?;
-        let limit = crate::lpv::MIN_COS_THETA.acos().to_degrees();
-        if deg.abs() <= limit && deg.to_radians().cos() >= crate::lpv::MIN_COS_THETA {
-            Ok(deg)
-        } else {
-            Err(Error::input(
-                file,
-                field,
-                format!(
-                    "must satisfy |theta| < 90 deg (at most {limit:.2} deg: the design model divides by \
-                     cos theta), got {deg} deg"
-                ),
-            ))
-        }
-    }
-
-    /// The matrix must be square, finite, symmetric (to a relative 1e-9) and positive definite;
-    /// the error names the offending entry or the smallest eigenvalue.
-    pub fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix<f64>) -> Result<()> {
-        let (r, c) = m.shape();
-        if r != c || r == 0 {
-            return Err(Error::input(
-                file,
-                field,
-                format!("must be a non-empty square matrix, got {r} x {c}"),
-            ));
-        }
-        for i in 0..r {
-            for j in 0..c {
-                finite(file, &format!("{field}[{i}][{j}]"), m[(i, j)])?;
-            }
-        }
-        let scale = m.amax().max(f64::MIN_POSITIVE);
-        for i in 0..r {
-            for j in (i + 1)..c {
-                let (a, b) = (m[(i, j)], m[(j, i)]);
-                if (a - b).abs() > 1e-9 * scale {
-                    return Err(Error::input(
-                        file,
-                        field,
-                        format!("must be symmetric: {field}[{i}][{j}] = {a} but {field}[{j}][{i}] = {b}"),
-                    ));
-                }
-            }
-        }
-        let sym = (m + m.transpose()) * 0.5;
-        let eig = sym.symmetric_eigenvalues();
-        let min = eig.min();
-        // An eigenvalue this small relative to the largest is zero to rounding.
-        let max = eig.amax();
-        if min.is_nan() || min <= 1e-12 * max {
-            return Err(Error::input(
-                file,
-                field,
-                format!(
-                    "must be positive definite: its smallest eigenvalue is {min:.6e} (largest {max:.6e}); \
-                     every eigenvalue must be > 0"
-                ),
-            ));
-        }
-        Ok(())
+        other => other,
     }
 }
+
+/// The validation helpers, re-exported for the file readers (they live in the leaf [`crate::check`]).
+pub use crate::check;
 
 #[cfg(test)]
 mod tests;

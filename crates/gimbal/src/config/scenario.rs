@@ -36,10 +36,12 @@
 //! Each section is its own structure with its own validation, so a section is added by adding an
 //! optional field to [`ScenarioFile`] and a matching field to the domain type.
 
-use super::check;
+use super::closed_loop::ControllerRequest;
+use super::{check, in_file};
 use crate::error::{Error, Result};
 use crate::model::{CoulombModel, Effects, Gimbal, JointState};
-use crate::sim::{BaseMotion, MAX_SINES, Scenario, Signal, Sine, Timing, TorqueProfile};
+use crate::sim::{BaseMotion, Experiment, MAX_SINES, Scenario, Signal, Sine, Timing, TorqueProfile};
+use crate::synthesis::FtbDesign;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -337,14 +339,37 @@ impl FrictionFile {
     }
 }
 
-/// Attributes a file-less input error (from a domain constructor) to `file`.
-pub(crate) fn in_file(e: Error, file: Option<&Path>) -> Error {
-    match e {
-        Error::Input { file: None, field, reason } => {
-            Error::Input { file: file.map(Path::to_path_buf), field, reason }
-        }
-        other => other,
-    }
+/// Whether a parsed scenario file describes a closed-loop experiment (has `[command]`,
+/// `[controller]` or `[sensors]`).
+pub fn is_closed_loop(f: &ScenarioFile) -> bool {
+    f.command.is_some() || f.controller.is_some() || f.sensors.is_some()
+}
+
+/// Reads a scenario file as a closed-loop experiment: the open-loop sections as for
+/// [`load_scenario`], then `[command]` (default: no command), `[sensors]`
+/// (default: the paper's 15 deg/h payload gyro drift, everything else ideal) and `[controller]`.
+/// The run is measured against the paper's design ([`FtbDesign::paper_eq48`]); `gimbal simulate`
+/// replaces it by the design the controller comes from. Returns the experiment and what
+/// the file asks of the controller.
+pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
+    let f: ScenarioFile = super::read_toml(path)?;
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    experiment_from(&f, Some(path), &stem)
+}
+
+/// Builds a closed-loop experiment from a parsed scenario file (see [`load_experiment`]).
+pub fn experiment_from(
+    f: &ScenarioFile,
+    file: Option<&Path>,
+    name: &str,
+) -> Result<(Experiment, ControllerRequest)> {
+    let scenario = f.validate(file, name)?;
+    let command = f.command.clone().unwrap_or_default().validate(file)?;
+    let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
+    let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
+    let exp = Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
+    exp.check().map_err(|e| in_file(e, file))?;
+    Ok((exp, request))
 }
 
 #[cfg(test)]

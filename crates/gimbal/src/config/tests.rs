@@ -224,21 +224,21 @@ fn check_helpers_name_field_value_and_rule() {
 #[test]
 fn angles_must_stay_away_from_90_deg() {
     let f = Some(Path::new("d.toml"));
-    assert_eq!(check::angle_deg_below_90(f, "theta_deg", 20.0).unwrap(), 20.0);
-    assert_eq!(check::angle_deg_below_90(f, "theta_deg", -89.9).unwrap(), -89.9);
+    assert_eq!(crate::model::angle_deg_below_90(f, "theta_deg", 20.0).unwrap(), 20.0);
+    assert_eq!(crate::model::angle_deg_below_90(f, "theta_deg", -89.9).unwrap(), -89.9);
     for bad in [90.0, -90.0, 89.99, 135.0, f64::NAN, f64::INFINITY] {
-        let e = check::angle_deg_below_90(f, "theta_deg", bad).unwrap_err().to_string();
+        let e = crate::model::angle_deg_below_90(f, "theta_deg", bad).unwrap_err().to_string();
         assert!(e.contains("`theta_deg`"), "{e}");
     }
-    let e = check::angle_deg_below_90(f, "theta_deg", 90.0).unwrap_err().to_string();
+    let e = crate::model::angle_deg_below_90(f, "theta_deg", 90.0).unwrap_err().to_string();
     assert!(e.contains("< 90 deg") && e.contains("got 90 deg"), "{e}");
     // Whatever the check accepts, the LPV model accepts.
-    let limit = crate::lpv::MIN_COS_THETA.acos().to_degrees();
+    let limit = crate::model::MIN_COS_THETA.acos().to_degrees();
     for deg in [limit - 1e-9, -(limit - 1e-9), 89.9] {
-        let ok = check::angle_deg_below_90(f, "theta_deg", deg).unwrap();
-        assert!(crate::lpv::check_theta("theta", ok.to_radians()).is_ok());
+        let ok = crate::model::angle_deg_below_90(f, "theta_deg", deg).unwrap();
+        assert!(crate::model::check_theta("theta", ok.to_radians()).is_ok());
     }
-    assert!(check::angle_deg_below_90(f, "theta_deg", limit + 1e-6).is_err());
+    assert!(crate::model::angle_deg_below_90(f, "theta_deg", limit + 1e-6).is_err());
 }
 
 #[test]

@@ -67,7 +67,7 @@ impl DesignView {
 /// settings the FTB runs are measured against.
 pub fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedback)> {
     use crate::report::sig_trim;
-    let setup = crate::config::design::DesignSetup::paper();
+    let setup = crate::synthesis::spec::DesignSetup::paper();
     let d = crate::synthesis::design(&setup)?;
     let design = FtbDesign::from_design(&d)?;
     let ftb = ScheduledStateFeedback::from_design("ftb", &design)?;

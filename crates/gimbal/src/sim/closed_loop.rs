@@ -610,7 +610,7 @@ impl Experiment {
         if let Some(c) = &self.certificate {
             c.polytope.bounds.validate()?;
             for (f, v) in [("certificate.c1", c.c1), ("certificate.c2", c.c2), ("certificate.d", c.d)] {
-                crate::config::check::non_negative(None, f, v)?;
+                crate::check::non_negative(None, f, v)?;
             }
         }
         Ok(())
@@ -623,7 +623,7 @@ impl Experiment {
         match self.sampling {
             Sampling::Continuous => Ok(t),
             Sampling::Sampled { rate_hz } => {
-                let rate = crate::config::check::positive(None, "controller.sample_rate_hz", rate_hz)?;
+                let rate = crate::check::positive(None, "controller.sample_rate_hz", rate_hz)?;
                 let ts = 1.0 / rate;
                 if ts > t.duration() {
                     return Err(Error::input(

@@ -69,8 +69,8 @@ impl Timing {
     /// Errors name the scenario-file field (`duration`, `dt`, `output_every`).
     pub fn new(duration: f64, dt: f64, output_every: u64) -> Result<Timing> {
         let bad = |field: &str, reason: String| Err(Error::input(None, field, reason));
-        crate::config::check::positive(None, "duration", duration)?;
-        crate::config::check::positive(None, "dt", dt)?;
+        crate::check::positive(None, "duration", duration)?;
+        crate::check::positive(None, "dt", dt)?;
         if dt > duration {
             return bad("dt", format!("must be <= duration ({duration} s), got {dt} s"));
         }
@@ -162,10 +162,10 @@ impl Scenario {
         let dt = self.timing.dt;
         check_params(&self.gimbal.params)?;
         for (i, field) in ["initial.psi_deg", "initial.theta_deg"].iter().enumerate() {
-            crate::config::check::finite(None, field, self.initial[i])?;
+            crate::check::finite(None, field, self.initial[i])?;
         }
         for (i, field) in [(PSI_DOT, "initial.psi_dot_deg_s"), (THETA_DOT, "initial.theta_dot_deg_s")] {
-            let v = crate::config::check::finite(None, field, self.initial[i])?;
+            let v = crate::check::finite(None, field, self.initial[i])?;
             if v.abs() > RATE_LIMIT {
                 return Err(Error::input(
                     None,
@@ -230,7 +230,7 @@ fn check_params(p: &GimbalParams) -> Result<()> {
 }
 
 fn check_signal(field: &str, s: &Signal, dt: f64) -> Result<()> {
-    use crate::config::check;
+    use crate::check;
     if s.sines.len() > MAX_SINES {
         return Err(Error::input(
             None,
@@ -273,7 +273,7 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
         let coulomb = if e.coulomb { joint.coulomb } else { 0.0 };
         match e.coulomb_model {
             CoulombModel::Tanh { velocity_scale } => {
-                crate::config::check::positive(
+                crate::check::positive(
                     None,
                     "friction.coulomb_model.velocity_scale",
                     velocity_scale,
@@ -307,7 +307,7 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
             }
             CoulombModel::Karnopp { velocity_window } => {
                 let field = "friction.coulomb_model.velocity_window";
-                crate::config::check::positive(None, field, velocity_window)?;
+                crate::check::positive(None, field, velocity_window)?;
                 let jump = coulomb * dt / inertia;
                 if velocity_window < jump {
                     return Err(Error::input(

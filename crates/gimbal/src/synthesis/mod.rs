@@ -80,7 +80,7 @@ pub use result::Design;
 pub use solve::LmiSolution;
 pub use verify::{PlantVertex, Verification};
 
-use crate::config::design::DesignSetup;
+pub use spec::DesignSetup;
 use crate::lpv::Polytope;
 use nalgebra::DMatrix;
 use result::{

@@ -1,7 +1,7 @@
 //! The design result: what a synthesis produced, as a serde type written to and read from the
 //! design JSON that the other commands (`simulate`, `verify`, `reproduce`) load.
 //!
-//! Matrices are row-major nested lists. [`Design::from_json`] refuses a file whose shapes, numbers
+//! Matrices are row-major nested lists. `config::design::read_design_json` refuses a file whose shapes, numbers
 //! or certificate are wrong: it rebuilds the vertices from the file's own settings (gimbal
 //! parameters, LPV form, box) and compares them with the stored ones, checks `L_j = K_j X`, and
 //! re-runs the independent check ([`super::verify`]) of every condition. A tampered file is refused
@@ -258,41 +258,14 @@ impl Design {
         self.settings.model().polytope(&self.settings.bounds())
     }
 
-    /// The FTB specification of the certificate (its alpha, the certificate's c2 in (41)).
-    pub fn spec(&self) -> Result<FtbSpec> {
-        Ok(FtbSpec {
-            c1: self.settings.c1,
-            c2: self.settings.c2,
-            t: self.settings.t,
-            d: self.settings.d,
-            alpha: self.settings.alpha,
-            r: from_rows("settings.R", &self.settings.r, 4, 4, None)?,
-        })
-    }
-
     /// Serialises to pretty JSON.
     pub fn to_json(&self) -> Result<String> {
         serde_json::to_string_pretty(self)
             .map_err(|e| Error::Numerical(format!("cannot serialise the design: {e}")))
     }
 
-    /// Parses and checks a design JSON (see the module docs); `file` is used in messages.
-    pub fn from_json(text: &str, file: Option<&Path>) -> Result<Design> {
-        let d: Design = crate::config::parse_json(text, Some(file.unwrap_or(Path::new("design JSON"))))?;
-        d.check(file)?;
-        Ok(d)
-    }
-
-    /// Reads a design JSON and checks it (see [`Design::from_json`]). Reading goes through
-    /// [`crate::config::read_json`]: binary or oversized files, syntax errors, wrong types and
-    /// unknown keys are reported with the line, column, the field's path and a suggestion.
-    pub fn load(path: &Path) -> Result<Design> {
-        let d: Design = crate::config::read_json(path)?;
-        d.check(Some(path))?;
-        Ok(d)
-    }
-
-    /// The checks of [`Design::from_json`] on a parsed design.
+    /// The checks of a design JSON on a parsed design (see the module docs; the file is read by
+    /// `config::design::read_design_json`).
     pub fn check(&self, file: Option<&Path>) -> Result<()> {
         let bad = |field: &str, reason: String| Error::input(file, field, reason);
         if self.format != FORMAT || self.version != VERSION {

@@ -7,8 +7,11 @@
 //! (`config::design`) and programmatic use.
 
 use crate::error::{Error, Result};
+use crate::lpv::{LpvForm, LpvModel, SchedulingBox};
+use crate::model::GimbalParams;
 use nalgebra::{DMatrix, Matrix2x4, Matrix4, SymmetricEigen};
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
 /// The paper's FTB setting (sec. 3): `c1 = 1`, `c2 = 165`, `T = 13` s, `d = 1`, `R = I`.
 pub const PAPER_C1: f64 = 1.0;
@@ -386,4 +389,49 @@ pub fn gain_to_dmatrix(k: &Matrix2x4<f64>) -> DMatrix<f64> {
 /// Converts a fixed-size 4 x 4 weight to the dynamic form used by the synthesis.
 pub fn weight_to_dmatrix(r: &Matrix4<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(4, 4, |i, j| r[(i, j)])
+}
+
+/// A design problem, resolved and validated: everything [`super::design`] needs. Built from a design
+/// file by `config::design`, or in Rust from [`DesignSetup::paper`] with the fields changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignSetup {
+    /// How the gimbal was named: `"paper"` or the path as written in the file.
+    pub gimbal_ref: String,
+    /// The gimbal's parameters.
+    pub params: GimbalParams,
+    /// LPV form.
+    pub form: LpvForm,
+    /// The scheduling box.
+    pub bounds: SchedulingBox,
+    /// The FTB specification.
+    pub spec: FtbSpec,
+    /// Mode and options.
+    pub options: SynthesisOptions,
+    /// Whether the analysis gains are the paper's published ones (eq 48).
+    pub gains_are_paper: bool,
+    /// The design file, if any.
+    pub source: Option<PathBuf>,
+}
+
+impl DesignSetup {
+    /// The paper's design problem (the built-in default): Table 1, the paper's LPV form,
+    /// `omega_ax0 = omega_ay0 = 0.5` rad/s, theta = 20 deg, `c1 = 1`, `c2 = 165`, `T = 13`,
+    /// `d = 1`, `alpha = 0.2`, `R = I`, feasibility mode, exact scheduling.
+    pub fn paper() -> Self {
+        DesignSetup {
+            gimbal_ref: "paper".into(),
+            params: GimbalParams::paper(),
+            form: LpvForm::Paper,
+            bounds: SchedulingBox::fixed_theta(PAPER_OMEGA0, PAPER_OMEGA0, PAPER_THETA_DEG.to_radians()),
+            spec: FtbSpec::paper(),
+            options: SynthesisOptions::default(),
+            gains_are_paper: false,
+            source: None,
+        }
+    }
+
+    /// The LPV model of the setup.
+    pub fn model(&self) -> LpvModel {
+        LpvModel::new(self.params.clone(), self.form)
+    }
 }

@@ -156,7 +156,7 @@ pub struct Prepared {
 impl Prepared {
     /// Checks the settings against the target and precomputes what the runs share.
     pub fn new(target: &FtbDesign, settings: &McSettings) -> Result<Prepared> {
-        crate::config::check::positive(None, "dt", settings.dt)?;
+        crate::check::positive(None, "dt", settings.dt)?;
         let steps = (target.t / settings.dt).round();
         if !(1.0..=1e9).contains(&steps) {
             return Err(Error::input(

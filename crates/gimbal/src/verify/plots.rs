@@ -1,6 +1,6 @@
 //! The histogram and the HTML report of a whole verification.
 
-use super::run::Summary;
+use super::summary::Summary;
 use crate::error::{Error, Result};
 use crate::report::{Figure, Histogram, PALETTE, Report, Text};
 use crate::shard::{Manifest, Table, fmt_f64, parse_f64};

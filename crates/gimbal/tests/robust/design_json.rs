@@ -39,7 +39,7 @@ fn broken_and_tampered_designs_are_refused() {
     let mut failures = Vec::new();
     for (name, expects) in CASES {
         let path = corpus(name);
-        match Design::load(&path) {
+        match gimbal::config::design::read_design_json(&path) {
             Ok(_) => failures.push(format!("{name}: accepted")),
             Err(e) => {
                 let m = e.to_string();

@@ -67,7 +67,7 @@ const CLOSED_LOOP: &str = include_str!("../../../examples/closed-loop.toml");
 fn closed_loop_outcome(text: &str) -> Result<(), TestCaseError> {
     let file = Some(Path::new("f.toml"));
     let r = parse_toml::<ScenarioFile>(text, file)
-        .and_then(|s| gimbal::config::closed_loop::experiment_from(&s, file, "f"));
+        .and_then(|s| gimbal::config::scenario::experiment_from(&s, file, "f"));
     if let Err(e) = r {
         input_error(&e)?;
     }

@@ -102,7 +102,7 @@ fn theta_ranges_the_derived_form_and_other_vertex_counts() {
     assert_eq!(d.vertices.len(), 8);
     assert_eq!(d.certificate.conditions.len(), 5 + 36);
     assert!(d.warnings.iter().any(|w| w.contains("not affine in theta")));
-    assert!(gimbal::synthesis::Design::from_json(&d.to_json().unwrap(), None).is_ok());
+    assert!(gimbal::config::design::parse_design_json(&d.to_json().unwrap(), None).is_ok());
     // The derived form.
     let mut s = paper_setup();
     s.form = LpvForm::Derived;

@@ -106,12 +106,12 @@ fn design_json_round_trips_and_tampering_is_refused() {
     ] {
         assert!(json.contains(key), "missing {key}");
     }
-    let back = Design::from_json(&json, None).expect("a fresh design must load");
+    let back = gimbal::config::design::parse_design_json(&json, None).expect("a fresh design must load");
     assert_eq!(back, d);
 
     let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let refuse = |v: &serde_json::Value, needle: &str| {
-        let e = Design::from_json(&v.to_string(), None).unwrap_err();
+        let e = gimbal::config::design::parse_design_json(&v.to_string(), None).unwrap_err();
         assert!(matches!(e, Error::Input { .. }), "{e}");
         assert!(e.to_string().contains(needle), "expected '{needle}' in: {e}");
     };
@@ -156,9 +156,9 @@ fn design_json_round_trips_and_tampering_is_refused() {
     refuse(&t, "(41)");
     // Unknown keys and bad JSON.
     v["extra"] = serde_json::json!(1);
-    let e = Design::from_json(&v.to_string(), None).unwrap_err();
+    let e = gimbal::config::design::parse_design_json(&v.to_string(), None).unwrap_err();
     assert!(matches!(e, Error::Parse { .. }) && e.to_string().contains("extra"), "{e}");
-    let e = Design::from_json("{", None).unwrap_err();
+    let e = gimbal::config::design::parse_design_json("{", None).unwrap_err();
     assert!(matches!(e, Error::Parse { .. }), "{e}");
 }
 

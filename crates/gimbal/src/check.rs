@@ -1,0 +1,102 @@
+//! Validation helpers shared by every input, in files or from Rust. Each returns an
+//! [`Error::Input`] naming the field, the value and the rule. A leaf: it depends on [`crate::error`]
+//! only, so every module can use it.
+
+use crate::error::{Error, Result};
+use std::path::Path;
+use nalgebra::DMatrix;
+
+/// The value must be a finite number.
+pub fn finite(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::input(file, field, format!("must be a finite number, got {v}")))
+    }
+}
+
+/// The value must be finite and > 0.
+pub fn positive(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
+    finite(file, field, v)?;
+    if v > 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be > 0, got {v}"))) }
+}
+
+/// The value must be finite and >= 0.
+pub fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
+    finite(file, field, v)?;
+    if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {v}"))) }
+}
+
+/// Every entry must be finite; the error names the entry, `field[i]`.
+pub fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
+    for (i, &x) in v.iter().enumerate() {
+        finite(file, &format!("{field}[{i}]"), x)?;
+    }
+    Ok(())
+}
+
+/// The value must be finite and in the closed range `[lo, hi]`.
+pub fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
+    finite(file, field, v)?;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Error::input(file, field, format!("must be in [{lo}, {hi}], got {v}")))
+    }
+}
+
+/// The list must have at most `max` entries.
+pub fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> Result<()> {
+    if v.len() <= max {
+        Ok(())
+    } else {
+        Err(Error::input(file, field, format!("has {} entries, at most {max} are allowed", v.len())))
+    }
+}
+
+/// The matrix must be square, finite, symmetric (to a relative 1e-9) and positive definite;
+/// the error names the offending entry or the smallest eigenvalue.
+pub fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix<f64>) -> Result<()> {
+    let (r, c) = m.shape();
+    if r != c || r == 0 {
+        return Err(Error::input(
+            file,
+            field,
+            format!("must be a non-empty square matrix, got {r} x {c}"),
+        ));
+    }
+    for i in 0..r {
+        for j in 0..c {
+            finite(file, &format!("{field}[{i}][{j}]"), m[(i, j)])?;
+        }
+    }
+    let scale = m.amax().max(f64::MIN_POSITIVE);
+    for i in 0..r {
+        for j in (i + 1)..c {
+            let (a, b) = (m[(i, j)], m[(j, i)]);
+            if (a - b).abs() > 1e-9 * scale {
+                return Err(Error::input(
+                    file,
+                    field,
+                    format!("must be symmetric: {field}[{i}][{j}] = {a} but {field}[{j}][{i}] = {b}"),
+                ));
+            }
+        }
+    }
+    let sym = (m + m.transpose()) * 0.5;
+    let eig = sym.symmetric_eigenvalues();
+    let min = eig.min();
+    // An eigenvalue this small relative to the largest is zero to rounding.
+    let max = eig.amax();
+    if min.is_nan() || min <= 1e-12 * max {
+        return Err(Error::input(
+            file,
+            field,
+            format!(
+                "must be positive definite: its smallest eigenvalue is {min:.6e} (largest {max:.6e}); \
+                 every eigenvalue must be > 0"
+            ),
+        ));
+    }
+    Ok(())
+}
