@@ -27,8 +27,7 @@ use crate::synthesis::FtbDesign;
 use design::DesignView;
 use paper_results::{Ctl, Exp, Role};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use rayon::prelude::*;
 use std::time::Instant;
 use tables::Errors;
 
@@ -190,52 +189,39 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     }
     let sim_started = Instant::now();
     let threads = opts.threads.clamp(1, jobs.len().max(1));
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<Run>>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(exp, ctl, variant)) = jobs.get(i) else { break };
-                    // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured
-                    // in the FTB runs only: they cost as much as the rest of the run.
-                    let mut x = experiment(exp, variant);
-                    x.certificate = match ctl {
-                        Ctl::Ftb => Some(design.ftb.clone()),
-                        Ctl::FtbEq48 => Some(FtbDesign::paper_eq48()),
-                        Ctl::Pi | Ctl::PiMatched => None,
-                    };
-                    let x = &x;
-                    let c = controllers.iter().find(|(k, _)| *k == ctl).expect("built above").1;
-                    let t0 = Instant::now();
-                    let r = run_experiment(x, c)
-                        .map(|run| Run { exp, ctl, variant, run, seconds: t0.elapsed().as_secs_f64() })
-                        .and_then(|run| {
-                            if let Some(dir) = &opts.csv_dir {
-                                run.run.trajectory.write_csv(&dir.join(run.csv_name()))?;
-                            }
-                            Ok(run)
-                        })
-                        .map_err(|e| match e {
-                            Error::Numerical(m) => Error::Numerical(format!(
-                                "{}{} with `{}`: {m}",
-                                exp.name(),
-                                variant.suffix(),
-                                ctl.name()
-                            )),
-                            other => other,
-                        });
-                    results.lock().expect("no panic while holding the lock")[i] = Some(r);
+    let run_job = |&(exp, ctl, variant): &(Exp, Ctl, Variant)| -> Result<Run> {
+        // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured in the
+        // FTB runs only, each against its own design: they cost as much as the rest of the run.
+        let mut x = experiment(exp, variant);
+        x.certificate = match ctl {
+            Ctl::Ftb => Some(design.ftb.clone()),
+            Ctl::FtbEq48 => Some(FtbDesign::paper_eq48()),
+            Ctl::Pi | Ctl::PiMatched => None,
+        };
+        let c = controllers.iter().find(|(k, _)| *k == ctl).expect("built above").1;
+        let t0 = Instant::now();
+        run_experiment(&x, c)
+            .map(|run| Run { exp, ctl, variant, run, seconds: t0.elapsed().as_secs_f64() })
+            .and_then(|run| {
+                if let Some(dir) = &opts.csv_dir {
+                    run.run.trajectory.write_csv(&dir.join(run.csv_name()))?;
                 }
-            });
-        }
-    });
+                Ok(run)
+            })
+            .map_err(|e| match e {
+                Error::Numerical(m) => {
+                    Error::Numerical(format!("{}{} with `{}`: {m}", exp.name(), variant.suffix(), ctl.name()))
+                }
+                other => other,
+            })
+    };
+    // Each run is independent; results come back in job order whatever the thread count.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {threads} worker threads: {e}")))?;
+    let runs: Vec<Run> = pool.install(|| jobs.par_iter().map(run_job).collect::<Result<_>>())?;
     let simulation_s = sim_started.elapsed().as_secs_f64();
-    let mut runs = Vec::with_capacity(jobs.len());
-    for r in results.into_inner().expect("threads joined") {
-        runs.push(r.expect("every job ran")?);
-    }
     let simulation_sequential_s = runs.iter().map(|r| r.seconds).sum();
 
     Ok(Reproduction {
