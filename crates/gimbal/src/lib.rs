@@ -16,6 +16,7 @@ pub mod model;
 pub mod paper;
 pub mod report;
 pub mod reproduce;
+pub mod rng;
 pub mod shard;
 pub mod sim;
 pub mod sweep;

@@ -9,6 +9,7 @@
 //! (the integration step, or the controller's sample period in sampled-data runs). The noise is
 //! deterministic: a seeded generator, one stream per channel.
 
+use crate::rng::SplitMix64;
 use crate::error::{Error, Result};
 use crate::model::Torques;
 use serde::{Deserialize, Serialize};
@@ -218,26 +219,22 @@ impl Hardware {
 /// Flood 2014) for uniform 64-bit words, turned into normals by the Box-Muller transform.
 #[derive(Debug, Clone)]
 pub struct NoiseSource {
-    state: u64,
+    bits: SplitMix64,
     spare: Option<f64>,
 }
 
 impl NoiseSource {
     /// A source for one channel: `stream` separates channels that share a seed.
     pub fn new(seed: u64, stream: u64) -> Self {
-        let mut s = NoiseSource { state: seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03), spare: None };
+        let mut bits = SplitMix64::new(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
         // decorrelate nearby seeds
-        s.next_u64();
-        s
+        bits.next_u64();
+        NoiseSource { bits, spare: None }
     }
 
     /// The next 64-bit word.
     pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.bits.next_u64()
     }
 
     /// A uniform sample in (0, 1].

@@ -23,7 +23,7 @@
 //! so `x0' R x0 = c1^2` exactly (or, for [`InitialSet::Ball`], scaled by `U^{1/n}` to be uniform
 //! in the ellipsoid).
 
-use super::rng::Rng;
+use crate::rng::Rng;
 use crate::error::{Error, Result};
 use nalgebra::{Matrix4, Matrix4x2, SMatrix, SymmetricEigen, Vector2, Vector4};
 use serde::{Deserialize, Serialize};

@@ -7,13 +7,12 @@ pub mod disturbance;
 pub mod grid;
 pub mod monte_carlo;
 pub mod plots;
-pub mod rng;
 pub mod run;
 pub mod summary;
 
 pub use disturbance::{DisturbanceKind, DisturbanceSettings, InitialSet, LinearLoop, SampledDisturbance};
 pub use monte_carlo::{McSettings, PlantSet, Prepared, RunResult};
-pub use rng::Rng;
+pub use crate::rng::Rng;
 pub use run::{VerifyOutput, VerifySettings, run_verify};
 pub use summary::Summary;
 

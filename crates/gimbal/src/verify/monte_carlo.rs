@@ -27,7 +27,7 @@ use super::disturbance::{
     DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop, generate, initial_state,
     sqrt_and_inv_sqrt,
 };
-use super::rng::{Rng, run_seed};
+use crate::rng::{Rng, run_seed};
 use crate::synthesis::FtbDesign;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};

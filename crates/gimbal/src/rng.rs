@@ -1,5 +1,7 @@
-//! A small seeded random number generator for reproducible Monte-Carlo runs: xoshiro256** (Blackman
-//! and Vigna) seeded through SplitMix64, written here from the published algorithms.
+//! The library's seeded random numbers, written here from the published algorithms: SplitMix64
+//! (Steele, Lea and Flood 2014), which also drives the sensor noise of the closed loop
+//! ([`crate::control::NoiseSource`]), and xoshiro256** (Blackman and Vigna) seeded through it for
+//! reproducible Monte-Carlo runs.
 //!
 //! Every run `g` of a verification draws from its own stream [`Rng::for_run`]`(seed, g)`, which
 //! depends on the base seed and the global run index only: results do not depend on the thread
