@@ -9,6 +9,7 @@ pub mod check;
 pub mod config;
 pub mod control;
 pub mod error;
+pub mod format;
 pub mod io;
 pub mod lpv;
 pub mod metrics;

@@ -6,7 +6,7 @@
 //! boxes. All text is HTML-escaped; only the SVG of figures rendered by [`super::plot`] is
 //! inserted as markup.
 
-use super::format::sig;
+use crate::format::sig;
 use super::plot::{Figure, Svg};
 use crate::error::Result;
 use std::fmt::Write as _;

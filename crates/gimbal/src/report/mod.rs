@@ -4,12 +4,11 @@
 //! into [`plot::Figure`]s, [`html::Table`]s and text, and [`html::Report::write`] puts them into one
 //! HTML file that needs no network, no external stylesheet, script or font.
 
-pub mod format;
 pub mod histogram;
 pub mod html;
 pub mod plot;
 
-pub use format::{fixed, percent, sig, sig_trim};
+pub use crate::format::{fixed, percent, sig, sig_trim};
 pub use histogram::Histogram;
 pub use html::{Block, Cell, Mark, NoteKind, Report, Table, Text};
 pub use plot::{Dash, Figure, Legend, PALETTE, Panel, Range, Rgb, Series, Style, Svg};

@@ -13,7 +13,7 @@
 //! Text is emitted as SVG `<text>` in a generic sans-serif family: no font files are read and no
 //! system library is needed; the browser that shows the report picks the font.
 
-use super::format::{nice_step, tick_formatter};
+use crate::format::{nice_step, tick_formatter};
 use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::prelude::*;

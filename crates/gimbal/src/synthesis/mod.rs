@@ -15,6 +15,7 @@ pub mod spectrum;
 pub mod verify;
 
 use crate::error::{Error, Result};
+use crate::format::sig_trim;
 use crate::lpv::SchedulingBox;
 use spec::{FtbSpec, Mode, Scheduling, SynthesisOptions};
 
@@ -106,21 +107,6 @@ pub struct Synthesis {
     pub solves: usize,
     /// Wall time of all solves, s.
     pub solve_time_s: f64,
-}
-
-/// `v` rounded to `digits` significant digits, without trailing zeros (fixed notation between
-/// 1e-4 and 1e9, else exponent).
-pub fn sig(v: f64, digits: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let mag = v.abs().log10().floor() as i32;
-    if !(-4..9).contains(&mag) {
-        return format!("{:.*e}", digits.saturating_sub(1), v);
-    }
-    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
 /// The largest `||K_j||_2`.
@@ -219,7 +205,7 @@ fn infeasible_hint(vertices: &[PlantVertex], spec: &FtbSpec, options: &Synthesis
             "alpha = {} is not below the cap ln(c2^2/c1^2)/T = {cap:.6}: (39) and (41) cannot hold \
              together; lower alpha below {cap:.4} or raise c2 above c1 e^(alpha T / 2) = {}",
             spec.alpha,
-            sig(spec.c1 * (spec.alpha * spec.t / 2.0).exp(), 6)
+            sig_trim(spec.c1 * (spec.alpha * spec.t / 2.0).exp(), 6)
         );
     }
     let probe = SynthesisOptions { mode: Mode::MinC2, ..options.clone() };
@@ -229,7 +215,7 @@ fn infeasible_hint(vertices: &[PlantVertex], spec: &FtbSpec, options: &Synthesis
              solve): raise c2 above it, or change alpha (min-c2 mode searches it), d, the box or the \
              gain bound",
             spec.alpha,
-            sig(sol.c2, 6)
+            sig_trim(sol.c2, 6)
         ),
         Err(_) => format!(
             "no c2 is certifiable at alpha = {} with these options (a min-c2 solve is infeasible \
@@ -452,7 +438,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
     if opts.mode == Mode::MinC2 && syn.solution.c2 > setup.spec.c2 {
         warnings.push(format!(
             "the smallest certified c2 = {} exceeds the configured c2 = {}",
-            sig(syn.solution.c2, 6),
+            sig_trim(syn.solution.c2, 6),
             setup.spec.c2
         ));
     }

@@ -7,7 +7,8 @@
 use crate::support::*;
 use gimbal::paper::eq48_gains as paper_gains;
 use gimbal::synthesis::spec::{Mode, gain_to_dmatrix};
-use gimbal::synthesis::{design, max_gain_norm, sig};
+use gimbal::format::sig_trim as sig;
+use gimbal::synthesis::{design, max_gain_norm};
 use nalgebra::DMatrix;
 
 fn gains(d: &gimbal::synthesis::Design) -> Vec<DMatrix<f64>> {
