@@ -30,6 +30,24 @@ use std::path::PathBuf;
 /// ratio-histogram.svg and report.html into --out. Exits 3 when the verdict is fail (a violated
 /// grid condition or a covered run with max x'Rx > c2^2). Shards (--shard I/N) write their rows
 /// and manifest only; `gimbal merge` combines them.
+/// `--initial`: where the initial states lie.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InitialArg {
+    /// On the ellipsoid x'Rx = c1^2.
+    Surface,
+    /// Inside it.
+    Ball,
+}
+
+/// `--plant`: which effects the nonlinear plant has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlantArg {
+    /// Viscous friction only (what the design model covers).
+    Covered,
+    /// Coulomb friction and cable restraint too (counted in w).
+    Full,
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Design JSON written by `gimbal design`
@@ -57,11 +75,11 @@ pub struct Args {
     #[arg(long, default_value_t = 21)]
     theta_grid: usize,
     /// Plant effects: covered (viscous only) or full (Coulomb and cable too, counted in w)
-    #[arg(long, default_value = "covered", value_parser = ["covered", "full"])]
-    plant: String,
+    #[arg(long, value_enum, default_value_t = PlantArg::Covered)]
+    plant: PlantArg,
     /// Initial states on the ellipsoid x'Rx = c1^2 (surface) or inside it (ball)
-    #[arg(long, default_value = "surface", value_parser = ["surface", "ball"])]
-    initial: String,
+    #[arg(long, value_enum, default_value_t = InitialArg::Surface)]
+    initial: InitialArg,
     /// Disturbance kinds, cycled by run index (comma separated)
     #[arg(long, default_value = "sine,step,pulse,noise,worst-case", value_delimiter = ',')]
     kinds: Vec<String>,
@@ -150,9 +168,15 @@ pub fn run(args: Args) -> Result<()> {
             runs: args.runs,
             seed: args.seed,
             dt: args.dt,
-            initial: if args.initial == "ball" { InitialSet::Ball } else { InitialSet::Surface },
+            initial: match args.initial {
+                InitialArg::Surface => InitialSet::Surface,
+                InitialArg::Ball => InitialSet::Ball,
+            },
             kinds,
-            plant: if args.plant == "full" { PlantSet::Full } else { PlantSet::Covered },
+            plant: match args.plant {
+                PlantArg::Covered => PlantSet::Covered,
+                PlantArg::Full => PlantSet::Full,
+            },
             ..McSettings::default()
         },
         grid: GridSettings { per_side: args.grid, theta_points: args.theta_grid },

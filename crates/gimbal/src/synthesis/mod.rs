@@ -12,6 +12,7 @@ pub mod result;
 pub mod solve;
 pub mod spec;
 pub mod spectrum;
+pub mod text;
 pub mod verify;
 
 use crate::error::{Error, Result};
@@ -78,6 +79,7 @@ pub fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOp
 
 pub use ftb::{FtbDesign, LyapunovCertificate};
 pub use result::Design;
+pub use text::design_report;
 pub use solve::LmiSolution;
 pub use verify::{PlantVertex, Verification};
 

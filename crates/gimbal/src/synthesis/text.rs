@@ -1,0 +1,177 @@
+//! The text report of a design, as `gimbal design` prints it.
+
+use super::result::Design;
+use super::spec::{DesignSetup, Mode};
+use crate::format::sig_trim as sig;
+use crate::paper::eq48_gains;
+use std::fmt::Write as _;
+
+fn is_identity(r: &[Vec<f64>]) -> bool {
+    r.iter()
+        .enumerate()
+        .all(|(i, row)| row.iter().enumerate().all(|(j, v)| *v == if i == j { 1.0 } else { 0.0 }))
+}
+
+fn row(v: &[f64]) -> String {
+    v.iter().map(|x| format!("{:>11}", sig(*x, 7))).collect::<Vec<_>>().join(" ")
+}
+
+/// The report printed for a person.
+/// The design as a person reads it (what `gimbal design` prints): the setting, the vertex gains
+/// beside the published ones, every condition's margin, LMI Lab's tmin, the certified c2 and the
+/// closed-loop spectra, then the warnings.
+pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
+    let s = &d.settings;
+    let mut o = String::new();
+    let source =
+        setup.source.as_ref().map(|p| p.display().to_string()).unwrap_or("built-in paper setting".into());
+    let theta = if s.theta_min == s.theta_max {
+        format!("theta = {} deg", sig(s.theta_min.to_degrees(), 6))
+    } else {
+        format!("theta in [{}, {}] deg", sig(s.theta_min.to_degrees(), 6), sig(s.theta_max.to_degrees(), 6))
+    };
+    let _ = writeln!(
+        o,
+        "FTB design ({}, {} mode, {} scheduling, {:?} LPV form, gimbal {}): {} vertices, omega_ax0 = {}, \
+         omega_ay0 = {} rad/s, {theta}",
+        source,
+        s.mode.name(),
+        s.scheduling.name(),
+        s.form,
+        s.gimbal,
+        d.vertices.len(),
+        s.omega_ax0,
+        s.omega_ay0
+    );
+    let _ = writeln!(
+        o,
+        "c1 = {}, c2 = {}, T = {} s, d = {}, alpha = {} 1/s (cap ln(c2^2/c1^2)/T = {}), R {}",
+        s.c1,
+        s.c2,
+        s.t,
+        s.d,
+        sig(s.alpha, 6),
+        sig(s.alpha_cap, 6),
+        if is_identity(&s.r) { "= I".to_string() } else { format!("= {:?}", s.r) }
+    );
+    if let Some(k) = s.gain_bound {
+        let _ = writeln!(o, "gain bound ||K_j||_2 <= {k} N m s/rad");
+    }
+    if let Some(st) = s.stability {
+        let _ = writeln!(o, "stability: decay rate >= {} 1/s certified", st.decay_rate);
+    }
+    for n in &s.notes {
+        let _ = writeln!(o, "note: {n}");
+    }
+    let _ = writeln!(
+        o,
+        "\nvertex gains K_j (u = K(p) x, x = [int w_ey rad, w_ey rad/s, int w_ez rad, w_ez rad/s]; N m/rad, N m s/rad)"
+    );
+    let paper = d.paper_comparison.as_ref().map(|_| eq48_gains());
+    let ours = d.gain_matrices();
+    for (j, (k, v)) in ours.iter().zip(&d.vertices).enumerate() {
+        let label = format!("K{} (omega_ax {:+}, omega_ay {:+})", j + 1, v.omega_ax, v.omega_ay);
+        let _ = writeln!(o, "  {label}");
+        for i in 0..2 {
+            let mine = row(&[k[(i, 0)], k[(i, 1)], k[(i, 2)], k[(i, 3)]]);
+            match &paper {
+                Some(p) => {
+                    let pk = &p[j];
+                    let theirs = row(&[pk[(i, 0)], pk[(i, 1)], pk[(i, 2)], pk[(i, 3)]]);
+                    let head = if i == 0 { "paper eq 48:" } else { "            " };
+                    let _ = writeln!(o, "    [{mine} ]   {head} [{theirs} ]");
+                }
+                None => {
+                    let _ = writeln!(o, "    [{mine} ]");
+                }
+            }
+        }
+    }
+    if let Some(c) = &d.paper_comparison {
+        let diffs: Vec<String> = c.relative_difference.iter().map(|r| format!("{r:.3}")).collect();
+        let _ = writeln!(
+            o,
+            "  ||K_j - K_j(eq 48)||_F / ||K_j(eq 48)||_F = {} (a feasibility problem has many solutions; \
+             docs/synthesis.md)",
+            diffs.join(", ")
+        );
+    }
+    let c = &d.certificate;
+    let _ = writeln!(
+        o,
+        "\ncertificate: {} (LMI layer: {}; independent check from K_j X: {}), lambda1 = {}, lambda2 = {}, \
+         lambda3 = {}",
+        if c.certified { "CERTIFIED" } else { "NOT certified" },
+        if c.lmi_layer_certified { "passed" } else { "failed" },
+        if c.certified { "passed" } else { "failed" },
+        sig(c.lambda1, 6),
+        sig(c.lambda2, 6),
+        sig(c.lambda3, 6)
+    );
+    let _ = writeln!(o, "  margin (lambda_min of F in F > 0)  condition");
+    for cond in &c.conditions {
+        let _ = writeln!(
+            o,
+            "  {:>12}  {}  {}",
+            format!("{:.4e}", cond.margin),
+            if cond.passed { "ok  " } else { "FAIL" },
+            cond.name
+        );
+    }
+    let mode_c2 = match s.mode {
+        Mode::MinC2 => format!("smallest certified c2 = {} (at alpha = {})", sig(c.c2, 7), sig(s.alpha, 6)),
+        Mode::Analysis => format!(
+            "smallest certified c2 for these gains = {} (at alpha = {})",
+            sig(c.c2, 7),
+            sig(s.alpha, 6)
+        ),
+        _ => format!("c2 = {}", c.c2),
+    };
+    let _ = writeln!(
+        o,
+        "  {mode_c2}; (41) admits c2 >= {}; the Lyapunov certificate proves x'Rx <= {}^2 on [0, T]",
+        sig(c.c2_lmi, 6),
+        sig(c.c2_lyapunov, 6)
+    );
+    let _ = writeln!(
+        o,
+        "  min margin (39)-(43) = {:.4e}; LMI Lab tmin = {:.4e} (negative: strictly feasible)",
+        c.min_margin, d.tmin
+    );
+    if let Some(points) = &d.alpha_search {
+        let _ = writeln!(o, "\nalpha line search ({} solves):", d.solver.solves);
+        for p in points {
+            let c2 = p.c2.map(|v| sig(v, 7)).unwrap_or("infeasible".into());
+            let k = p.gain_norm.map(|v| format!(", max ||K_j|| = {}", sig(v, 5))).unwrap_or_default();
+            let _ = writeln!(o, "  alpha = {:<10} c2 = {c2}{k}", sig(p.alpha, 5));
+        }
+    }
+    let _ = writeln!(o, "\nclosed-loop eigenvalues (1/s):");
+    for (j, v) in d.spectra.vertices.iter().enumerate() {
+        let ev: Vec<String> = v
+            .eigenvalues
+            .iter()
+            .map(|e| if e[1] == 0.0 { sig(e[0], 5) } else { format!("{}{:+}i", sig(e[0], 5), sig(e[1], 5)) })
+            .collect();
+        let _ = writeln!(o, "  A{0} + B{0} K{0}: {1}", j + 1, ev.join(", "));
+    }
+    let g = &d.spectra.grid_worst;
+    let _ = writeln!(
+        o,
+        "  box grid ({} points, A(p) + B(p) K(p)): largest real part {} at omega_ax = {}, omega_ay = {}, theta = {} deg",
+        d.spectra.grid_points,
+        sig(g.max_real, 5),
+        sig(g.omega_ax, 4),
+        sig(g.omega_ay, 4),
+        sig(g.theta.to_degrees(), 4)
+    );
+    let _ = writeln!(
+        o,
+        "solver: {} in {} iterations, {} solve(s), {:.3} s",
+        d.solver.status, d.solver.iterations, d.solver.solves, d.solver.solve_time_s
+    );
+    for w in &d.warnings {
+        let _ = writeln!(o, "warning: {w}");
+    }
+    o
+}
