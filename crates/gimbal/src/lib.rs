@@ -1,9 +1,53 @@
-//! gimbal: design and verification of line-of-sight stabilization controllers for two-axis gimbals.
+//! # gimbal: line-of-sight stabilization controllers for two-axis gimbals
 //!
-//! The modules follow the pipeline, data flowing one way:
-//! [`model`] (nonlinear gimbal dynamics) -> [`lpv`] (polytopic design model) -> synthesis ->
-//! control -> sim -> metrics -> report. SI units throughout (rad, rad/s, N m, kg m^2, s);
-//! configuration files accept degrees where their field names say so (`*_deg`, `*_deg_s`).
+//! Design, verify and run the controllers of a pitch/yaw gimbal on a moving base, after Chen,
+//! Chu, Sun, Guo and Zhang, *Two-axis gimbal platform controller design in finite time
+//! application occasions: LMI approach*: the nonlinear gimbal, its polytopic LPV design model, a
+//! finite-time-bounded (FTB) gain-scheduled state feedback from LMIs (solved by Clarabel and
+//! **certified by an independent re-check of every condition**), and closed-loop runs measured
+//! against the design's own FTB claim.
+//!
+//! ```
+//! use gimbal::{Channel, DesignSetup, FtbDesign, GimbalParams, LpvForm, LpvModel};
+//! use gimbal::{ScheduledStateFeedback, SchedulingBox, Timing, paper_experiment, run_experiment};
+//!
+//! // The paper's gimbal (Table 1) and its LPV model over |omega_ax|, |omega_ay| <= 0.5 rad/s at 20 deg.
+//! let bounds = SchedulingBox::fixed_theta(0.5, 0.5, 20f64.to_radians());
+//! let polytope = LpvModel::new(GimbalParams::paper(), LpvForm::Paper).polytope(&bounds)?;
+//! assert_eq!(polytope.len(), 4);
+//! // The FTB design of the LMIs (39)-(45): c1 = 1, c2 = 165, T = 13 s, d = 1, R = I.
+//! let record = gimbal::synthesis::design(&DesignSetup { bounds, ..DesignSetup::paper() })?;
+//! let design = FtbDesign::from_design(&record)?;
+//! let ftb = ScheduledStateFeedback::from_design("ftb", &design)?;
+//! // The paper's pitch experiment (2 s of it), judged against the design's own claim.
+//! let mut exp = paper_experiment(Channel::Pitch);
+//! exp.scenario.timing = Timing::new(2.0, 1e-4, 10)?;
+//! exp.certificate = Some(design);
+//! let m = run_experiment(&exp, &ftb)?.metrics;
+//! let f = m.ftb.as_ref().expect("measured against the design");
+//! println!("pitch IAE {:.4} rad, max x'Rx {:.3} against c2^2 = {}", m.pitch.iae, f.max_xrx, f.c2_sq);
+//! assert!(f.max_xrx < f.c2_sq);
+//! # Ok::<(), gimbal::Error>(())
+//! ```
+//!
+//! The modules follow the pipeline, data flowing one way (`docs/architecture.md`):
+//!
+//! * [`model`]: the full nonlinear gimbal on a moving base ([`Gimbal`], [`GimbalParams`]);
+//! * [`lpv`]: the polytopic design model ([`LpvModel`], [`Polytope`], [`SchedulingBox`]) and the
+//!   scheduling rule ([`Scheduling`]);
+//! * [`synthesis`]: what is asked ([`FtbSpec`], [`DesignSetup`]), the LMIs, their independent
+//!   check, and the design ([`FtbDesign`]; [`Design`] is its record, the design JSON);
+//! * [`control`]: controllers ([`Pi`], [`ScheduledStateFeedback`]), commands and hardware;
+//! * [`sim`]: open- and closed-loop simulation ([`simulate`], [`run_experiment`]);
+//! * [`metrics`]: the error integrals of eq 56 and the FTB quantities ([`Metrics`]);
+//! * [`report`]: HTML notes and SVG figures.
+//!
+//! Around them: [`paper`] (the paper's published data and equations), [`config`] (files to
+//! domain types: the edge, imported by no pipeline module), [`verify`], [`sweep`] and
+//! [`reproduce`] (batch work), and the leaves [`error`], [`check`], [`format`], [`io`], [`rng`].
+//!
+//! SI units throughout (rad, rad/s, N m, kg m^2, s); configuration files accept degrees where
+//! their field names say so (`*_deg`, `*_deg_s`).
 
 pub mod check;
 pub mod config;
@@ -23,3 +67,12 @@ pub mod sim;
 pub mod sweep;
 pub mod synthesis;
 pub mod verify;
+
+pub use control::{Channel, Pi, ScheduledStateFeedback};
+pub use error::{Error, Result};
+pub use lpv::{LpvForm, LpvModel, Polytope, Scheduling, SchedulingBox, SchedulingPoint};
+pub use metrics::Metrics;
+pub use model::{Effects, Gimbal, GimbalParams, JointState};
+pub use sim::{Experiment, Scenario, Timing, paper_experiment, run_experiment, simulate};
+pub use synthesis::spec::{DesignSetup, FtbSpec};
+pub use synthesis::{Design, FtbDesign};
