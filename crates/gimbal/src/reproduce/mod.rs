@@ -13,6 +13,7 @@
 //! experiments) backs the report's discussion of why this project's errors are larger than the
 //! paper's.
 
+pub mod analysis;
 pub mod design;
 pub mod figures;
 pub mod paper_results;

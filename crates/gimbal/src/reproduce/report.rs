@@ -5,6 +5,9 @@
 //! Every number in the text is computed from the runs; statements that depend on the numbers
 //! (a claim confirmed or not, assumptions met or not) are chosen by them.
 
+use super::analysis::{
+    coulomb_energy_bound, hold_window, max_abs, mean_over, nominal, nominal_of, ratio, sensitivity_range,
+};
 use super::figures::{self, Traces};
 use super::paper_results::{Ctl, Exp, Role, published};
 use super::tables;
@@ -39,45 +42,6 @@ fn describe_signal(s: &Signal) -> String {
         ));
     }
     if parts.is_empty() { "0".into() } else { parts.join(" + ") }
-}
-
-fn ratio(a: f64, b: f64) -> f64 {
-    if b > 0.0 { a / b } else { f64::NAN }
-}
-
-/// The mean of `e` over `t` in `[t0, t1]`.
-fn mean_over(t: &[f64], e: &[f64], t0: f64, t1: f64) -> f64 {
-    let (mut s, mut n) = (0.0, 0usize);
-    for (ti, ei) in t.iter().zip(e) {
-        if *ti >= t0 && *ti <= t1 {
-            s += ei;
-            n += 1;
-        }
-    }
-    if n == 0 { f64::NAN } else { s / n as f64 }
-}
-
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
-
-/// The mean of this design's vertex gains: the gain at the box centre with exact weights.
-fn nominal(rep: &Reproduction) -> [[f64; 4]; 2] {
-    nominal_of(&rep.design.gain_rows())
-}
-
-/// The mean of vertex gains.
-fn nominal_of(gains: &[[[f64; 4]; 2]]) -> [[f64; 4]; 2] {
-    let n = gains.len().max(1) as f64;
-    let mut k = [[0.0; 4]; 2];
-    for g in gains {
-        for i in 0..2 {
-            for j in 0..4 {
-                k[i][j] += g[i][j] / n;
-            }
-        }
-    }
-    k
 }
 
 /// Builds the report.
@@ -215,8 +179,9 @@ fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
         }
     }
     items.push(Text::new().strong("Magnitudes: ").push(&format!(
-        "with the Coulomb friction of Table 1 (0.75 N m per joint) the maximum errors of the paper's two controllers (PI, \
+        "with the Coulomb friction of Table 1 ({}) the maximum errors of the paper's two controllers (PI, \
          eq 48) are {} to {} times the ones the paper quotes{}.",
+        coulomb_level(rep),
         sig(best, 2),
         sig(worst, 2),
         sensitivity_phrase(rep)
@@ -264,25 +229,39 @@ fn times(q: f64) -> String {
     if q < 1.0 { format!("{} times", sig(q, 2)) } else { format!("{} times", sig(q, 3)) }
 }
 
-/// The range of (this project's max |e|) / (the paper's) over the no-Coulomb runs.
-fn sensitivity_range(rep: &Reproduction) -> Option<(f64, f64)> {
-    if !rep.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
-        return None;
+/// The paper's gimbal as the experiments use it.
+fn params(rep: &Reproduction) -> &crate::model::GimbalParams {
+    &rep.experiments[0].1.scenario.gimbal.params
+}
+
+/// The Coulomb level of Table 1 in words: "0.75 N m per joint" (or one value per joint).
+fn coulomb_level(rep: &Reproduction) -> String {
+    let p = params(rep);
+    let (el, az) = (p.elevation.coulomb, p.azimuth.coulomb);
+    if el == az {
+        format!("{} N m per joint", sig_trim(el, 3))
+    } else {
+        format!("{} N m (elevation) and {} N m (azimuth)", sig_trim(el, 3), sig_trim(az, 3))
     }
-    let get = rep.errors_of(Variant::NoCoulomb);
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    for exp in Exp::ALL {
-        for role in Role::ALL {
-            for ctl in [Ctl::Pi, Ctl::FtbEq48] {
-                if let (Some(p), Some(x)) = (published(exp, role, ctl), get(exp, ctl, role)) {
-                    let q = x.max_abs.to_degrees() / p.max_deg_s;
-                    lo = lo.min(q);
-                    hi = hi.max(q);
-                }
-            }
-        }
-    }
-    Some((lo, hi))
+}
+
+/// What the Coulomb friction alone can put into the disturbance budget over the horizon.
+fn coulomb_phrase(rep: &Reproduction) -> String {
+    let p = params(rep);
+    let t = rep.design.ftb.t;
+    let (el, az) = (p.elevation.coulomb, p.azimuth.coulomb);
+    let sum = if el == az {
+        format!("2 \u{b7} {}\u{b2} \u{b7} {}", sig_trim(el, 3), sig_trim(t, 3))
+    } else {
+        format!("({}\u{b2} + {}\u{b2}) \u{b7} {}", sig_trim(el, 3), sig_trim(az, 3), sig_trim(t, 3))
+    };
+    format!(
+        "{} of Coulomb friction over T = {} s alone can reach {sum} = {} against d\u{b2} = {}.",
+        coulomb_level(rep),
+        sig_trim(t, 3),
+        sig(coulomb_energy_bound(p, t), 3),
+        sig_trim(rep.design.ftb.d * rep.design.ftb.d, 4)
+    )
 }
 
 fn sensitivity_phrase(rep: &Reproduction) -> String {
@@ -742,10 +721,11 @@ fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
                     sig_trim(f.w_energy.d2, 4)
                 ))
             })
-            .chain(std::iter::once(Text::from(
+            .chain(std::iter::once(Text::from(format!(
                 "These runs lie outside the design's assumptions: the certificate promises nothing for them, whatever max x'Rx \
-                 turned out to be. 0.75 N m of Coulomb friction on two joints over 13 s alone can reach 2 \u{b7} 0.75\u{b2} \u{b7} 13 = 14.6.",
-            )))
+                 turned out to be. {}",
+                coulomb_phrase(rep)
+            ))))
             .collect();
         r.note(NoteKind::Danger, "Outside the design's assumptions", body);
     }
@@ -777,9 +757,11 @@ fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
         &figures::state_bound(&ftb, rep.design.ftb.c2),
         format!(
             "x'Rx of the FTB runs on a logarithmic scale, against c2\u{b2}: the largest value, {}, is {} decades below the bound. \
-             With R = I and c2 = 165 (in rad and rad/s) the bound says nothing useful about errors of a few hundredths of a rad/s.",
+             With R {} and c2 = {} (in rad and rad/s) the bound says nothing useful about errors of a few hundredths of a rad/s.",
             sig(fmax, 3),
-            sig((rep.design.ftb.c2 * rep.design.ftb.c2 / fmax).log10(), 2)
+            sig((rep.design.ftb.c2 * rep.design.ftb.c2 / fmax).log10(), 2),
+            if rep.design.ftb.r == nalgebra::Matrix4::identity() { "= I" } else { "as in design.json" },
+            sig_trim(rep.design.ftb.c2, 6)
         ),
         Some("fig-xrx"),
     )?;
@@ -884,12 +866,13 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
     let ftb_yaw = oursy;
     let list = vec![
         Text::new().strong("Coulomb friction and the missing integral action of eq 48. ").push(&format!(
-            "Table 1's Coulomb level, 0.75 N m per joint, dominates. The eq-48 gains are in effect proportional rate feedback \
+            "Table 1's Coulomb level, {}, dominates. The eq-48 gains are in effect proportional rate feedback \
              (their integral gains act over hundreds of seconds), so while the command holds a rate the friction leaves a steady \
              error of about T_c / |K_rate| = {} / {} = {} rad/s on pitch and {} / {} = {} rad/s on yaw. Measured over the hold \
              t = {}-{} s: {} and {} rad/s. The PI's integrator removes it, which is why the eq-48 tracking IAE {} the PI's. \
              This project's design has integral action within T but lower rate gains: its mean error over the same \
              hold is {} and {} rad/s.",
+            coulomb_level(rep),
             sig_trim(tc, 3),
             sig(k[0][1].abs(), 4),
             sig(tc / k[0][1].abs(), 3),
@@ -943,10 +926,12 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
              sin(theta) omega_ax), so a different Fig. 3 gives different coupling numbers.",
         ),
         Text::new().strong("Scheduling is immaterial here. ").push(&format!(
-            "The base rates keep |omega_ax| \u{2264} {} and |omega_ay| \u{2264} {} rad/s, inside the 0.5 rad/s box, where the scheduled \
-             gain stays near its centre value; {} of {} scheduling evaluations were clamped onto the box.",
+            "The base rates keep |omega_ax| \u{2264} {} and |omega_ay| \u{2264} {} rad/s, inside the box of {} and {} rad/s, where the \
+             scheduled gain stays near its centre value; {} of {} scheduling evaluations were clamped onto the box.",
             sig(max_abs(&ftb_pitch.run.trajectory.plant.w_ax).max(max_abs(&ftb_yaw.run.trajectory.plant.w_ax)), 2),
             sig(max_abs(&ftb_pitch.run.trajectory.plant.w_ay).max(max_abs(&ftb_yaw.run.trajectory.plant.w_ay)), 2),
+            sig_trim(rep.design.ftb.polytope.bounds.omega_ax0, 3),
+            sig_trim(rep.design.ftb.polytope.bounds.omega_ay0, 3),
             ftb_pitch.run.metrics.schedule_clamped + ftb_yaw.run.metrics.schedule_clamped,
             ftb_pitch.run.metrics.schedule_checked + ftb_yaw.run.metrics.schedule_checked
         )),
@@ -975,22 +960,6 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
          cable restraint appears in no equation (it is in the plant and counted in w here).",
         "Sec. 4: the base rates \u{201c}3 sin(6\u{3c0})\u{201d} lack the time variable and units (read as 3 deg/s at 3 Hz).",
     ]);
-}
-
-/// The first hold of the tracking command (where its rate is constant and non-zero), skipping
-/// its first second of transient.
-fn hold_window(x: &Experiment) -> (f64, f64) {
-    let prof = match x.command.commanded_channel() {
-        Some(Channel::Yaw) => &x.command.yaw,
-        _ => &x.command.pitch,
-    };
-    let p = prof.points();
-    for w in p.windows(2) {
-        if w[0].1 == w[1].1 && w[0].1 != 0.0 && w[1].0 - w[0].0 > 1.5 {
-            return (w[0].0 + 1.0, w[1].0);
-        }
-    }
-    (2.0, 5.0)
 }
 
 fn files_section(r: &mut Report, rep: &Reproduction) {
