@@ -57,6 +57,23 @@ pub enum Dash {
     Dashed,
     /// Short dashes.
     Dotted,
+    /// No line: a filled circle at each point (a scatter).
+    Markers,
+    /// No line: an open circle at each point (a scatter).
+    OpenMarkers,
+}
+
+impl Dash {
+    fn is_marker(self) -> bool {
+        matches!(self, Dash::Markers | Dash::OpenMarkers)
+    }
+}
+
+/// Radius of a scatter marker, px.
+const MARKER_RADIUS: i32 = 4;
+
+fn marker_style(color: Rgb, width: u32, dash: Dash) -> ShapeStyle {
+    if dash == Dash::Markers { rgb(color).filled() } else { rgb(color).stroke_width(width) }
 }
 
 /// How a series is drawn.
@@ -824,6 +841,25 @@ fn draw_panel(
     }
 
     for p in prepared {
+        if p.dash.is_marker() {
+            let (x0, x1, y0, y1) = bbox;
+            let style = marker_style(p.color, p.width, p.dash);
+            let pts: Vec<(f64, f64)> = p
+                .runs
+                .iter()
+                .flatten()
+                .copied()
+                .filter(|&(x, y)| x >= x0 && x <= x1 && y >= y0 && y <= y1)
+                .collect();
+            let anno = chart
+                .draw_series(pts.into_iter().map(|c| Circle::new(c, MARKER_RADIUS, style)))
+                .map_err(err)?;
+            if !p.name.is_empty() {
+                labelled = true;
+                anno.label(p.name.as_str()).legend(move |c| Circle::new(c, MARKER_RADIUS, style));
+            }
+            continue;
+        }
         let style = rgb(p.color).stroke_width(p.width);
         let mut pieces = Vec::new();
         for run in &p.runs {
@@ -838,7 +874,9 @@ fn draw_panel(
             let anno = match p.dash {
                 Dash::Solid => chart.draw_series(LineSeries::new(piece, style)).map_err(err)?,
                 Dash::Dashed => chart.draw_series(DashedLineSeries::new(piece, 9, 5, style)).map_err(err)?,
-                Dash::Dotted => chart.draw_series(DashedLineSeries::new(piece, 3, 4, style)).map_err(err)?,
+                Dash::Dotted | Dash::Markers | Dash::OpenMarkers => {
+                    chart.draw_series(DashedLineSeries::new(piece, 3, 4, style)).map_err(err)?
+                }
             };
             if first && !p.name.is_empty() {
                 labelled = true;
@@ -872,6 +910,7 @@ fn draw_panel(
 /// What a legend entry shows before its name.
 enum Glyph {
     Line(ShapeStyle, Dash),
+    Marker(ShapeStyle),
     Box(ShapeStyle),
 }
 
@@ -879,7 +918,12 @@ enum Glyph {
 fn legend_entries(panel: &Panel, prepared: &[Prepared]) -> Vec<(String, Glyph)> {
     let mut e = Vec::new();
     for p in prepared.iter().filter(|p| !p.name.is_empty()) {
-        e.push((p.name.clone(), Glyph::Line(rgb(p.color).stroke_width(p.width), p.dash)));
+        let glyph = if p.dash.is_marker() {
+            Glyph::Marker(marker_style(p.color, p.width, p.dash))
+        } else {
+            Glyph::Line(rgb(p.color).stroke_width(p.width), p.dash)
+        };
+        e.push((p.name.clone(), glyph));
     }
     for r in panel.refs.iter().filter(|r| !r.label.is_empty() && r.value.is_finite()) {
         e.push((r.label.clone(), Glyph::Line(rgb(r.color).stroke_width(2), Dash::Dashed)));
@@ -928,11 +972,14 @@ fn draw_legend_strip(
                     let pieces: &[(i32, i32)] = match dash {
                         Dash::Solid => &[(0, 26)],
                         Dash::Dashed => &[(0, 10), (16, 26)],
-                        Dash::Dotted => &[(0, 3), (7, 10), (14, 17), (21, 24)],
+                        Dash::Dotted | Dash::Markers | Dash::OpenMarkers => &[(0, 3), (7, 10), (14, 17), (21, 24)],
                     };
                     for &(a, b) in pieces {
                         strip.draw(&PathElement::new(vec![(x + a, y), (x + b, y)], *style)).map_err(err)?;
                     }
+                }
+                Glyph::Marker(style) => {
+                    strip.draw(&Circle::new((x + LEGEND_SAMPLE / 2, y), MARKER_RADIUS, *style)).map_err(err)?;
                 }
                 Glyph::Box(style) => {
                     strip
@@ -953,7 +1000,7 @@ fn legend_line<'a, DB: DrawingBackend + 'a>(anno: &mut SeriesAnno<'a, DB>, style
     match dash {
         Dash::Solid => anno.legend(move |p| EmptyElement::at(p) + seg(0, 24)),
         Dash::Dashed => anno.legend(move |p| EmptyElement::at(p) + seg(0, 9) + seg(14, 24)),
-        Dash::Dotted => {
+        Dash::Dotted | Dash::Markers | Dash::OpenMarkers => {
             anno.legend(move |p| EmptyElement::at(p) + seg(0, 3) + seg(7, 10) + seg(14, 17) + seg(21, 24))
         }
     };

@@ -11,6 +11,7 @@
 //! vary).
 
 use crate::error::{Error, Result};
+use crate::report::plot::Dash;
 use crate::report::{Figure, Legend, PALETTE, Panel, Series};
 use crate::shard::{Manifest, Table, fmt_f64, parse_f64};
 use serde::Serialize;
@@ -311,89 +312,25 @@ fn write_plots(dir: &Path, groups: &Groups) -> Result<()> {
             .iter()
             .flat_map(|(_, r)| r.iter().map(|r| (r.alpha, if log { r.c2.log10() } else { r.c2 }, r.feasible)))
             .collect();
-        let svg = feasibility_map(&pts, x_label);
+        let svg = feasibility_map(&pts, x_label)?;
         crate::io::write_atomic(&dir.join("feasibility-alpha-c2.svg"), svg.as_bytes())?;
     }
     Ok(())
 }
 
 /// A scatter of feasible (filled green) and infeasible (open red) points in the (alpha, c2) plane,
-/// as a plain SVG document in the report's palette.
-pub fn feasibility_map(pts: &[(f64, f64, bool)], y_label: &str) -> String {
-    let (w, h, ml, mr, mt, mb) = (720.0, 480.0, 80.0, 20.0, 50.0, 60.0);
-    let ext = |f: &dyn Fn(&(f64, f64, bool)) -> f64| {
-        let (lo, hi) = pts
-            .iter()
-            .map(f)
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        if hi > lo { (lo - 0.04 * (hi - lo), hi + 0.04 * (hi - lo)) } else { (lo - 0.5, lo + 0.5) }
+/// drawn by the report's plot toolkit.
+pub fn feasibility_map(pts: &[(f64, f64, bool)], y_label: &str) -> Result<String> {
+    let pick = |ok: bool| -> (Vec<f64>, Vec<f64>) {
+        pts.iter().filter(|p| p.2 == ok && p.0.is_finite() && p.1.is_finite()).map(|p| (p.0, p.1)).unzip()
     };
-    let (x0, x1) = ext(&|p| p.0);
-    let (y0, y1) = ext(&|p| p.1);
-    let px = |x: f64| ml + (x - x0) / (x1 - x0) * (w - ml - mr);
-    let py = |y: f64| h - mb - (y - y0) / (y1 - y0) * (h - mt - mb);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" \
-         font-family=\"sans-serif\" font-size=\"13\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n\
-         <text x=\"{}\" y=\"24\" text-anchor=\"middle\" font-size=\"15\">Feasible region in (alpha, c2): \
-         filled = feasible, open = infeasible</text>\n",
-        w / 2.0
-    );
-    s.push_str(&format!(
-        "<rect x=\"{ml}\" y=\"{mt}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#444\"/>\n",
-        w - ml - mr,
-        h - mt - mb
-    ));
-    for k in 0..=5 {
-        let xv = x0 + (x1 - x0) * k as f64 / 5.0;
-        let yv = y0 + (y1 - y0) * k as f64 / 5.0;
-        s.push_str(&format!(
-            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n",
-            px(xv),
-            h - mb + 18.0,
-            crate::report::sig(xv, 3)
-        ));
-        s.push_str(&format!(
-            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>\n",
-            ml - 6.0,
-            py(yv) + 4.0,
-            crate::report::sig(yv, 3)
-        ));
-    }
-    s.push_str(&format!(
-        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">alpha (1/s)</text>\n",
-        (ml + w - mr) / 2.0,
-        h - 16.0
-    ));
-    s.push_str(&format!(
-        "<text x=\"18\" y=\"{:.1}\" text-anchor=\"middle\" transform=\"rotate(-90 18 {:.1})\">{y_label}</text>\n",
-        (mt + h - mb) / 2.0,
-        (mt + h - mb) / 2.0
-    ));
-    let green = PALETTE[2].hex();
-    let red = PALETTE[1].hex();
-    for (x, y, ok) in pts {
-        if !(x.is_finite() && y.is_finite()) {
-            continue;
-        }
-        if *ok {
-            s.push_str(&format!(
-                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3.5\" fill=\"{green}\"/>\n",
-                px(*x),
-                py(*y)
-            ));
-        } else {
-            s.push_str(&format!(
-                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3.5\" fill=\"none\" stroke=\"{red}\" stroke-width=\"1.5\"/>\n",
-                px(*x),
-                py(*y)
-            ));
-        }
-    }
-    s.push_str("</svg>\n");
-    let _ = fmt_f64;
-    s
+    let (fx, fy) = pick(true);
+    let (ix, iy) = pick(false);
+    let fig = Figure::new("Feasible region in (alpha, c2)", "alpha (1/s)", y_label)
+        .series(Series::new("feasible", fx, fy).color(PALETTE[2]).dash(Dash::Markers))
+        .series(Series::new("infeasible", ix, iy).color(PALETTE[1]).dash(Dash::OpenMarkers));
+    let svg = fig.to_svg().map_err(|e| Error::Numerical(format!("plot feasibility-alpha-c2.svg: {}", e.0)))?;
+    Ok(svg.markup)
 }
 
 #[cfg(test)]
