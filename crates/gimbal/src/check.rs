@@ -22,13 +22,13 @@ pub fn positive(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
 }
 
 /// The value must be finite and >= 0.
-pub fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
+pub(crate) fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
     finite(file, field, v)?;
     if v >= 0.0 { Ok(v) } else { Err(Error::input(file, field, format!("must be >= 0, got {v}"))) }
 }
 
 /// Every entry must be finite; the error names the entry, `field[i]`.
-pub fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
+pub(crate) fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
     for (i, &x) in v.iter().enumerate() {
         finite(file, &format!("{field}[{i}]"), x)?;
     }
@@ -36,7 +36,7 @@ pub fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
 }
 
 /// The value must be finite and in the closed range `[lo, hi]`.
-pub fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
+pub(crate) fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
     finite(file, field, v)?;
     if (lo..=hi).contains(&v) {
         Ok(v)
@@ -46,7 +46,7 @@ pub fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> R
 }
 
 /// The list must have at most `max` entries.
-pub fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> Result<()> {
+pub(crate) fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> Result<()> {
     if v.len() <= max {
         Ok(())
     } else {
@@ -56,7 +56,7 @@ pub fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> 
 
 /// The matrix must be square, finite, symmetric (to a relative 1e-9) and positive definite;
 /// the error names the offending entry or the smallest eigenvalue.
-pub fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix<f64>) -> Result<()> {
+pub(crate) fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix<f64>) -> Result<()> {
     let (r, c) = m.shape();
     if r != c || r == 0 {
         return Err(Error::input(

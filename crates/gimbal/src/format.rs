@@ -45,7 +45,7 @@ pub fn fixed(x: f64, decimals: usize) -> String {
 }
 
 /// A percentage with one decimal: `0.7531` gives `75.3 %`.
-pub fn percent(fraction: f64) -> String {
+pub(crate) fn percent(fraction: f64) -> String {
     if let Some(s) = non_finite(fraction) {
         return s;
     }
@@ -55,7 +55,7 @@ pub fn percent(fraction: f64) -> String {
 /// The tick step a plot axis over `lo..hi` uses when it may show at most `max_ticks` ticks: the
 /// smallest step of the 1-2-5 sequence whose multiples inside the range are no more than
 /// `max_ticks`. Returns 0 for an empty or non-finite range.
-pub fn nice_step(lo: f64, hi: f64, max_ticks: usize) -> f64 {
+pub(crate) fn nice_step(lo: f64, hi: f64, max_ticks: usize) -> f64 {
     let (lo, hi) = (lo.min(hi), lo.max(hi));
     let span = hi - lo;
     if !(span > 0.0 && span.is_finite()) || max_ticks == 0 {
@@ -87,7 +87,7 @@ pub fn nice_step(lo: f64, hi: f64, max_ticks: usize) -> f64 {
 /// the decimals of the tick step (so neighbouring labels differ and share a precision),
 /// scientific for magnitudes below 1e-3 or from 1e5, never `-0` and never floating-point noise
 /// like `0.30000000000000004`.
-pub fn tick_formatter(lo: f64, hi: f64, max_ticks: usize) -> impl Fn(&f64) -> String {
+pub(crate) fn tick_formatter(lo: f64, hi: f64, max_ticks: usize) -> impl Fn(&f64) -> String {
     let step = nice_step(lo, hi, max_ticks);
     let mag = lo.abs().max(hi.abs());
     let scientific = mag > 0.0 && !(1e-3..1e5).contains(&mag);

@@ -49,6 +49,8 @@
 //! SI units throughout (rad, rad/s, N m, kg m^2, s); configuration files accept degrees where
 //! their field names say so (`*_deg`, `*_deg_s`).
 
+#![warn(missing_docs)]
+
 pub mod check;
 pub mod config;
 pub mod control;

@@ -93,7 +93,7 @@ impl ThetaRange {
     }
 
     /// Whether the range is a single angle.
-    pub fn is_fixed(&self) -> bool {
+    pub(crate) fn is_fixed(&self) -> bool {
         self.min == self.max
     }
 }
@@ -509,7 +509,7 @@ impl Polytope {
 
     /// The vertex weights of `rule` at a point clamped onto the box first ([`SchedulingBox::clamp`]),
     /// in vertex order. Only non-finite coordinates are an error.
-    pub fn scheduled_weights(&self, rule: Scheduling, pt: &SchedulingPoint) -> Result<Vec<f64>> {
+    pub(crate) fn scheduled_weights(&self, rule: Scheduling, pt: &SchedulingPoint) -> Result<Vec<f64>> {
         match rule {
             Scheduling::Exact => self.convex_weights_clamped(pt),
             Scheduling::Paper => {
@@ -543,7 +543,7 @@ impl Polytope {
 
 /// `K(p) = sum_j p_j K_j` (eq 46): the vertex gains blended with the weights `p` (one per gain, in
 /// vertex order). The one blending of gains; [`Polytope::blend`] blends the plant.
-pub fn blend_gains(p: &[f64], gains: &[Matrix2x4<f64>]) -> Matrix2x4<f64> {
+pub(crate) fn blend_gains(p: &[f64], gains: &[Matrix2x4<f64>]) -> Matrix2x4<f64> {
     let mut k = Matrix2x4::zeros();
     for (pj, kj) in p.iter().zip(gains) {
         k += kj * *pj;

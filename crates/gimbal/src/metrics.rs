@@ -31,7 +31,7 @@ impl ErrorStats {
 
     /// The statistics of samples `e[i]` at times `t[i]` (trapezoid rule). Panics if the lengths
     /// differ.
-    pub fn from_samples(t: &[f64], e: &[f64]) -> ErrorStats {
+    pub(crate) fn from_samples(t: &[f64], e: &[f64]) -> ErrorStats {
         assert_eq!(t.len(), e.len(), "one error sample per time");
         let mut acc = ErrorAccumulator::default();
         for (&ti, &ei) in t.iter().zip(e) {
@@ -128,7 +128,7 @@ pub struct DisturbanceEnergy {
 impl DisturbanceEnergy {
     /// Whether the run's disturbance is within the budget the certificate assumes (both the
     /// physical and the residual measure, and the design model defined all along).
-    pub fn within_budget(&self) -> bool {
+    pub(crate) fn within_budget(&self) -> bool {
         self.undefined_steps == 0 && self.physical <= self.d2 && self.residual <= self.d2
     }
 }

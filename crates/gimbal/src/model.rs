@@ -308,7 +308,7 @@ impl Gimbal {
 
 /// Coulomb friction torque on a joint with rate `v` (rad/s), level `level` (N m), given the sum
 /// `tau_other` of all other torques on that joint (used by the stick-slip model).
-pub fn coulomb_torque(model: CoulombModel, level: f64, v: f64, tau_other: f64) -> f64 {
+pub(crate) fn coulomb_torque(model: CoulombModel, level: f64, v: f64, tau_other: f64) -> f64 {
     match model {
         CoulombModel::Tanh { velocity_scale } => -level * (v / velocity_scale).tanh(),
         CoulombModel::Karnopp { velocity_window } => {
@@ -346,7 +346,7 @@ pub const MIN_COS_THETA: f64 = 1.0e-3;
 /// Checks that theta is finite and away from +-90 deg; returns `(sin theta, cos theta)`.
 ///
 /// `field` names the value in the error (e.g. `theta`, `theta.max`).
-pub fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
+pub(crate) fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
     if !theta.is_finite() {
         return Err(Error::input(None, field, format!("theta must be a finite angle in rad, got {theta}")));
     }
@@ -399,7 +399,7 @@ pub(crate) fn check_params(p: &GimbalParams) -> Result<()> {
 /// inside (-90, 90) deg, no closer to +-90 deg than those equations accept
 /// (`cos theta >= MIN_COS_THETA`, |theta| <= 89.94 deg). Returns the value unchanged
 /// (degrees).
-pub fn angle_deg_below_90(file: Option<&Path>, field: &str, deg: f64) -> Result<f64> {
+pub(crate) fn angle_deg_below_90(file: Option<&Path>, field: &str, deg: f64) -> Result<f64> {
     crate::check::finite(file, field, deg)?;
     let limit = MIN_COS_THETA.acos().to_degrees();
     if deg.abs() <= limit && deg.to_radians().cos() >= MIN_COS_THETA {

@@ -34,7 +34,7 @@ use nalgebra::Matrix2x4;
 /// torque; columns: the design state `[int e_y, e_y, int e_z, e_z]`; N m/rad and N m s/rad), in
 /// the vertex order A1 (-,-), A2 (+,-), A3 (-,+), A4 (+,+) of eqs 33-34.
 #[rustfmt::skip]
-pub const EQ48_GAINS: [[[f64; 4]; 2]; 4] = [
+pub(crate) const EQ48_GAINS: [[[f64; 4]; 2]; 4] = [
     [[-0.0396, -68.3903, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -132.5956]],
     [[-0.0396, -68.3903, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -132.5956]],
     [[-0.0396, -28.8318, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -35.2223]],

@@ -9,7 +9,7 @@
 
 /// SplitMix64's output function (a bijective 64-bit mixer).
 #[inline]
-pub fn mix64(mut z: u64) -> u64 {
+pub(crate) fn mix64(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)
@@ -51,7 +51,7 @@ pub struct Rng {
 
 impl Rng {
     /// A generator whose state is expanded from `seed` by SplitMix64 (never the all-zero state).
-    pub fn from_seed(seed: u64) -> Self {
+    pub(crate) fn from_seed(seed: u64) -> Self {
         let mut sm = SplitMix64::new(seed);
         let s = [sm.next_u64(), sm.next_u64(), sm.next_u64(), sm.next_u64()];
         debug_assert!(s.iter().any(|&w| w != 0));
@@ -59,7 +59,7 @@ impl Rng {
     }
 
     /// The stream of run `index` under base seed `seed` (see [`run_seed`]).
-    pub fn for_run(seed: u64, index: u64) -> Self {
+    pub(crate) fn for_run(seed: u64, index: u64) -> Self {
         Rng::from_seed(run_seed(seed, index))
     }
 
@@ -86,12 +86,12 @@ impl Rng {
 
     /// Uniform on `[lo, hi)`.
     #[inline]
-    pub fn uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.uniform()
     }
 
     /// Log-uniform on `[lo, hi)`, `0 < lo <= hi`.
-    pub fn log_uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn log_uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
         (lo.ln() + (hi.ln() - lo.ln()) * self.uniform()).exp()
     }
 
@@ -109,7 +109,7 @@ impl Rng {
 
     /// A standard normal deviate (Marsaglia's polar method; the second deviate of each pair is
     /// kept for the next call).
-    pub fn normal(&mut self) -> f64 {
+    pub(crate) fn normal(&mut self) -> f64 {
         if let Some(z) = self.spare_normal.take() {
             return z;
         }
@@ -126,7 +126,7 @@ impl Rng {
     }
 
     /// A direction uniform on the unit sphere of R^n (a normalised standard normal vector).
-    pub fn unit_vector(&mut self, n: usize) -> Vec<f64> {
+    pub(crate) fn unit_vector(&mut self, n: usize) -> Vec<f64> {
         loop {
             let v: Vec<f64> = (0..n).map(|_| self.normal()).collect();
             let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();

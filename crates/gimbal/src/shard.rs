@@ -31,7 +31,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The name of the manifest file in every output directory.
-pub const MANIFEST: &str = "manifest.json";
+pub(crate) const MANIFEST: &str = "manifest.json";
 
 /// One shard of an indexed list: `index` in `1..=count` (1-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -44,7 +44,7 @@ pub struct Shard {
 
 /// The largest shard count accepted (more shards than this would be mostly empty for the largest
 /// allowed sweep).
-pub const MAX_SHARDS: usize = 100_000;
+pub(crate) const MAX_SHARDS: usize = 100_000;
 
 impl Default for Shard {
     fn default() -> Self {
@@ -122,12 +122,12 @@ impl Shard {
     }
 
     /// How many of `0..total` this shard owns.
-    pub fn len_of(&self, total: usize) -> usize {
+    pub(crate) fn len_of(&self, total: usize) -> usize {
         if total < self.index { 0 } else { (total - self.index) / self.count + 1 }
     }
 
     /// Whether this is the whole list (`1/1`).
-    pub fn is_whole(&self) -> bool {
+    pub(crate) fn is_whole(&self) -> bool {
         self.count == 1
     }
 }
@@ -143,7 +143,7 @@ pub fn fmt_f64(x: f64) -> String {
 }
 
 /// Appends [`fmt_f64`] of `x` to `out`.
-pub fn push_f64(out: &mut String, x: f64) {
+pub(crate) fn push_f64(out: &mut String, x: f64) {
     if x.is_nan() {
         out.push_str("NaN");
     } else if x.is_infinite() {
@@ -157,7 +157,7 @@ pub fn push_f64(out: &mut String, x: f64) {
 }
 
 /// Reads a float written by [`fmt_f64`].
-pub fn parse_f64(s: &str) -> Option<f64> {
+pub(crate) fn parse_f64(s: &str) -> Option<f64> {
     match s {
         "NaN" => Some(f64::NAN),
         "inf" => Some(f64::INFINITY),
@@ -198,14 +198,14 @@ impl Fnv64 {
     }
 
     /// The hash as 16 hex digits.
-    pub fn hex(&self) -> String {
+    pub(crate) fn hex(&self) -> String {
         format!("{:016x}", self.0)
     }
 }
 
 /// The hash of a canonical configuration text, as written in manifests: `fnv1a64:` and 16 hex
 /// digits. The text should be built from the *resolved* configuration with [`fmt_f64`] numbers.
-pub fn config_hash(kind: &str, canonical: &str) -> String {
+pub(crate) fn config_hash(kind: &str, canonical: &str) -> String {
     let mut h = Fnv64::new();
     h.field(kind).field(env!("CARGO_PKG_VERSION")).field(canonical);
     format!("fnv1a64:{}", h.hex())
@@ -244,7 +244,7 @@ pub struct Manifest {
 }
 
 /// This build's tool string.
-pub fn tool_id() -> String {
+pub(crate) fn tool_id() -> String {
     format!("gimbal {}", env!("CARGO_PKG_VERSION"))
 }
 
@@ -290,7 +290,7 @@ pub struct Table {
 
 impl Table {
     /// The CSV text: header, then rows, each line ending in `\n`.
-    pub fn to_csv(&self) -> String {
+    pub(crate) fn to_csv(&self) -> String {
         let mut s = String::with_capacity(
             self.header.len() + 1 + self.rows.iter().map(|r| r.1.len() + 1).sum::<usize>(),
         );
@@ -544,7 +544,7 @@ where
 }
 
 /// A progress bar on stderr if stderr is a terminal (and a label is given), else `None`.
-pub fn progress_bar(len: u64, label: Option<&str>) -> Option<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(len: u64, label: Option<&str>) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     let label = label?;
     if !std::io::stderr().is_terminal() {

@@ -99,7 +99,7 @@ impl GimbalFile {
 
 /// Resolves a gimbal reference: the built-in name `paper`, or a path to a gimbal TOML file
 /// (relative paths are taken relative to `base_dir`, the directory of the file that names it).
-pub fn load_gimbal(reference: &str, base_dir: Option<&Path>) -> Result<GimbalParams> {
+pub(crate) fn load_gimbal(reference: &str, base_dir: Option<&Path>) -> Result<GimbalParams> {
     if reference == "paper" {
         return Ok(GimbalParams::paper());
     }

@@ -25,11 +25,11 @@ use std::path::Path;
 
 /// The largest input file read, in bytes. Every input of the tool is a few kilobytes; this limit
 /// keeps a mistaken path (a log, a disk image, `/dev/zero`) from exhausting memory.
-pub const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
+pub(crate) const MAX_INPUT_BYTES: u64 = 16 * 1024 * 1024;
 
 /// Reads a whole input file as UTF-8 text, refusing files over [`MAX_INPUT_BYTES`] and binary
 /// content with an error that names the file.
-pub fn read_text(path: &Path) -> Result<String> {
+pub(crate) fn read_text(path: &Path) -> Result<String> {
     let io_err = |source| Error::Io { path: path.to_path_buf(), action: "cannot read input file", source };
     let file = std::fs::File::open(path).map_err(io_err)?;
     // A directory, a FIFO or a device (`/dev/stdin`, `/dev/zero`) is not an input file: reading it
@@ -78,7 +78,7 @@ pub fn parse_toml<T: DeserializeOwned>(text: &str, file: Option<&Path>) -> Resul
 
 /// One line for a person: where (line:column), which key (its dotted path), and what is wrong,
 /// with the closest valid key or value for a mistyped one.
-pub fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
+pub(crate) fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
     let msg = one_line(e.message());
     let Some(span) = e.span() else { return msg };
     let (line, col) = line_col(text, span.start);
@@ -105,7 +105,7 @@ pub fn describe_toml_error(text: &str, e: &toml::de::Error) -> String {
 
 /// Reads and parses a JSON file into `T`, with the same quality of errors as [`read_toml`]:
 /// the file, line, column, the field's path, and suggestions for unknown keys.
-pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
+pub(crate) fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
     let text = read_text(path)?;
     parse_json(&text, Some(path))
 }
@@ -169,7 +169,7 @@ fn json_path(p: &serde_path_to_error::Path) -> Vec<Seg> {
 /// `table` is the dotted path of the table the value came from (`""` for the top level), so
 /// `unknown field `alpah`, expected one of ...` under `base` becomes
 /// `unknown field `alpah` in table `base`; did you mean `alpha`? (allowed: ...)`.
-pub fn describe_value_error(table: &str, message: &str) -> String {
+pub(crate) fn describe_value_error(table: &str, message: &str) -> String {
     let path = if table.is_empty() {
         Vec::new()
     } else {
@@ -180,7 +180,7 @@ pub fn describe_value_error(table: &str, message: &str) -> String {
 
 /// The closest of `candidates` to a mistyped `word`, if one is close enough to be a likely typo
 /// (case, `-` for `_`, a letter or two wrong, missing or doubled).
-pub fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+pub(crate) fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
     let norm = |s: &str| s.to_lowercase().replace('-', "_");
     let w = norm(word);
     let mut best: Option<(f64, usize, &'a str)> = None;

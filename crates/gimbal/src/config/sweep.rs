@@ -46,10 +46,10 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The largest number of points a sweep may have.
-pub const MAX_POINTS: usize = 100_000;
+pub(crate) const MAX_POINTS: usize = 100_000;
 
 /// The axis names, slowest-varying first (see the module documentation).
-pub const AXES: [&str; 9] = ["mode", "theta", "omega_ay0", "omega_ax0", "d", "T", "c1", "alpha", "c2"];
+pub(crate) const AXES: [&str; 9] = ["mode", "theta", "omega_ay0", "omega_ax0", "d", "T", "c1", "alpha", "c2"];
 
 /// A numeric axis as written: one value, a list, or a range.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -230,7 +230,7 @@ pub struct SweepPoint {
 
 impl SweepPoint {
     /// The design-file keys this point sets, as a TOML table (to be laid over the base).
-    pub fn design_keys(&self) -> toml::Table {
+    pub(crate) fn design_keys(&self) -> toml::Table {
         let mut t = toml::Table::new();
         let mut put = |k: &str, v: Option<f64>| {
             if let Some(v) = v {
@@ -672,7 +672,7 @@ impl SweepFile {
 
 impl Sweep {
     /// The design keys of point `g`: the base with the point's axis values laid over it.
-    pub fn design_table(&self, g: usize) -> toml::Table {
+    pub(crate) fn design_table(&self, g: usize) -> toml::Table {
         let mut t = self.base.clone();
         for (k, v) in self.points[g].design_keys() {
             t.insert(k, v);
@@ -682,7 +682,7 @@ impl Sweep {
 
     /// The design file text of point `g` (TOML), e.g. to save next to the results or to feed
     /// `gimbal design`.
-    pub fn design_text(&self, g: usize) -> String {
+    pub(crate) fn design_text(&self, g: usize) -> String {
         toml::to_string(&self.design_table(g)).unwrap_or_default()
     }
 }

@@ -21,7 +21,7 @@ impl RateProfile {
 
     /// A profile through the given breakpoints `(t_s, rad/s)`; times must be finite and strictly
     /// increasing, values finite. `field` names the profile in error messages.
-    pub fn piecewise_linear(field: &str, points: Vec<(f64, f64)>) -> Result<Self> {
+    pub(crate) fn piecewise_linear(field: &str, points: Vec<(f64, f64)>) -> Result<Self> {
         for (i, &(t, v)) in points.iter().enumerate() {
             if !t.is_finite() || !v.is_finite() {
                 return Err(Error::input(
@@ -45,7 +45,7 @@ impl RateProfile {
     /// `hold` s, ramp +peak -> -peak in 2 `ramp` s, hold `hold` s, ramp -peak -> 0 in `ramp` s,
     /// then zero. Its integral (the commanded angle) returns to zero at the end of the period,
     /// which lasts `4 ramp + 2 hold`. `peak` in rad/s.
-    pub fn trapezoid_wave(field: &str, peak: f64, ramp: f64, hold: f64, delay: f64) -> Result<Self> {
+    pub(crate) fn trapezoid_wave(field: &str, peak: f64, ramp: f64, hold: f64, delay: f64) -> Result<Self> {
         if !(ramp.is_finite() && ramp > 0.0) {
             return Err(Error::input(None, format!("{field}.ramp_s"), format!("must be > 0, got {ramp}")));
         }
@@ -79,7 +79,7 @@ impl RateProfile {
     /// The value (rad/s) and its time derivative (rad/s^2) at `t`; at a breakpoint the derivative
     /// is the next segment's. Does not allocate.
     #[inline]
-    pub fn value_and_rate(&self, t: f64) -> (f64, f64) {
+    pub(crate) fn value_and_rate(&self, t: f64) -> (f64, f64) {
         let p = &self.points;
         match p.len() {
             0 => return (0.0, 0.0),
@@ -168,7 +168,7 @@ impl CommandProfile {
     }
 
     /// The channel that carries a command, if exactly one does.
-    pub fn commanded_channel(&self) -> Option<Channel> {
+    pub(crate) fn commanded_channel(&self) -> Option<Channel> {
         match (self.pitch.peak_abs() > 0.0, self.yaw.peak_abs() > 0.0) {
             (true, false) => Some(Channel::Pitch),
             (false, true) => Some(Channel::Yaw),

@@ -31,10 +31,10 @@ pub struct GyroModel {
 
 impl GyroModel {
     /// An ideal gyro.
-    pub const IDEAL: GyroModel = GyroModel { drift: 0.0, noise_density: 0.0, bandwidth_hz: None };
+    pub(crate) const IDEAL: GyroModel = GyroModel { drift: 0.0, noise_density: 0.0, bandwidth_hz: None };
 
     /// A gyro with only a constant drift, rad/s.
-    pub fn with_drift(drift: f64) -> Self {
+    pub(crate) fn with_drift(drift: f64) -> Self {
         GyroModel { drift, ..GyroModel::IDEAL }
     }
 
@@ -66,7 +66,7 @@ impl GyroModel {
     /// The derivative of the filter state `f` driven by the true rate (zero without bandwidth: the
     /// state is then unused).
     #[inline]
-    pub fn filter_derivative(&self, f: f64, true_rate: f64) -> f64 {
+    pub(crate) fn filter_derivative(&self, f: f64, true_rate: f64) -> f64 {
         match self.tau() {
             Some(tau) => (true_rate - f) / tau,
             None => 0.0,
@@ -134,7 +134,7 @@ impl MotorLimit {
     }
 
     /// Whether a torque pair is at (or beyond) a limit.
-    pub fn saturated(&self, u: &Torques) -> bool {
+    pub(crate) fn saturated(&self, u: &Torques) -> bool {
         self.elevation.is_some_and(|l| u.elevation.abs() >= l)
             || self.azimuth.is_some_and(|l| u.azimuth.abs() >= l)
     }
@@ -165,7 +165,7 @@ pub struct Hardware {
 }
 
 /// The paper's payload gyro drift, 15 deg/h, in rad/s.
-pub const PAPER_GYRO_DRIFT: f64 = 15.0 / 3600.0 * std::f64::consts::PI / 180.0;
+pub(crate) const PAPER_GYRO_DRIFT: f64 = 15.0 / 3600.0 * std::f64::consts::PI / 180.0;
 
 impl Hardware {
     /// Ideal sensors and unlimited motors.
@@ -208,7 +208,7 @@ impl Hardware {
     }
 
     /// Whether any channel draws noise.
-    pub fn has_noise(&self) -> bool {
+    pub(crate) fn has_noise(&self) -> bool {
         self.payload_gyros.pitch.noise_density > 0.0
             || self.payload_gyros.yaw.noise_density > 0.0
             || self.base_gyro.noise_density > 0.0
@@ -243,7 +243,7 @@ impl NoiseSource {
     }
 
     /// The next standard-normal sample.
-    pub fn standard_normal(&mut self) -> f64 {
+    pub(crate) fn standard_normal(&mut self) -> f64 {
         if let Some(v) = self.spare.take() {
             return v;
         }

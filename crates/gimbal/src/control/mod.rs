@@ -101,7 +101,7 @@ pub trait Controller: Send + Sync {
 /// over the period) and the internal state at the next sample instant, by forward Euler (exact for
 /// integrators of a held input; see the module documentation).
 #[inline]
-pub fn sampled_update(
+pub(crate) fn sampled_update(
     c: &dyn Controller,
     xc: &ControllerState,
     m: &Measurement,

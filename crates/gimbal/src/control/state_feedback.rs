@@ -124,7 +124,7 @@ impl ScheduledStateFeedback {
     }
 
     /// The scheduling point of a measurement, clamped onto the box.
-    pub fn schedule_of(&self, m: &Measurement) -> Schedule {
+    pub(crate) fn schedule_of(&self, m: &Measurement) -> Schedule {
         let measured = SchedulingPoint::from_base(m.psi, m.theta, &m.base_omega);
         let point = self.polytope.bounds.clamp(&measured);
         let th = self.polytope.bounds.theta;
@@ -142,7 +142,7 @@ impl ScheduledStateFeedback {
     /// The scheduled gain K(p) = sum_j p_j K_j at a scheduling point (clamped onto the box first).
     /// Allocation-free with the paper's weights; the exact weights come from
     /// [`Polytope::convex_weights_clamped`], which returns a `Vec`.
-    pub fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
+    pub(crate) fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
         Ok(match self.rule {
             Scheduling::Exact => blend_gains(&self.polytope.convex_weights_clamped(pt)?, &self.gains),
             Scheduling::Paper => {
@@ -162,7 +162,7 @@ impl ScheduledStateFeedback {
     /// The design state x (see [`ScheduledStateFeedback`]) from the internal state, measurement and
     /// command.
     #[inline]
-    pub fn design_state(xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> SVector<f64, 4> {
+    pub(crate) fn design_state(xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> SVector<f64, 4> {
         SVector::<f64, 4>::new(xc[0], m.omega_ey - cmd.omega_ey, xc[2], m.omega_ez - cmd.omega_ez)
     }
 }

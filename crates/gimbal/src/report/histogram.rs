@@ -71,7 +71,7 @@ impl Histogram {
     }
 
     /// The bars to draw, with a legend entry and colour.
-    pub fn bars(&self, name: impl Into<String>, color: Rgb) -> Bars {
+    pub(crate) fn bars(&self, name: impl Into<String>, color: Rgb) -> Bars {
         Bars {
             name: name.into(),
             edges: self.edges(),

@@ -136,7 +136,7 @@ impl Text {
     }
 
     /// The text without markup.
-    pub fn to_plain(&self) -> String {
+    pub(crate) fn to_plain(&self) -> String {
         self.0
             .iter()
             .map(|i| match i {
@@ -272,7 +272,7 @@ impl Cell {
     }
 
     /// A number already formatted (right-aligned).
-    pub fn num_str(s: impl Into<String>) -> Self {
+    pub(crate) fn num_str(s: impl Into<String>) -> Self {
         Cell { numeric: true, ..Cell::text(Text::plain(s)) }
     }
 
@@ -377,7 +377,7 @@ impl Table {
 
     /// Adds a header row: the first label over the row labels, the others over columns of
     /// numbers (right-aligned).
-    pub fn num_columns(self, labels: &[&str]) -> Self {
+    pub(crate) fn num_columns(self, labels: &[&str]) -> Self {
         self.header(
             labels
                 .iter()
@@ -506,7 +506,7 @@ impl Report {
     }
 
     /// Starts a numbered subsection; returns its anchor id.
-    pub fn subsection(&mut self, title: &str) -> String {
+    pub(crate) fn subsection(&mut self, title: &str) -> String {
         self.heading(3, title)
     }
 
@@ -559,7 +559,7 @@ impl Report {
     }
 
     /// Adds a rendered figure.
-    pub fn figure_svg(&mut self, svg: Svg, caption: impl Into<Text>, id: Option<&str>) -> &mut Self {
+    pub(crate) fn figure_svg(&mut self, svg: Svg, caption: impl Into<Text>, id: Option<&str>) -> &mut Self {
         self.blocks.push(Block::Figure { svg, caption: caption.into(), id: id.map(str::to_string) });
         self
     }

@@ -26,7 +26,7 @@ pub struct Rgb(pub u8, pub u8, pub u8);
 
 impl Rgb {
     /// The colour as CSS hex, e.g. `#0072b2`.
-    pub fn hex(self) -> String {
+    pub(crate) fn hex(self) -> String {
         format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
     }
 }
@@ -240,7 +240,7 @@ impl Panel {
     }
 
     /// Adds histogram bars.
-    pub fn bars(mut self, b: Bars) -> Self {
+    pub(crate) fn bars(mut self, b: Bars) -> Self {
         self.bars.push(b);
         self
     }
@@ -258,7 +258,7 @@ impl Panel {
     }
 
     /// Sets the x range policy.
-    pub fn x_range(mut self, r: Range) -> Self {
+    pub(crate) fn x_range(mut self, r: Range) -> Self {
         self.x_range = r;
         self
     }
@@ -294,7 +294,7 @@ pub struct Figure {
 }
 
 /// Default for [`Figure::max_points`].
-pub const DEFAULT_MAX_POINTS: usize = 4000;
+pub(crate) const DEFAULT_MAX_POINTS: usize = 4000;
 
 impl Figure {
     /// A single-panel figure (add lines with [`Figure::series`]).

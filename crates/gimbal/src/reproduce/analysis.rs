@@ -14,7 +14,7 @@ pub fn ratio(a: f64, b: f64) -> f64 {
 }
 
 /// The mean of `e` over `t` in `[t0, t1]`.
-pub fn mean_over(t: &[f64], e: &[f64], t0: f64, t1: f64) -> f64 {
+pub(crate) fn mean_over(t: &[f64], e: &[f64], t0: f64, t1: f64) -> f64 {
     let (mut s, mut n) = (0.0, 0usize);
     for (ti, ei) in t.iter().zip(e) {
         if *ti >= t0 && *ti <= t1 {
@@ -36,7 +36,7 @@ pub fn nominal(rep: &Reproduction) -> [[f64; 4]; 2] {
 }
 
 /// The mean of vertex gains.
-pub fn nominal_of(gains: &[[[f64; 4]; 2]]) -> [[f64; 4]; 2] {
+pub(crate) fn nominal_of(gains: &[[[f64; 4]; 2]]) -> [[f64; 4]; 2] {
     let n = gains.len().max(1) as f64;
     let mut k = [[0.0; 4]; 2];
     for g in gains {
@@ -50,7 +50,7 @@ pub fn nominal_of(gains: &[[[f64; 4]; 2]]) -> [[f64; 4]; 2] {
 }
 
 /// The range of (this project's max |e|) / (the paper's) over the no-Coulomb runs.
-pub fn sensitivity_range(rep: &Reproduction) -> Option<(f64, f64)> {
+pub(crate) fn sensitivity_range(rep: &Reproduction) -> Option<(f64, f64)> {
     if !rep.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
         return None;
     }
@@ -72,7 +72,7 @@ pub fn sensitivity_range(rep: &Reproduction) -> Option<(f64, f64)> {
 
 /// The first hold of the tracking command (where its rate is constant and non-zero), skipping
 /// its first second of transient.
-pub fn hold_window(x: &Experiment) -> (f64, f64) {
+pub(crate) fn hold_window(x: &Experiment) -> (f64, f64) {
     let prof = match x.command.commanded_channel() {
         Some(Channel::Yaw) => &x.command.yaw,
         _ => &x.command.pitch,
@@ -89,6 +89,6 @@ pub fn hold_window(x: &Experiment) -> (f64, f64) {
 /// The energy `int_0^T w'w dt` that the Coulomb friction alone injects when both joints slide for
 /// the whole horizon `t` (s): `(T_c,el^2 + T_c,az^2) T`, N^2 m^2 s (the paper's design model takes the
 /// motor torques as its w channels).
-pub fn coulomb_energy_bound(p: &GimbalParams, t: f64) -> f64 {
+pub(crate) fn coulomb_energy_bound(p: &GimbalParams, t: f64) -> f64 {
     (p.elevation.coulomb.powi(2) + p.azimuth.coulomb.powi(2)) * t
 }

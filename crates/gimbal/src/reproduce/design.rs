@@ -57,7 +57,7 @@ pub struct DesignView {
 
 impl DesignView {
     /// The vertex gains as rows, in vertex order.
-    pub fn gain_rows(&self) -> Vec<[[f64; 4]; 2]> {
+    pub(crate) fn gain_rows(&self) -> Vec<[[f64; 4]; 2]> {
         self.ftb.gains.iter().map(rows).collect()
     }
 }
@@ -65,7 +65,7 @@ impl DesignView {
 /// The design the reproduction uses: the synthesis with the built-in paper setting
 /// (`gimbal design` without a file) and its controller. The view carries the design, whose
 /// settings the FTB runs are measured against.
-pub fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedback)> {
+pub(crate) fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedback)> {
     use crate::report::sig_trim;
     let setup = crate::synthesis::spec::DesignSetup::paper();
     let d = crate::synthesis::design(&setup)?;

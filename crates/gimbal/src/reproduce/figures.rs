@@ -59,7 +59,7 @@ fn cumulative(t: &[f64], v: &[f64]) -> Vec<f64> {
 }
 
 /// The largest |integral of the command - joint angle| of a run, rad, and when it occurs, s.
-pub fn angle_lag(tr: &Traces<'_>) -> (f64, f64) {
+pub(crate) fn angle_lag(tr: &Traces<'_>) -> (f64, f64) {
     let commanded = cumulative(tr.t, tr.command);
     let mut best = (0.0, 0.0);
     for ((c, a), t) in commanded.iter().zip(tr.joint_angle).zip(tr.t) {
@@ -125,7 +125,7 @@ pub fn errors(exp: Exp, runs: &[(Ctl, Traces<'_>)]) -> Figure {
 }
 
 /// The FTB runs' x'Rx over time on a log scale, against the bound c2^2.
-pub fn state_bound(runs: &[(String, Traces<'_>)], c2: f64) -> Figure {
+pub(crate) fn state_bound(runs: &[(String, Traces<'_>)], c2: f64) -> Figure {
     let t_end = runs.iter().filter_map(|(_, tr)| tr.t.last().copied()).fold(0.0, f64::max);
     let mut p = Panel::new("", "time (s)", "log10 of x'Rx").x_range(Range::Fixed(0.0, t_end.max(1e-9)));
     for (k, (name, tr)) in runs.iter().enumerate() {

@@ -44,7 +44,7 @@ pub enum Variant {
 
 impl Variant {
     /// A suffix for names and files: empty, or `-no-coulomb`.
-    pub fn suffix(self) -> &'static str {
+    pub(crate) fn suffix(self) -> &'static str {
         match self {
             Variant::Paper => "",
             Variant::NoCoulomb => "-no-coulomb",
@@ -69,7 +69,7 @@ pub struct Run {
 
 impl Run {
     /// The CSV file name, e.g. `paper-pitch-ftb.csv`.
-    pub fn csv_name(&self) -> String {
+    pub(crate) fn csv_name(&self) -> String {
         format!("{}{}-{}.csv", self.exp.name(), self.variant.suffix(), self.ctl.name())
     }
 
@@ -247,7 +247,7 @@ impl Reproduction {
     }
 
     /// The error statistics of a variant's runs.
-    pub fn errors_of(&self, variant: Variant) -> impl Fn(Exp, Ctl, Role) -> Option<Errors> + '_ {
+    pub(crate) fn errors_of(&self, variant: Variant) -> impl Fn(Exp, Ctl, Role) -> Option<Errors> + '_ {
         move |exp, ctl, role| self.run(exp, ctl, variant).map(|r| r.errors(role))
     }
 
@@ -263,7 +263,7 @@ impl Reproduction {
     }
 
     /// The output files [`Reproduction::write`] writes into `dir`, in writing order.
-    pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
+    pub(crate) fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = self.runs.iter().map(|r| dir.join(r.csv_name())).collect();
         v.extend(["design.json", "summary.json", "report.html"].map(|f| dir.join(f)));
         v

@@ -37,7 +37,7 @@ impl Exp {
     }
 
     /// The commanded channel, in words.
-    pub fn tracking_channel(self) -> &'static str {
+    pub(crate) fn tracking_channel(self) -> &'static str {
         match self {
             Exp::Pitch => "pitch",
             Exp::Yaw => "yaw",
@@ -45,7 +45,7 @@ impl Exp {
     }
 
     /// The channel commanded to zero, in words.
-    pub fn coupling_channel(self) -> &'static str {
+    pub(crate) fn coupling_channel(self) -> &'static str {
         match self {
             Exp::Pitch => "yaw",
             Exp::Yaw => "pitch",
@@ -160,7 +160,7 @@ pub fn published(exp: Exp, role: Role, ctl: Ctl) -> Option<Published> {
 }
 
 /// Length of the paper's evaluation window, s.
-pub const T_EVAL: f64 = 13.0;
+pub(crate) const T_EVAL: f64 = 13.0;
 
 #[cfg(test)]
 mod tests {

@@ -111,7 +111,7 @@ fn integral_table(
 }
 
 /// Table 2 of the paper: the tracking errors' IAE and ISE.
-pub fn table2(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
+pub(crate) fn table2(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
     integral_table(
         Text::from(
             "Tracking error integrals (\u{201c}error analysis results of elevation and azimuth \
@@ -132,7 +132,7 @@ pub fn table2(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
 }
 
 /// Table 3 of the paper: the coupling errors' IAE and ISE.
-pub fn table3(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
+pub(crate) fn table3(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
     integral_table(
         Text::from(
             "Coupling error integrals (\u{201c}coupling interference analysis results\u{201d}): \

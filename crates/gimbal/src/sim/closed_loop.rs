@@ -61,7 +61,7 @@ const BASE_F: usize = 10;
 const ERR_INT: usize = 13;
 
 /// A controller state larger than this (rad, for integrals of rate errors) is a diverging run.
-pub const CONTROLLER_STATE_LIMIT: f64 = 1.0e6;
+pub(crate) const CONTROLLER_STATE_LIMIT: f64 = 1.0e6;
 
 /// The closed-loop CSV columns: the open-loop ones, then the closed-loop signals.
 pub const CLOSED_LOOP_COLUMNS: [&str; 18] = [
@@ -618,7 +618,7 @@ impl Experiment {
 
     /// The time grid actually integrated: the scenario's, or for a sampled-data run the largest
     /// step not above the scenario's dt that divides the sample period.
-    pub fn effective_timing(&self) -> Result<Timing> {
+    pub(crate) fn effective_timing(&self) -> Result<Timing> {
         let t = self.scenario.timing;
         match self.sampling {
             Sampling::Continuous => Ok(t),

@@ -23,17 +23,17 @@ use crate::model::{Effects, Gimbal, GimbalParams, JointState};
 pub const BUILTIN_EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
 
 /// Peak of the paper's trapezoidal rate command, rad/s (6 deg/s).
-pub const PAPER_COMMAND_PEAK: f64 = 6f64.to_radians();
+pub(crate) const PAPER_COMMAND_PEAK: f64 = 6f64.to_radians();
 
 /// The paper's base disturbance: p = q = r = 3 sin(6 pi t) deg/s.
-pub fn paper_base_motion() -> BaseMotion {
+pub(crate) fn paper_base_motion() -> BaseMotion {
     let s = || Signal::sines(vec![Sine { amplitude: 3f64.to_radians(), frequency_hz: 3.0, phase: 0.0 }]);
     BaseMotion { p: s(), q: s(), r: s() }
 }
 
 /// The trapezoidal command of the paper's experiments on one channel (see the module
 /// documentation).
-pub fn paper_command(channel: Channel) -> CommandProfile {
+pub(crate) fn paper_command(channel: Channel) -> CommandProfile {
     let field = format!("command.{}", channel.as_str());
     let wave = RateProfile::trapezoid_wave(&field, PAPER_COMMAND_PEAK, 1.0, 4.0, 0.0).expect("valid");
     CommandProfile::on(channel, wave)

@@ -42,17 +42,17 @@ pub const MAX_STEPS: u64 = 1_000_000_000;
 
 /// The most rows one run may record (11 columns of 8 bytes: under 1 GB in memory, about 2 GB of
 /// CSV).
-pub const MAX_ROWS: u64 = 10_000_000;
+pub(crate) const MAX_ROWS: u64 = 10_000_000;
 
 /// The most sinusoids in one signal.
-pub const MAX_SINES: usize = 64;
+pub(crate) const MAX_SINES: usize = 64;
 
 /// Sinusoids must be resolved by at least this many integration steps per period.
-pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
+pub(crate) const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 
 /// RK4 is stable on a real decaying mode exp(-lambda t) only while lambda dt < 2.785; the friction
 /// stiffness check keeps a margin below that.
-pub const MAX_STIFFNESS_DT: f64 = 2.5;
+pub(crate) const MAX_STIFFNESS_DT: f64 = 2.5;
 
 /// The time grid of a run: validated, so `dt > 0`, `dt <= duration`, and the step and row counts
 /// are within [`MAX_STEPS`] and [`MAX_ROWS`].
@@ -191,7 +191,7 @@ impl Scenario {
 }
 
 /// The active effects in words, e.g. `viscous + Coulomb (tanh, 0.001 rad/s) + cable`.
-pub fn describe_effects(e: &Effects) -> String {
+pub(crate) fn describe_effects(e: &Effects) -> String {
     let mut parts = Vec::new();
     if e.viscous {
         parts.push("viscous".to_string());

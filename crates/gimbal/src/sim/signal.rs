@@ -20,7 +20,7 @@ pub struct Sine {
 impl Sine {
     /// The value and its exact time derivative at `t` (s).
     #[inline]
-    pub fn value_and_rate(&self, t: f64) -> (f64, f64) {
+    pub(crate) fn value_and_rate(&self, t: f64) -> (f64, f64) {
         let w = TAU * self.frequency_hz;
         let (s, c) = (w * t + self.phase).sin_cos();
         (self.amplitude * s, self.amplitude * w * c)
@@ -54,7 +54,7 @@ impl Signal {
 
     /// The value and its exact time derivative at `t` (s). Does not allocate.
     #[inline]
-    pub fn value_and_rate(&self, t: f64) -> (f64, f64) {
+    pub(crate) fn value_and_rate(&self, t: f64) -> (f64, f64) {
         let mut v = self.constant;
         let mut d = 0.0;
         for s in &self.sines {
@@ -72,7 +72,7 @@ impl Signal {
     }
 
     /// The highest frequency present, Hz (0 for a constant signal).
-    pub fn max_frequency_hz(&self) -> f64 {
+    pub(crate) fn max_frequency_hz(&self) -> f64 {
         self.sines.iter().map(|s| s.frequency_hz).fold(0.0, f64::max)
     }
 }

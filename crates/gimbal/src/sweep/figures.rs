@@ -28,7 +28,7 @@
 use nalgebra::{Complex, Matrix2, Matrix2x4, Matrix4, Matrix4x2, SMatrix};
 
 /// How long a step response is followed, s.
-pub const SETTLE_HORIZON: f64 = 1000.0;
+pub(crate) const SETTLE_HORIZON: f64 = 1000.0;
 
 /// The figures of one frozen closed loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,7 +50,7 @@ pub struct Figures {
 }
 
 /// The command input matrix `E = -B K P - Q` (see the module documentation).
-pub fn command_input(b: &Matrix4x2<f64>, k: &Matrix2x4<f64>) -> Matrix4x2<f64> {
+pub(crate) fn command_input(b: &Matrix4x2<f64>, k: &Matrix2x4<f64>) -> Matrix4x2<f64> {
     let mut p = Matrix4x2::zeros();
     p[(1, 0)] = 1.0;
     p[(3, 1)] = 1.0;
@@ -62,7 +62,7 @@ pub fn command_input(b: &Matrix4x2<f64>, k: &Matrix2x4<f64>) -> Matrix4x2<f64> {
 
 /// `C (s I - A)^{-1} M` at `s = j omega`, a 2 x 2 complex matrix (C picks rows 1 and 3); `None` if
 /// the matrix is singular there.
-pub fn rate_response(a: &Matrix4<f64>, m: &Matrix4x2<f64>, omega: f64) -> Option<Matrix2<Complex<f64>>> {
+pub(crate) fn rate_response(a: &Matrix4<f64>, m: &Matrix4x2<f64>, omega: f64) -> Option<Matrix2<Complex<f64>>> {
     let mut lhs: Matrix4<Complex<f64>> = a.map(|v| Complex::new(-v, 0.0));
     for i in 0..4 {
         lhs[(i, i)] += Complex::new(0.0, omega);
@@ -144,7 +144,7 @@ fn zoh(a: &Matrix4<f64>, m: &Matrix4x2<f64>, h: f64) -> (Matrix4<f64>, Matrix4x2
 }
 
 /// The 2 % settling time of channel `ch` after a unit command step (see the module docs), s.
-pub fn settling_time(a: &Matrix4<f64>, e: &Matrix4x2<f64>, ch: usize, max_real: f64, rho: f64) -> f64 {
+pub(crate) fn settling_time(a: &Matrix4<f64>, e: &Matrix4x2<f64>, ch: usize, max_real: f64, rho: f64) -> f64 {
     if max_real.is_nan() || max_real >= 0.0 || !rho.is_finite() {
         return f64::INFINITY;
     }

@@ -35,7 +35,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The point table's file name.
-pub const POINTS_CSV: &str = "points.csv";
+pub(crate) const POINTS_CSV: &str = "points.csv";
 pub use super::summary::SUMMARY_JSON;
 /// The kind written in manifests.
 pub const KIND: &str = super::summary::KIND_SWEEP;
@@ -58,7 +58,7 @@ pub fn header(experiments: bool) -> String {
 
 /// Resolves every point of a sweep into a design problem, once, before any work: an invalid point
 /// is an error naming its index and settings.
-pub fn resolve_points(sweep: &Sweep) -> Result<Vec<DesignSetup>> {
+pub(crate) fn resolve_points(sweep: &Sweep) -> Result<Vec<DesignSetup>> {
     (0..sweep.points.len())
         .map(|g| {
             let table = sweep.design_table(g);
@@ -82,7 +82,7 @@ pub fn resolve_points(sweep: &Sweep) -> Result<Vec<DesignSetup>> {
 }
 
 /// `||K||_2` of a 2 x 4 gain: the square root of the largest eigenvalue of the 2 x 2 `K K'`.
-pub fn spectral_norm(k: &Matrix2x4<f64>) -> f64 {
+pub(crate) fn spectral_norm(k: &Matrix2x4<f64>) -> f64 {
     let m = k * k.transpose();
     let (a, b, d) = (m[(0, 0)], m[(0, 1)], m[(1, 1)]);
     (0.5 * (a + d) + (0.25 * (a - d) * (a - d) + b * b).sqrt()).max(0.0).sqrt()
@@ -99,7 +99,7 @@ fn rows_to<const R: usize, const C: usize>(rows: &[Vec<f64>]) -> nalgebra::SMatr
 }
 
 /// The worst-vertex aggregate of the frozen-vertex figures of a design.
-pub fn design_figures(d: &Design, rejection_hz: f64) -> Figures {
+pub(crate) fn design_figures(d: &Design, rejection_hz: f64) -> Figures {
     let mut agg = Figures {
         bandwidth_pitch_hz: f64::INFINITY,
         bandwidth_yaw_hz: f64::INFINITY,
@@ -130,7 +130,7 @@ pub fn design_figures(d: &Design, rejection_hz: f64) -> Figures {
 
 /// The paper's two experiments with a design's scheduled controller: `[iae_pitch, ise_pitch,
 /// iae_yaw, ise_yaw, coupling_iae_yaw, coupling_ise_yaw, coupling_iae_pitch, coupling_ise_pitch]`.
-pub fn experiment_metrics(d: &Design) -> Result<[f64; 8]> {
+pub(crate) fn experiment_metrics(d: &Design) -> Result<[f64; 8]> {
     use crate::control::{Channel, ScheduledStateFeedback};
     let ctrl = ScheduledStateFeedback::new("ftb", d.gain_matrices(), d.polytope()?, d.settings.scheduling)?;
     let theta_mid = 0.5 * (d.settings.theta_min + d.settings.theta_max);
@@ -152,7 +152,7 @@ pub fn experiment_metrics(d: &Design) -> Result<[f64; 8]> {
 }
 
 /// Evaluates point `g` and returns its CSV row.
-pub fn point_row(g: usize, setup: &DesignSetup, sweep: &Sweep) -> String {
+pub(crate) fn point_row(g: usize, setup: &DesignSetup, sweep: &Sweep) -> String {
     let s = &setup.spec;
     let b = &setup.bounds;
     let mut row = String::new();

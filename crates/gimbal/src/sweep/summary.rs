@@ -80,7 +80,7 @@ pub struct SweepSummary {
 pub const KIND_SWEEP: &str = "sweep";
 
 /// The summary's file name.
-pub const SUMMARY_JSON: &str = "summary.json";
+pub(crate) const SUMMARY_JSON: &str = "summary.json";
 
 struct Row {
     c2: f64,
@@ -320,7 +320,7 @@ fn write_plots(dir: &Path, groups: &Groups) -> Result<()> {
 
 /// A scatter of feasible (filled green) and infeasible (open red) points in the (alpha, c2) plane,
 /// drawn by the report's plot toolkit.
-pub fn feasibility_map(pts: &[(f64, f64, bool)], y_label: &str) -> Result<String> {
+pub(crate) fn feasibility_map(pts: &[(f64, f64, bool)], y_label: &str) -> Result<String> {
     let pick = |ok: bool| -> (Vec<f64>, Vec<f64>) {
         pts.iter().filter(|p| p.2 == ok && p.0.is_finite() && p.1.is_finite()).map(|p| (p.0, p.1)).unzip()
     };

@@ -68,7 +68,7 @@ impl FtbDesign {
     /// <= 0.5 rad/s (the 0.5 of the printed weights, eqs 49-52) at theta = 0 (the paper does not
     /// state its design elevation; 0 is the level gimbal, where the printed and derived input
     /// matrices agree).
-    pub fn paper_box() -> SchedulingBox {
+    pub(crate) fn paper_box() -> SchedulingBox {
         SchedulingBox::fixed_theta(PAPER_OMEGA0, PAPER_OMEGA0, 0.0)
     }
 

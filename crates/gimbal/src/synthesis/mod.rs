@@ -21,14 +21,14 @@ use crate::lpv::SchedulingBox;
 use spec::{FtbSpec, Mode, Scheduling, SynthesisOptions};
 
 /// The number of vertices of the polytope of a box (1, 2, 4 or 8).
-pub fn vertex_count(bounds: &SchedulingBox) -> usize {
+pub(crate) fn vertex_count(bounds: &SchedulingBox) -> usize {
     bounds.sides().iter().map(|&(lo, hi)| if hi > lo { 2 } else { 1 }).product()
 }
 
 /// Checks the combination of box, specification and options that the individual validations
 /// cannot: the paper's scheduling rule needs the paper's 4-vertex box with non-negative weights,
 /// and analysis gains must come one per vertex.
-pub fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOptions) -> Result<()> {
+pub(crate) fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOptions) -> Result<()> {
     spec.validate()?;
     options.validate()?;
     bounds.validate()?;

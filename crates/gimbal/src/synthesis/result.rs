@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The `format` tag of a design JSON.
-pub const FORMAT: &str = "gimbal-design";
+pub(crate) const FORMAT: &str = "gimbal-design";
 /// The version of the design JSON layout.
 pub const VERSION: u32 = 1;
 
@@ -26,12 +26,12 @@ pub const VERSION: u32 = 1;
 pub type Rows = Vec<Vec<f64>>;
 
 /// Row-major nested lists of a matrix.
-pub fn to_rows(m: &DMatrix<f64>) -> Rows {
+pub(crate) fn to_rows(m: &DMatrix<f64>) -> Rows {
     (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
 }
 
 /// The matrix of row-major nested lists, checked to be `rows x cols` and finite; `field` names it.
-pub fn from_rows(
+pub(crate) fn from_rows(
     field: &str,
     r: &Rows,
     rows: usize,

@@ -12,7 +12,7 @@ use gimbal_lmi::{Expr, LmiError, Problem, Solution, SolverSettings, Var};
 use nalgebra::DMatrix;
 
 /// Relative tightening of the gain bound inside the LMI (see [`solve`]).
-pub const GAIN_BOUND_TIGHTENING: f64 = 1e-6;
+pub(crate) const GAIN_BOUND_TIGHTENING: f64 = 1e-6;
 
 /// How c2 enters (41).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,7 +80,7 @@ pub struct LmiSolution {
 }
 
 /// The settings of the LMI layer for our options.
-pub fn layer_settings(s: &SolverOptions) -> SolverSettings {
+pub(crate) fn layer_settings(s: &SolverOptions) -> SolverSettings {
     SolverSettings {
         max_iter: s.max_iter,
         time_limit: s.time_limit_s.unwrap_or(f64::INFINITY),
@@ -366,7 +366,7 @@ fn extract(st: &LmiSetup, b: &Built, sol: &Solution) -> Result<LmiSolution> {
 }
 
 /// Which LMI mode a synthesis mode uses: `(c2, max_margin)`.
-pub fn lmi_mode(mode: Mode, c2: f64) -> (C2, bool) {
+pub(crate) fn lmi_mode(mode: Mode, c2: f64) -> (C2, bool) {
     match mode {
         Mode::Feasibility => (C2::Fixed(c2), false),
         Mode::MaxMargin => (C2::Fixed(c2), true),

@@ -14,22 +14,22 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// The paper's FTB setting (sec. 3): `c1 = 1`, `c2 = 165`, `T = 13` s, `d = 1`, `R = I`.
-pub const PAPER_C1: f64 = 1.0;
+pub(crate) const PAPER_C1: f64 = 1.0;
 /// See [`PAPER_C1`].
-pub const PAPER_C2: f64 = 165.0;
+pub(crate) const PAPER_C2: f64 = 165.0;
 /// See [`PAPER_C1`], s.
-pub const PAPER_T: f64 = 13.0;
+pub(crate) const PAPER_T: f64 = 13.0;
 /// See [`PAPER_C1`].
-pub const PAPER_D: f64 = 1.0;
+pub(crate) const PAPER_D: f64 = 1.0;
 /// Half-widths of the scheduling box implied by the weights of eqs 49-52, rad/s.
-pub const PAPER_OMEGA0: f64 = 0.5;
+pub(crate) const PAPER_OMEGA0: f64 = 0.5;
 /// Our choice of the elevation angle the paper leaves unstated (see `docs/synthesis.md`): the
 /// published `K1 != K3` needs `tan(theta) != 0`; 20 deg keeps every open-loop vertex damped.
-pub const PAPER_THETA_DEG: f64 = 20.0;
+pub(crate) const PAPER_THETA_DEG: f64 = 20.0;
 /// Our choice of the `alpha` the paper leaves unstated (see `docs/synthesis.md`): about a quarter of
 /// the cap `ln(c2^2/c1^2)/T = 0.7855`, which leaves a factor `e^{(cap - alpha) T} ~ 2000` of room in
 /// (41).
-pub const PAPER_ALPHA: f64 = 0.2;
+pub(crate) const PAPER_ALPHA: f64 = 0.2;
 
 /// The finite-time boundedness specification of eq 37 and the scalar alpha of eqs 41, 45:
 /// `x(0)' R x(0) <= c1^2  =>  x(t)' R x(t) < c2^2` for all `t in [0, T]` and every disturbance with
@@ -65,7 +65,7 @@ impl FtbSpec {
     }
 
     /// The same specification with another alpha.
-    pub fn with_alpha(&self, alpha: f64) -> Self {
+    pub(crate) fn with_alpha(&self, alpha: f64) -> Self {
         FtbSpec { alpha, ..self.clone() }
     }
 
@@ -102,7 +102,7 @@ pub fn alpha_cap(c1: f64, c2: f64, t: f64) -> f64 {
 }
 
 /// Checks that `r` is a finite, square, symmetric positive definite matrix; `field` names it.
-pub fn check_weight(field: &str, r: &DMatrix<f64>) -> Result<()> {
+pub(crate) fn check_weight(field: &str, r: &DMatrix<f64>) -> Result<()> {
     if r.nrows() != r.ncols() || r.nrows() == 0 {
         return Err(Error::input(
             None,
@@ -178,9 +178,9 @@ pub struct Stability {
 }
 
 /// The most grid points of an alpha line search (one LMI solve each).
-pub const MAX_ALPHA_GRID: usize = 1000;
+pub(crate) const MAX_ALPHA_GRID: usize = 1000;
 /// The most golden-section steps of an alpha line search.
-pub const MAX_ALPHA_REFINE: usize = 100;
+pub(crate) const MAX_ALPHA_REFINE: usize = 100;
 
 /// The alpha line search of `min-c2` and `analysis` modes: a grid on `[min, max]` followed by a
 /// golden-section refinement around the best grid point.
@@ -387,7 +387,7 @@ pub fn gain_to_dmatrix(k: &Matrix2x4<f64>) -> DMatrix<f64> {
 }
 
 /// Converts a fixed-size 4 x 4 weight to the dynamic form used by the synthesis.
-pub fn weight_to_dmatrix(r: &Matrix4<f64>) -> DMatrix<f64> {
+pub(crate) fn weight_to_dmatrix(r: &Matrix4<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(4, 4, |i, j| r[(i, j)])
 }
 

@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, Matrix4, Matrix4x2};
 use serde::{Deserialize, Serialize};
 
 /// Grid points per side of the scheduling box for [`closed_loop_spectra`].
-pub const GRID_POINTS_PER_SIDE: usize = 11;
+pub(crate) const GRID_POINTS_PER_SIDE: usize = 11;
 
 /// The closed-loop eigenvalues at one point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -69,7 +69,7 @@ fn to_k(k: &DMatrix<f64>) -> Result<nalgebra::Matrix2x4<f64>> {
 
 /// The closed-loop spectra at the vertices and on a grid of `GRID_POINTS_PER_SIDE` points per
 /// non-degenerate side of the box (the model's own `A(p)`, `B(theta)` at each grid point).
-pub fn closed_loop_spectra(
+pub(crate) fn closed_loop_spectra(
     model: &LpvModel,
     poly: &Polytope,
     gains: &[DMatrix<f64>],

@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
 /// Relative rounding allowance of a strict condition (see the module docs).
-pub const ROUNDING_REL: f64 = 1e-12;
+pub(crate) const ROUNDING_REL: f64 = 1e-12;
 
 /// One vertex of the plant: `x_dot = A x + B u + G w`, with `A` n x n, `B` n x m, `G` n x l.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,7 +30,7 @@ pub struct PlantVertex {
 
 impl PlantVertex {
     /// From a vertex of an LPV polytope.
-    pub fn from_vertex(v: &crate::lpv::Vertex) -> Self {
+    pub(crate) fn from_vertex(v: &crate::lpv::Vertex) -> Self {
         PlantVertex {
             a: DMatrix::from_fn(4, 4, |i, j| v.a[(i, j)]),
             b: DMatrix::from_fn(4, 2, |i, j| v.b[(i, j)]),
@@ -96,7 +96,7 @@ impl Verification {
 }
 
 /// `R^{-1/2}` of a symmetric positive definite R, by eigen-decomposition.
-pub fn inv_sqrt(r: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn inv_sqrt(r: &DMatrix<f64>) -> DMatrix<f64> {
     let e = SymmetricEigen::new((r + r.transpose()) * 0.5);
     let d = DMatrix::from_diagonal(&e.eigenvalues.map(|v| 1.0 / v.sqrt()));
     let m = &e.eigenvectors * d * e.eigenvectors.transpose();
@@ -104,7 +104,7 @@ pub fn inv_sqrt(r: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// `X = R^{-1/2} Q1 R^{-1/2}`.
-pub fn x_from_q1(q1: &DMatrix<f64>, r: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn x_from_q1(q1: &DMatrix<f64>, r: &DMatrix<f64>) -> DMatrix<f64> {
     let s = inv_sqrt(r);
     let x = &s * q1 * &s;
     (&x + x.transpose()) * 0.5
@@ -166,7 +166,7 @@ pub fn psi(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, beta: f64) -> (D
 /// The pairs (i, j) the relaxation needs: for [`Scheduling::Exact`] the diagonal (i, i) and the
 /// symmetric sums (i < j); for [`Scheduling::Paper`] every ordered pair. Returns
 /// `(i, j, symmetric_sum)`.
-pub fn relaxation_pairs(n: usize, scheduling: Scheduling) -> Vec<(usize, usize, bool)> {
+pub(crate) fn relaxation_pairs(n: usize, scheduling: Scheduling) -> Vec<(usize, usize, bool)> {
     let mut out = Vec::new();
     for i in 0..n {
         match scheduling {
@@ -187,7 +187,7 @@ pub fn relaxation_pairs(n: usize, scheduling: Scheduling) -> Vec<(usize, usize, 
 }
 
 /// The name of a relaxation condition, 1-based like the paper.
-pub fn pair_name(symbol: &str, i: usize, j: usize, sum: bool) -> String {
+pub(crate) fn pair_name(symbol: &str, i: usize, j: usize, sum: bool) -> String {
     if sum {
         format!("{symbol}_{}{} + {symbol}_{}{} < 0", i + 1, j + 1, j + 1, i + 1)
     } else {
@@ -196,12 +196,12 @@ pub fn pair_name(symbol: &str, i: usize, j: usize, sum: bool) -> String {
 }
 
 /// The group of a relaxation condition: `43` for a diagonal one, `42` otherwise.
-pub fn pair_group(i: usize, j: usize) -> &'static str {
+pub(crate) fn pair_group(i: usize, j: usize) -> &'static str {
     if i == j { "43" } else { "42" }
 }
 
 /// The matrix of (41).
-pub fn m41(spec: &FtbSpec, c2: f64, lambda1: f64, lambda2: f64) -> DMatrix<f64> {
+pub(crate) fn m41(spec: &FtbSpec, c2: f64, lambda1: f64, lambda2: f64) -> DMatrix<f64> {
     let e = (-spec.alpha * spec.t).exp();
     DMatrix::from_row_slice(
         3,

@@ -165,7 +165,7 @@ impl SampledDisturbance {
 
     /// The sample acting at step `k` (zero beyond the end).
     #[inline]
-    pub fn at_step(&self, k: usize) -> Vector2<f64> {
+    pub(crate) fn at_step(&self, k: usize) -> Vector2<f64> {
         match self.samples.get(k) {
             Some(w) => Vector2::new(w[0], w[1]),
             None => Vector2::zeros(),
@@ -173,7 +173,7 @@ impl SampledDisturbance {
     }
 
     /// Scales the signal so that its energy is `d^2` (left at zero if it is zero).
-    pub fn scale_to(&mut self, d: f64) {
+    pub(crate) fn scale_to(&mut self, d: f64) {
         let e = self.energy();
         if e > 0.0 {
             let s = d / e.sqrt();
@@ -216,7 +216,7 @@ pub struct GeneratorInput<'a> {
 }
 
 /// Draws one disturbance of the given kind, scaled to energy `d^2` on the grid.
-pub fn generate(kind: DisturbanceKind, input: &GeneratorInput, rng: &mut Rng) -> Result<SampledDisturbance> {
+pub(crate) fn generate(kind: DisturbanceKind, input: &GeneratorInput, rng: &mut Rng) -> Result<SampledDisturbance> {
     let (dt, n, s) = (input.dt, input.steps, input.settings);
     let t_end = dt * n as f64;
     let mut w = match kind {
@@ -300,7 +300,7 @@ pub struct Biquad {
 impl Biquad {
     /// A second-order Butterworth low-pass of cut-off `fc` (Hz) at sample step `dt` (s), by the
     /// bilinear transform with the cut-off prewarped (unit DC gain).
-    pub fn butterworth_lowpass(fc: f64, dt: f64) -> Self {
+    pub(crate) fn butterworth_lowpass(fc: f64, dt: f64) -> Self {
         let k = (std::f64::consts::PI * fc * dt).tan();
         let q = std::f64::consts::FRAC_1_SQRT_2;
         let norm = 1.0 / (1.0 + k / q + k * k);
@@ -326,7 +326,7 @@ impl Biquad {
 }
 
 /// `(e^{A dt}, int_0^dt e^{A s} ds G)`: the exact zero-order-hold discretisation.
-pub fn zoh(a: &Matrix4<f64>, g: &Matrix4x2<f64>, dt: f64) -> (Matrix4<f64>, Matrix4x2<f64>) {
+pub(crate) fn zoh(a: &Matrix4<f64>, g: &Matrix4x2<f64>, dt: f64) -> (Matrix4<f64>, Matrix4x2<f64>) {
     let mut m = SMatrix::<f64, 6, 6>::zeros();
     m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * dt));
     m.fixed_view_mut::<4, 2>(0, 4).copy_from(&(g * dt));
@@ -406,7 +406,7 @@ pub fn worst_case(
 }
 
 /// `(R^{1/2}, R^{-1/2})` of a symmetric positive definite R.
-pub fn sqrt_and_inv_sqrt(r: &Matrix4<f64>) -> (Matrix4<f64>, Matrix4<f64>) {
+pub(crate) fn sqrt_and_inv_sqrt(r: &Matrix4<f64>) -> (Matrix4<f64>, Matrix4<f64>) {
     let e = SymmetricEigen::new((r + r.transpose()) * 0.5);
     let q = e.eigenvectors;
     let d = e.eigenvalues.map(|l| l.max(0.0).sqrt());
@@ -427,7 +427,7 @@ pub enum InitialSet {
 
 /// An initial state `x0` with `x0' R x0 = c1^2` (surface) or `<= c1^2` (ball), uniform in
 /// direction in the R metric: `x0 = rho c1 R^{-1/2} u`, `u` uniform on the unit sphere.
-pub fn initial_state(r_inv_half: &Matrix4<f64>, c1: f64, set: InitialSet, rng: &mut Rng) -> Vector4<f64> {
+pub(crate) fn initial_state(r_inv_half: &Matrix4<f64>, c1: f64, set: InitialSet, rng: &mut Rng) -> Vector4<f64> {
     let u = rng.unit_vector(4);
     let rho = match set {
         InitialSet::Surface => 1.0,

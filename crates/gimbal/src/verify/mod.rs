@@ -25,7 +25,7 @@ pub(crate) mod test_support {
 
     /// The paper's published gains (eq 48) on the paper's box at theta = 20 deg, with a placeholder
     /// certificate (X = I, Q2 = I): for the simulation tests only.
-    pub fn paper_gain_target(t: f64) -> FtbDesign {
+    pub(crate) fn paper_gain_target(t: f64) -> FtbDesign {
         let model = LpvModel::new(GimbalParams::paper(), LpvForm::Paper);
         let polytope = model.polytope(&SchedulingBox::fixed_theta(0.5, 0.5, 20f64.to_radians())).unwrap();
         FtbDesign {

@@ -132,7 +132,7 @@ impl RunResult {
 }
 
 /// Rates beyond this (rad/s) end a run as diverged.
-pub const DIVERGENCE_RATE: f64 = 1.0e4;
+pub(crate) const DIVERGENCE_RATE: f64 = 1.0e4;
 
 /// Everything computed once for all runs.
 #[derive(Debug, Clone)]

@@ -7,13 +7,13 @@ use crate::shard::{Manifest, Table, fmt_f64, parse_f64};
 use std::path::Path;
 
 /// The histogram's file name.
-pub const HISTOGRAM_SVG: &str = "ratio-histogram.svg";
+pub(crate) const HISTOGRAM_SVG: &str = "ratio-histogram.svg";
 /// The report's file name.
-pub const REPORT_HTML: &str = "report.html";
+pub(crate) const REPORT_HTML: &str = "report.html";
 
 /// Writes `ratio-histogram.svg` (the distribution of `log10(max_t x'Rx / c2^2)` over the runs, the
 /// bound at 0) and `report.html`.
-pub fn write_verify_plots(dir: &Path, manifest: &Manifest, s: &Summary, runs: &Table) -> Result<()> {
+pub(crate) fn write_verify_plots(dir: &Path, manifest: &Manifest, s: &Summary, runs: &Table) -> Result<()> {
     let c = runs.column("ratio").ok_or_else(|| Error::Numerical("runs.csv has no `ratio` column".into()))?;
     let logs: Vec<f64> = runs
         .records()

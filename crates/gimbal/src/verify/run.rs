@@ -24,11 +24,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The grid table's file name.
-pub const GRID_CSV: &str = "grid.csv";
+pub(crate) const GRID_CSV: &str = "grid.csv";
 /// The run table's file name.
-pub const RUNS_CSV: &str = "runs.csv";
+pub(crate) const RUNS_CSV: &str = "runs.csv";
 /// The summary's file name.
-pub const SUMMARY_JSON: &str = "summary.json";
+pub(crate) const SUMMARY_JSON: &str = "summary.json";
 /// The kind written in manifests.
 pub const KIND: &str = "verify";
 
@@ -42,7 +42,7 @@ pub struct VerifySettings {
 }
 
 /// The header of `grid.csv`.
-pub const GRID_HEADER: &str = "index,omega_ax,omega_ay,theta_deg,lmi_margin,max_real,lmi_holds,hurwitz";
+pub(crate) const GRID_HEADER: &str = "index,omega_ax,omega_ay,theta_deg,lmi_margin,max_real,lmi_holds,hurwitz";
 /// The header of `runs.csv`.
 pub const RUNS_HEADER: &str = "index,run_seed,kind,plant,theta0_deg,x0_rx,energy_injected,energy_total,peak_w,max_xrx,\
 ratio,t_at_max,theta_excursion_deg,covered,diverged,violation,description";
@@ -52,7 +52,7 @@ fn b(v: bool) -> &'static str {
 }
 
 /// The CSV row of a grid point.
-pub fn grid_row(g: usize, r: &GridResult) -> String {
+pub(crate) fn grid_row(g: usize, r: &GridResult) -> String {
     format!(
         "{g},{},{},{},{},{},{},{}",
         fmt_f64(r.point.omega_ax),
@@ -99,7 +99,7 @@ fn mat_text(out: &mut String, name: &str, m: impl Iterator<Item = f64>) {
 
 /// The canonical text of a verification's configuration (hashed into the manifest): every number
 /// of the target and the settings with [`fmt_f64`].
-pub fn canonical(t: &FtbDesign, s: &VerifySettings) -> Result<String> {
+pub(crate) fn canonical(t: &FtbDesign, s: &VerifySettings) -> Result<String> {
     let cert = t.lyapunov()?;
     let mut c = String::new();
     let _ = writeln!(c, "form={:?} blend={:?}", t.model.form, t.scheduling);

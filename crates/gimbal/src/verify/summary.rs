@@ -113,7 +113,7 @@ fn num(fields: &[&str], k: usize) -> f64 {
 }
 
 /// The summary of the tables (see [`Summary`]).
-pub fn summarize(manifest: &Manifest, grid: &Table, runs: &Table) -> Result<Summary> {
+pub(crate) fn summarize(manifest: &Manifest, grid: &Table, runs: &Table) -> Result<Summary> {
     let setting =
         |k: &str| manifest.settings.get(k).and_then(|s| crate::shard::parse_f64(s)).unwrap_or(f64::NAN);
     let c2 = setting("c2");
