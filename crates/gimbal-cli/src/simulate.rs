@@ -25,6 +25,15 @@ use std::time::Instant;
 /// The CSV has a header and the columns t, psi, theta, psi_dot, theta_dot, w_ex, w_ey, w_ez, w_ax,
 /// w_ay, w_az in s, rad and rad/s: joint angles and rates, then the inner gimbal's (line of sight)
 /// and outer gimbal's inertial angular velocities in their own frames.
+/// `--weights`: the scheduling rule of the FTB controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// The polytope's exact convex weights.
+    Exact,
+    /// The paper's eqs 49-52 as printed.
+    Paper,
+}
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Scenario file (TOML), or a built-in closed-loop experiment: paper-pitch, paper-yaw
@@ -44,8 +53,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE.json")]
     design: Option<PathBuf>,
     /// Scheduling weights of the FTB controller: exact convex weights, or the paper's eqs 49-52
-    #[arg(long, value_name = "RULE", value_parser = ["exact", "paper"])]
-    weights: Option<String>,
+    #[arg(long, value_name = "RULE", value_enum)]
+    weights: Option<WeightsArg>,
     /// Run the controller sampled at this rate with zero-order hold (default: continuous time)
     #[arg(long, value_name = "HZ")]
     sample_rate_hz: Option<f64>,
@@ -117,10 +126,10 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
     let flags = ControllerFlags {
         kind: args.controller.as_deref().map(ControllerKind::parse).transpose()?,
         design: args.design.clone(),
-        weights: args
-            .weights
-            .as_deref()
-            .map(|w| if w == "paper" { Scheduling::Paper } else { Scheduling::Exact }),
+        weights: args.weights.map(|w| match w {
+            WeightsArg::Exact => Scheduling::Exact,
+            WeightsArg::Paper => Scheduling::Paper,
+        }),
     };
     let (controller, design) = build_controller(&flags, &request)?;
     // The run is judged against the FTB settings of the design it runs (c1, c2, R, d).
