@@ -6,7 +6,7 @@ use gimbal::control::{Controller, Pi, ScheduledStateFeedback, Scheduling};
 use gimbal::error::{Error, Result};
 use gimbal::metrics::Metrics;
 use gimbal::sim::{Experiment, run_experiment};
-use gimbal::synthesis::{Design, FtbDesign};
+use gimbal::synthesis::FtbDesign;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -3,10 +3,10 @@
 use crate::closed_loop::{self, ControllerFlags, build_controller};
 use crate::output;
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
-use gimbal::config::scenario::{experiment_from, is_closed_loop};
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
+use gimbal::config::scenario::{experiment_from, is_closed_loop};
 use gimbal::control::{Sampling, Scheduling};
 use gimbal::error::Result;
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};

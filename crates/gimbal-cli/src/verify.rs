@@ -2,7 +2,6 @@
 
 use gimbal::error::{Error, Result};
 use gimbal::shard::{Shard, fmt_f64};
-use gimbal::synthesis::result::Design;
 use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::GridSettings;
 use gimbal::verify::{

@@ -3,8 +3,8 @@
 //! only, so every module can use it.
 
 use crate::error::{Error, Result};
-use std::path::Path;
 use nalgebra::DMatrix;
+use std::path::Path;
 
 /// The value must be a finite number.
 pub fn finite(file: Option<&Path>, field: &str, v: f64) -> Result<f64> {
@@ -28,7 +28,7 @@ pub(crate) fn non_negative(file: Option<&Path>, field: &str, v: f64) -> Result<f
 }
 
 /// Every entry must be finite; the error names the entry, `field[i]`.
-pub(crate) fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
+pub fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<()> {
     for (i, &x) in v.iter().enumerate() {
         finite(file, &format!("{field}[{i}]"), x)?;
     }
@@ -36,7 +36,7 @@ pub(crate) fn finite_vec(file: Option<&Path>, field: &str, v: &[f64]) -> Result<
 }
 
 /// The value must be finite and in the closed range `[lo, hi]`.
-pub(crate) fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
+pub fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f64) -> Result<f64> {
     finite(file, field, v)?;
     if (lo..=hi).contains(&v) {
         Ok(v)
@@ -46,7 +46,7 @@ pub(crate) fn in_range(file: Option<&Path>, field: &str, v: f64, lo: f64, hi: f6
 }
 
 /// The list must have at most `max` entries.
-pub(crate) fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> Result<()> {
+pub fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usize) -> Result<()> {
     if v.len() <= max {
         Ok(())
     } else {
@@ -56,14 +56,10 @@ pub(crate) fn at_most_len<T>(file: Option<&Path>, field: &str, v: &[T], max: usi
 
 /// The matrix must be square, finite, symmetric (to a relative 1e-9) and positive definite;
 /// the error names the offending entry or the smallest eigenvalue.
-pub(crate) fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix<f64>) -> Result<()> {
+pub fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix<f64>) -> Result<()> {
     let (r, c) = m.shape();
     if r != c || r == 0 {
-        return Err(Error::input(
-            file,
-            field,
-            format!("must be a non-empty square matrix, got {r} x {c}"),
-        ));
+        return Err(Error::input(file, field, format!("must be a non-empty square matrix, got {r} x {c}")));
     }
     for i in 0..r {
         for j in 0..c {

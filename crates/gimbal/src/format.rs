@@ -45,7 +45,7 @@ pub fn fixed(x: f64, decimals: usize) -> String {
 }
 
 /// A percentage with one decimal: `0.7531` gives `75.3 %`.
-pub(crate) fn percent(fraction: f64) -> String {
+pub fn percent(fraction: f64) -> String {
     if let Some(s) = non_finite(fraction) {
         return s;
     }

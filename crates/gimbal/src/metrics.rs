@@ -31,7 +31,7 @@ impl ErrorStats {
 
     /// The statistics of samples `e[i]` at times `t[i]` (trapezoid rule). Panics if the lengths
     /// differ.
-    pub(crate) fn from_samples(t: &[f64], e: &[f64]) -> ErrorStats {
+    pub fn from_samples(t: &[f64], e: &[f64]) -> ErrorStats {
         assert_eq!(t.len(), e.len(), "one error sample per time");
         let mut acc = ErrorAccumulator::default();
         for (&ti, &ei) in t.iter().zip(e) {

@@ -346,7 +346,7 @@ pub const MIN_COS_THETA: f64 = 1.0e-3;
 /// Checks that theta is finite and away from +-90 deg; returns `(sin theta, cos theta)`.
 ///
 /// `field` names the value in the error (e.g. `theta`, `theta.max`).
-pub(crate) fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
+pub fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
     if !theta.is_finite() {
         return Err(Error::input(None, field, format!("theta must be a finite angle in rad, got {theta}")));
     }
@@ -415,7 +415,6 @@ pub(crate) fn angle_deg_below_90(file: Option<&Path>, field: &str, deg: f64) -> 
         ))
     }
 }
-
 
 #[cfg(test)]
 mod tests {

@@ -122,7 +122,7 @@ impl Shard {
     }
 
     /// How many of `0..total` this shard owns.
-    pub(crate) fn len_of(&self, total: usize) -> usize {
+    pub fn len_of(&self, total: usize) -> usize {
         if total < self.index { 0 } else { (total - self.index) / self.count + 1 }
     }
 

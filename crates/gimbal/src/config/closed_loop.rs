@@ -35,8 +35,6 @@ use crate::control::{
     CommandProfile, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile, Sampling, Scheduling,
 };
 use crate::error::{Error, Result};
-use crate::sim::Experiment;
-use crate::synthesis::FtbDesign;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -243,7 +241,7 @@ impl SensorsFile {
 }
 
 impl ControllerFile {
-    fn validate(&self, file: Option<&Path>) -> Result<(Sampling, ControllerRequest)> {
+    pub(crate) fn validate(&self, file: Option<&Path>) -> Result<(Sampling, ControllerRequest)> {
         let sampling = match self.sample_rate_hz {
             None => Sampling::Continuous,
             Some(r) => Sampling::Sampled { rate_hz: check::positive(file, "controller.sample_rate_hz", r)? },
@@ -266,6 +264,7 @@ mod tests {
     use super::*;
     use crate::config::scenario::experiment_from;
     use crate::control::Channel;
+    use crate::sim::Experiment;
 
     const FILE: &str = r#"
         duration = 13.0

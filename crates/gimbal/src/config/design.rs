@@ -43,16 +43,15 @@
 use super::{check, in_file, read_toml};
 use crate::config::gimbal::load_gimbal;
 use crate::error::{Error, Result};
-use crate::lpv::{LpvForm, LpvModel, SchedulingBox, ThetaRange};
-use crate::model::GimbalParams;
+use crate::lpv::{LpvForm, SchedulingBox, ThetaRange};
 use crate::synthesis::Design;
 use crate::synthesis::spec::{
-    AlphaSearch, FtbSpec, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T,
-    PAPER_THETA_DEG, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
+    AlphaSearch, FtbSpec, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T, Scheduling,
+    SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
 };
 use nalgebra::DMatrix;
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The `[stability]` table.
 #[derive(Debug, Clone, Deserialize)]

@@ -351,7 +351,7 @@ pub fn is_closed_loop(f: &ScenarioFile) -> bool {
 /// The run is measured against the paper's design ([`FtbDesign::paper_eq48`]); `gimbal simulate`
 /// replaces it by the design the controller comes from. Returns the experiment and what
 /// the file asks of the controller.
-pub(crate) fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
+pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
     let f: ScenarioFile = super::read_toml(path)?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     experiment_from(&f, Some(path), &stem)
@@ -367,7 +367,8 @@ pub fn experiment_from(
     let command = f.command.clone().unwrap_or_default().validate(file)?;
     let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
     let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
-    let exp = Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
+    let exp =
+        Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
     exp.check().map_err(|e| in_file(e, file))?;
     Ok((exp, request))
 }

@@ -682,7 +682,7 @@ impl Sweep {
 
     /// The design file text of point `g` (TOML), e.g. to save next to the results or to feed
     /// `gimbal design`.
-    pub(crate) fn design_text(&self, g: usize) -> String {
+    pub fn design_text(&self, g: usize) -> String {
         toml::to_string(&self.design_table(g)).unwrap_or_default()
     }
 }

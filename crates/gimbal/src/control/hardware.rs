@@ -9,9 +9,9 @@
 //! (the integration step, or the controller's sample period in sampled-data runs). The noise is
 //! deterministic: a seeded generator, one stream per channel.
 
-use crate::rng::SplitMix64;
 use crate::error::{Error, Result};
 use crate::model::Torques;
+use crate::rng::SplitMix64;
 use serde::{Deserialize, Serialize};
 
 /// One rate gyro axis.

@@ -28,10 +28,10 @@ mod hardware;
 mod pi;
 mod state_feedback;
 
+pub use crate::lpv::Scheduling;
 pub use command::{Channel, CommandProfile, RateProfile};
 pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
-pub use crate::lpv::Scheduling;
 pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 
 use crate::model::Torques;

@@ -6,9 +6,9 @@
 //! boxes. All text is HTML-escaped; only the SVG of figures rendered by [`super::plot`] is
 //! inserted as markup.
 
-use crate::format::sig;
 use super::plot::{Figure, Svg};
 use crate::error::Result;
+use crate::format::sig;
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -26,7 +26,7 @@ pub struct Rgb(pub u8, pub u8, pub u8);
 
 impl Rgb {
     /// The colour as CSS hex, e.g. `#0072b2`.
-    pub(crate) fn hex(self) -> String {
+    pub fn hex(self) -> String {
         format!("#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
     }
 }
@@ -972,14 +972,18 @@ fn draw_legend_strip(
                     let pieces: &[(i32, i32)] = match dash {
                         Dash::Solid => &[(0, 26)],
                         Dash::Dashed => &[(0, 10), (16, 26)],
-                        Dash::Dotted | Dash::Markers | Dash::OpenMarkers => &[(0, 3), (7, 10), (14, 17), (21, 24)],
+                        Dash::Dotted | Dash::Markers | Dash::OpenMarkers => {
+                            &[(0, 3), (7, 10), (14, 17), (21, 24)]
+                        }
                     };
                     for &(a, b) in pieces {
                         strip.draw(&PathElement::new(vec![(x + a, y), (x + b, y)], *style)).map_err(err)?;
                     }
                 }
                 Glyph::Marker(style) => {
-                    strip.draw(&Circle::new((x + LEGEND_SAMPLE / 2, y), MARKER_RADIUS, *style)).map_err(err)?;
+                    strip
+                        .draw(&Circle::new((x + LEGEND_SAMPLE / 2, y), MARKER_RADIUS, *style))
+                        .map_err(err)?;
                 }
                 Glyph::Box(style) => {
                     strip

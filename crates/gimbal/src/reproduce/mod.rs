@@ -27,8 +27,8 @@ use crate::sim::{ClosedLoopRun, Experiment, paper_experiment, run_experiment};
 use crate::synthesis::FtbDesign;
 use design::DesignView;
 use paper_results::{Ctl, Exp, Role};
-use std::path::{Path, PathBuf};
 use rayon::prelude::*;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tables::Errors;
 
@@ -263,7 +263,7 @@ impl Reproduction {
     }
 
     /// The output files [`Reproduction::write`] writes into `dir`, in writing order.
-    pub(crate) fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
+    pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = self.runs.iter().map(|r| dir.join(r.csv_name())).collect();
         v.extend(["design.json", "summary.json", "report.html"].map(|f| dir.join(f)));
         v

@@ -160,7 +160,7 @@ pub fn published(exp: Exp, role: Role, ctl: Ctl) -> Option<Published> {
 }
 
 /// Length of the paper's evaluation window, s.
-pub(crate) const T_EVAL: f64 = 13.0;
+pub const T_EVAL: f64 = 13.0;
 
 #[cfg(test)]
 mod tests {

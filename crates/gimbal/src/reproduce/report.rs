@@ -12,11 +12,10 @@ use super::figures::{self, Traces};
 use super::paper_results::{Ctl, Exp, Role, published};
 use super::tables;
 use super::{Reproduction, Run, Variant};
-use crate::control::Channel;
 use crate::error::Result;
 use crate::report::html::{Cell, Mark, NoteKind, Report, Table, Text};
 use crate::report::{sig, sig_trim};
-use crate::sim::{Experiment, Signal};
+use crate::sim::Signal;
 
 fn traces(r: &Run) -> Traces<'_> {
     let tr = &r.run.trajectory;

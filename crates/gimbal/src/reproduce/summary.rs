@@ -19,8 +19,8 @@
 //! timing:      { design_s, simulation_s, simulation_sequential_s, threads, report_s }
 //! ```
 
-use super::paper_results::{Ctl, Exp, Role, published};
 use super::design::DesignView;
+use super::paper_results::{Ctl, Exp, Role, published};
 use super::{Reproduction, Run, Variant};
 use serde_json::{Map, Value, json};
 

@@ -43,11 +43,9 @@ use crate::control::{
 };
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
-use crate::synthesis::FtbDesign;
 use crate::metrics::{DisturbanceEnergy, EnergyAccumulator, ErrorAccumulator, FtbMetrics, Metrics};
-use crate::model::{
-    BaseSample, GimbalParams, JointState, PSI, PSI_DOT, THETA, THETA_DOT, Torques, frame_rates,
-};
+use crate::model::{BaseSample, JointState, PSI, PSI_DOT, THETA, THETA_DOT, Torques, frame_rates};
+use crate::synthesis::FtbDesign;
 use nalgebra::{Matrix4, SVector, Vector4};
 use std::io::Write;
 use std::path::Path;

@@ -13,11 +13,11 @@
 //! against the paper's design ([`FtbDesign::paper_eq48`]).
 
 use super::closed_loop::Experiment;
-use crate::synthesis::FtbDesign;
 use super::{BaseMotion, Scenario, Signal, Sine, Timing, TorqueProfile};
-use crate::control::{Channel, CommandProfile, Hardware, RateProfile, Sampling, ScheduledStateFeedback};
+use crate::control::{Channel, CommandProfile, Hardware, RateProfile, Sampling};
 use crate::error::{Error, Result};
 use crate::model::{Effects, Gimbal, GimbalParams, JointState};
+use crate::synthesis::FtbDesign;
 
 /// The names of the built-in experiments.
 pub const BUILTIN_EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];

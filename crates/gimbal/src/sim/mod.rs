@@ -24,9 +24,7 @@ mod plant;
 mod signal;
 mod trajectory;
 
-pub use closed_loop::{
-    CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, Experiment, run_experiment,
-};
+pub use closed_loop::{CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, Experiment, run_experiment};
 pub use experiments::{BUILTIN_EXPERIMENTS, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};
 use signal::GridSignal;
@@ -273,11 +271,7 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
         let coulomb = if e.coulomb { joint.coulomb } else { 0.0 };
         match e.coulomb_model {
             CoulombModel::Tanh { velocity_scale } => {
-                crate::check::positive(
-                    None,
-                    "friction.coulomb_model.velocity_scale",
-                    velocity_scale,
-                )?;
+                crate::check::positive(None, "friction.coulomb_model.velocity_scale", velocity_scale)?;
                 let lambda = (viscous + coulomb / velocity_scale) / inertia;
                 if lambda * dt > MAX_STIFFNESS_DT {
                     let dt_max = MAX_STIFFNESS_DT / lambda;

@@ -43,7 +43,7 @@ pub fn rk4_step(
 
 /// True if the state is finite and both joint rates are within [`RATE_LIMIT`].
 #[inline]
-pub(crate) fn state_in_range(x: &JointState) -> bool {
+pub fn state_in_range(x: &JointState) -> bool {
     // Written so that NaN fails every comparison.
     x[PSI].is_finite()
         && x[THETA].is_finite()
@@ -52,7 +52,7 @@ pub(crate) fn state_in_range(x: &JointState) -> bool {
 }
 
 /// A state for a message: `psi = .. rad, theta = .. rad, psi_dot = .. rad/s, theta_dot = .. rad/s`.
-pub(crate) fn describe_state(x: &JointState) -> String {
+pub fn describe_state(x: &JointState) -> String {
     format!(
         "psi = {:.6e} rad, theta = {:.6e} rad, psi_dot = {:.6e} rad/s, theta_dot = {:.6e} rad/s",
         x[PSI], x[THETA], x[PSI_DOT], x[THETA_DOT]

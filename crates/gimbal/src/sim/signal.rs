@@ -72,7 +72,7 @@ impl Signal {
     }
 
     /// The highest frequency present, Hz (0 for a constant signal).
-    pub(crate) fn max_frequency_hz(&self) -> f64 {
+    pub fn max_frequency_hz(&self) -> f64 {
         self.sines.iter().map(|s| s.frequency_hz).fold(0.0, f64::max)
     }
 }

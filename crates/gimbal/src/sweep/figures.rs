@@ -62,7 +62,11 @@ pub(crate) fn command_input(b: &Matrix4x2<f64>, k: &Matrix2x4<f64>) -> Matrix4x2
 
 /// `C (s I - A)^{-1} M` at `s = j omega`, a 2 x 2 complex matrix (C picks rows 1 and 3); `None` if
 /// the matrix is singular there.
-pub(crate) fn rate_response(a: &Matrix4<f64>, m: &Matrix4x2<f64>, omega: f64) -> Option<Matrix2<Complex<f64>>> {
+pub(crate) fn rate_response(
+    a: &Matrix4<f64>,
+    m: &Matrix4x2<f64>,
+    omega: f64,
+) -> Option<Matrix2<Complex<f64>>> {
     let mut lhs: Matrix4<Complex<f64>> = a.map(|v| Complex::new(-v, 0.0));
     for i in 0..4 {
         lhs[(i, i)] += Complex::new(0.0, omega);

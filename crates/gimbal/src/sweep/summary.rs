@@ -13,7 +13,7 @@
 use crate::error::{Error, Result};
 use crate::report::plot::Dash;
 use crate::report::{Figure, Legend, PALETTE, Panel, Series};
-use crate::shard::{Manifest, Table, fmt_f64, parse_f64};
+use crate::shard::{Manifest, Table, parse_f64};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -80,7 +80,7 @@ pub struct SweepSummary {
 pub const KIND_SWEEP: &str = "sweep";
 
 /// The summary's file name.
-pub(crate) const SUMMARY_JSON: &str = "summary.json";
+pub const SUMMARY_JSON: &str = "summary.json";
 
 struct Row {
     c2: f64,
@@ -329,7 +329,8 @@ pub(crate) fn feasibility_map(pts: &[(f64, f64, bool)], y_label: &str) -> Result
     let fig = Figure::new("Feasible region in (alpha, c2)", "alpha (1/s)", y_label)
         .series(Series::new("feasible", fx, fy).color(PALETTE[2]).dash(Dash::Markers))
         .series(Series::new("infeasible", ix, iy).color(PALETTE[1]).dash(Dash::OpenMarkers));
-    let svg = fig.to_svg().map_err(|e| Error::Numerical(format!("plot feasibility-alpha-c2.svg: {}", e.0)))?;
+    let svg =
+        fig.to_svg().map_err(|e| Error::Numerical(format!("plot feasibility-alpha-c2.svg: {}", e.0)))?;
     Ok(svg.markup)
 }
 

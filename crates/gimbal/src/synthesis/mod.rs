@@ -79,17 +79,17 @@ pub(crate) fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &Synt
 
 pub use ftb::{FtbDesign, LyapunovCertificate};
 pub use result::Design;
-pub use text::design_report;
 pub use solve::LmiSolution;
+pub use text::design_report;
 pub use verify::{PlantVertex, Verification};
 
-pub use spec::DesignSetup;
 use crate::lpv::Polytope;
 use nalgebra::DMatrix;
 use result::{
     AlphaPoint, CertificateJson, DesignSettings, PaperComparison, SolverReport, VertexJson, to_rows,
 };
 use solve::{C2, LmiSetup, lmi_mode};
+pub use spec::DesignSetup;
 use std::time::Instant;
 use verify::{CertificateValues, CheckInput};
 

@@ -387,7 +387,7 @@ pub fn gain_to_dmatrix(k: &Matrix2x4<f64>) -> DMatrix<f64> {
 }
 
 /// Converts a fixed-size 4 x 4 weight to the dynamic form used by the synthesis.
-pub(crate) fn weight_to_dmatrix(r: &Matrix4<f64>) -> DMatrix<f64> {
+pub fn weight_to_dmatrix(r: &Matrix4<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(4, 4, |i, j| r[(i, j)])
 }
 

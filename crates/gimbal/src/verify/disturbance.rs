@@ -23,8 +23,8 @@
 //! so `x0' R x0 = c1^2` exactly (or, for [`InitialSet::Ball`], scaled by `U^{1/n}` to be uniform
 //! in the ellipsoid).
 
-use crate::rng::Rng;
 use crate::error::{Error, Result};
+use crate::rng::Rng;
 use nalgebra::{Matrix4, Matrix4x2, SMatrix, SymmetricEigen, Vector2, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -216,7 +216,11 @@ pub struct GeneratorInput<'a> {
 }
 
 /// Draws one disturbance of the given kind, scaled to energy `d^2` on the grid.
-pub(crate) fn generate(kind: DisturbanceKind, input: &GeneratorInput, rng: &mut Rng) -> Result<SampledDisturbance> {
+pub(crate) fn generate(
+    kind: DisturbanceKind,
+    input: &GeneratorInput,
+    rng: &mut Rng,
+) -> Result<SampledDisturbance> {
     let (dt, n, s) = (input.dt, input.steps, input.settings);
     let t_end = dt * n as f64;
     let mut w = match kind {
@@ -427,7 +431,12 @@ pub enum InitialSet {
 
 /// An initial state `x0` with `x0' R x0 = c1^2` (surface) or `<= c1^2` (ball), uniform in
 /// direction in the R metric: `x0 = rho c1 R^{-1/2} u`, `u` uniform on the unit sphere.
-pub(crate) fn initial_state(r_inv_half: &Matrix4<f64>, c1: f64, set: InitialSet, rng: &mut Rng) -> Vector4<f64> {
+pub(crate) fn initial_state(
+    r_inv_half: &Matrix4<f64>,
+    c1: f64,
+    set: InitialSet,
+    rng: &mut Rng,
+) -> Vector4<f64> {
     let u = rng.unit_vector(4);
     let rho = match set {
         InitialSet::Surface => 1.0,

@@ -19,9 +19,9 @@
 //! time-varying p in the box (X is constant). The grid is a sample: the report gives its worst
 //! point, not a proof between grid points.
 
-use crate::synthesis::FtbDesign;
 use crate::error::Result;
 use crate::lpv::SchedulingPoint;
+use crate::synthesis::FtbDesign;
 use nalgebra::{SMatrix, SymmetricEigen};
 
 /// The grid density.

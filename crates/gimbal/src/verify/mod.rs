@@ -10,9 +10,9 @@ pub mod plots;
 pub mod run;
 pub mod summary;
 
+pub use crate::rng::Rng;
 pub use disturbance::{DisturbanceKind, DisturbanceSettings, InitialSet, LinearLoop, SampledDisturbance};
 pub use monte_carlo::{McSettings, PlantSet, Prepared, RunResult};
-pub use crate::rng::Rng;
 pub use run::{VerifyOutput, VerifySettings, run_verify};
 pub use summary::Summary;
 

@@ -27,11 +27,11 @@ use super::disturbance::{
     DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop, generate, initial_state,
     sqrt_and_inv_sqrt,
 };
-use crate::rng::{Rng, run_seed};
-use crate::synthesis::FtbDesign;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
 use crate::model::{BaseSample, Effects, Gimbal, JointState, Torques, rk4_step};
+use crate::rng::{Rng, run_seed};
+use crate::synthesis::FtbDesign;
 use nalgebra::{Matrix2x4, Matrix4, SVector, Vector2, Vector4};
 use serde::{Deserialize, Serialize};
 

@@ -15,10 +15,9 @@
 use super::grid::{GridResult, GridSettings, check_point, fixed_conditions, grid_points};
 use super::monte_carlo::{McSettings, Prepared, RunResult};
 use super::summary::{Summary, summarize};
-use crate::synthesis::FtbDesign;
 use crate::error::{Error, Result};
 use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, fmt_f64, par_map_indexed};
-use serde::Serialize;
+use crate::synthesis::FtbDesign;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -42,7 +41,8 @@ pub struct VerifySettings {
 }
 
 /// The header of `grid.csv`.
-pub(crate) const GRID_HEADER: &str = "index,omega_ax,omega_ay,theta_deg,lmi_margin,max_real,lmi_holds,hurwitz";
+pub(crate) const GRID_HEADER: &str =
+    "index,omega_ax,omega_ay,theta_deg,lmi_margin,max_real,lmi_holds,hurwitz";
 /// The header of `runs.csv`.
 pub const RUNS_HEADER: &str = "index,run_seed,kind,plant,theta0_deg,x0_rx,energy_injected,energy_total,peak_w,max_xrx,\
 ratio,t_at_max,theta_excursion_deg,covered,diverged,violation,description";
@@ -203,10 +203,7 @@ fn manifest_settings(t: &FtbDesign, s: &VerifySettings) -> Result<BTreeMap<Strin
         m.insert(format!("fixed{k}"), format!("{name}|{}", fmt_f64(*margin)));
     }
     m.insert("form".into(), format!("{:?}", t.model.form).to_lowercase());
-    m.insert(
-        "blend".into(),
-        t.scheduling.name().into(),
-    );
+    m.insert("blend".into(), t.scheduling.name().into());
     m.insert("vertices".into(), t.polytope.len().to_string());
     m.insert("runs".into(), s.mc.runs.to_string());
     m.insert("seed".into(), s.mc.seed.to_string());
@@ -229,4 +226,3 @@ pub fn finish(dir: &Path, manifest: &Manifest, grid: &Table, runs: &Table) -> Re
     super::plots::write_verify_plots(dir, manifest, &summary, runs)?;
     Ok(summary)
 }
-

@@ -2,7 +2,7 @@
 //! the verdict, the fixed conditions, the grid's failures and the distribution of the runs.
 
 use crate::error::{Error, Result};
-use crate::shard::{Manifest, Table};
+use crate::shard::{Manifest, Table, fmt_f64};
 use serde::Serialize;
 
 /// Distribution figures of a sample.

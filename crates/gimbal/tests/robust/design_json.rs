@@ -3,7 +3,6 @@
 //! panic. The corpus is `crates/gimbal-cli/tests/bad-inputs/design-json/`.
 
 use gimbal::error::exit;
-use gimbal::synthesis::Design;
 use std::path::{Path, PathBuf};
 
 fn corpus(name: &str) -> PathBuf {

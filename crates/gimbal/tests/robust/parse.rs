@@ -39,7 +39,7 @@ fn gimbal_outcome(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-const SCENARIO: &str = include_str!("../../../examples/open-loop.toml");
+const SCENARIO: &str = include_str!("../../../../examples/open-loop.toml");
 
 /// Parses and validates a scenario file (a relative gimbal path is taken from the working
 /// directory); a valid one has a sane time grid and finite inputs.
@@ -61,7 +61,7 @@ fn scenario_outcome(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-const CLOSED_LOOP: &str = include_str!("../../../examples/closed-loop.toml");
+const CLOSED_LOOP: &str = include_str!("../../../../examples/closed-loop.toml");
 
 /// Parses a scenario file as a closed-loop experiment and validates it.
 fn closed_loop_outcome(text: &str) -> Result<(), TestCaseError> {

@@ -4,8 +4,8 @@
 use crate::support::*;
 use gimbal::error::{Error, exit};
 use gimbal::paper::eq48_gains as paper_gains;
+use gimbal::synthesis::design;
 use gimbal::synthesis::spec::Mode;
-use gimbal::synthesis::{Design, design};
 
 #[test]
 fn paper_setting_has_a_certified_design_with_hurwitz_vertices() {

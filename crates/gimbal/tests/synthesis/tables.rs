@@ -5,9 +5,9 @@
 //!   cargo test --release -p gimbal --test synthesis_tables -- --ignored --nocapture
 
 use crate::support::*;
+use gimbal::format::sig_trim as sig;
 use gimbal::paper::eq48_gains as paper_gains;
 use gimbal::synthesis::spec::{Mode, gain_to_dmatrix};
-use gimbal::format::sig_trim as sig;
 use gimbal::synthesis::{design, max_gain_norm};
 use nalgebra::DMatrix;
 

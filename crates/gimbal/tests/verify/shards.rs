@@ -4,8 +4,8 @@
 use gimbal::lpv::{LpvForm, LpvModel, Scheduling, SchedulingBox};
 use gimbal::model::GimbalParams;
 use gimbal::shard::{Shard, merge_shards};
-use gimbal::verify::grid::GridSettings;
 use gimbal::synthesis::{FtbDesign, LyapunovCertificate};
+use gimbal::verify::grid::GridSettings;
 use gimbal::verify::{McSettings, VerifySettings, run_verify};
 use nalgebra::{Matrix2, Matrix4};
 use std::path::{Path, PathBuf};
