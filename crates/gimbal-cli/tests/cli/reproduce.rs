@@ -192,7 +192,7 @@ fn the_report_renders_in_headless_chromium() {
         .find(|b| Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()))
     else {
         assert!(
-            std::env::var("CI").map_or(true, |v| v != "true"),
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
             "CI=true but no chromium on PATH: .ci/run must install it (apt-get install chromium)"
         );
         eprintln!("skipped: no chromium on PATH (apt-get install chromium to run this test)");
