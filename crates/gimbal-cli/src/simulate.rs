@@ -25,15 +25,6 @@ use std::time::Instant;
 /// The CSV has a header and the columns t, psi, theta, psi_dot, theta_dot, w_ex, w_ey, w_ez, w_ax,
 /// w_ay, w_az in s, rad and rad/s: joint angles and rates, then the inner gimbal's (line of sight)
 /// and outer gimbal's inertial angular velocities in their own frames.
-/// `--weights`: the scheduling rule of the FTB controller.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum WeightsArg {
-    /// The polytope's exact convex weights.
-    Exact,
-    /// The paper's eqs 49-52 as printed.
-    Paper,
-}
-
 #[derive(clap::Args)]
 pub struct Args {
     /// Scenario file (TOML), or a built-in closed-loop experiment: paper-pitch, paper-yaw
@@ -135,4 +126,13 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
     // The run is judged against the FTB settings of the design it runs (c1, c2, R, d).
     exp.certificate = Some(design);
     closed_loop::run(&exp, controller.as_ref(), &args.out, args.metrics.as_deref())
+}
+
+/// `--weights`: the scheduling rule of the FTB controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// The polytope's exact convex weights.
+    Exact,
+    /// The paper's eqs 49-52 as printed.
+    Paper,
 }

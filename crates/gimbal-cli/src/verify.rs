@@ -29,24 +29,6 @@ use std::path::PathBuf;
 /// ratio-histogram.svg and report.html into --out. Exits 3 when the verdict is fail (a violated
 /// grid condition or a covered run with max x'Rx > c2^2). Shards (--shard I/N) write their rows
 /// and manifest only; `gimbal merge` combines them.
-/// `--initial`: where the initial states lie.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum InitialArg {
-    /// On the ellipsoid x'Rx = c1^2.
-    Surface,
-    /// Inside it.
-    Ball,
-}
-
-/// `--plant`: which effects the nonlinear plant has.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PlantArg {
-    /// Viscous friction only (what the design model covers).
-    Covered,
-    /// Coulomb friction and cable restraint too (counted in w).
-    Full,
-}
-
 #[derive(clap::Args)]
 pub struct Args {
     /// Design JSON written by `gimbal design`
@@ -217,4 +199,22 @@ pub fn run(args: Args) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `--initial`: where the initial states lie.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InitialArg {
+    /// On the ellipsoid x'Rx = c1^2.
+    Surface,
+    /// Inside it.
+    Ball,
+}
+
+/// `--plant`: which effects the nonlinear plant has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlantArg {
+    /// Viscous friction only (what the design model covers).
+    Covered,
+    /// Coulomb friction and cable restraint too (counted in w).
+    Full,
 }

@@ -138,9 +138,10 @@ fn a_design_run_is_judged_against_the_designs_own_certificate() {
     assert_eq!(ftb["c2_sq"], 150.0 * 150.0, "{ftb}");
     assert_eq!(ftb["w_energy"]["d2"], 0.25, "{ftb}");
     assert!(stdout.contains("c2^2 = 2.2500e4") && stdout.contains("d^2 = 0.2500"), "{stdout}");
-    // The reported peak is the CSV's x'Rx column (with the design's R).
+    // The reported peak (over every RK4 step) bounds the CSV's x'Rx column (every 10th step).
     let max_xrx = rows.iter().map(|r| r[17]).fold(0.0, f64::max);
-    assert_eq!(ftb["max_xrx"].as_f64().unwrap(), max_xrx);
+    let peak = ftb["max_xrx"].as_f64().unwrap();
+    assert!(max_xrx <= peak && peak < 1.01 * max_xrx, "{peak} against the CSV's {max_xrx}");
     // Without a design the paper's eq-48 design and its settings are the reference.
     let (stdout, ftb, _) = run(None, "paper");
     assert_eq!(ftb["c2_sq"], 165.0 * 165.0, "{ftb}");
