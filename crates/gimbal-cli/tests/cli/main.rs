@@ -7,3 +7,4 @@ mod design;
 mod reproduce;
 mod scenarios;
 mod shard;
+mod study;

@@ -8,7 +8,7 @@ pub mod histogram;
 pub mod html;
 pub mod plot;
 
-pub use crate::format::{fixed, percent, sig, sig_trim};
+pub use crate::format::{DIGITS, fixed, num, percent, qty, sig, sig_trim};
 pub use histogram::Histogram;
 pub use html::{Block, Cell, Mark, NoteKind, Report, Table, Text};
 pub use plot::{Dash, Figure, Legend, PALETTE, Panel, Range, Rgb, Series, Style, Svg};
