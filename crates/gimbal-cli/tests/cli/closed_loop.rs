@@ -137,7 +137,7 @@ fn a_design_run_is_judged_against_the_designs_own_certificate() {
     let (stdout, ftb, rows) = run(Some(&design), "own");
     assert_eq!(ftb["c2_sq"], 150.0 * 150.0, "{ftb}");
     assert_eq!(ftb["w_energy"]["d2"], 0.25, "{ftb}");
-    assert!(stdout.contains("c2^2 = 2.2500e4") && stdout.contains("d^2 = 0.2500"), "{stdout}");
+    assert!(stdout.contains("c2^2 = 22500") && stdout.contains("d^2 = 0.2500"), "{stdout}");
     // The reported peak (over every RK4 step) bounds the CSV's x'Rx column (every 10th step).
     let max_xrx = rows.iter().map(|r| r[17]).fold(0.0, f64::max);
     let peak = ftb["max_xrx"].as_f64().unwrap();
@@ -146,5 +146,5 @@ fn a_design_run_is_judged_against_the_designs_own_certificate() {
     let (stdout, ftb, _) = run(None, "paper");
     assert_eq!(ftb["c2_sq"], 165.0 * 165.0, "{ftb}");
     assert_eq!(ftb["w_energy"]["d2"], 1.0, "{ftb}");
-    assert!(stdout.contains("c2^2 = 2.7225e4"), "{stdout}");
+    assert!(stdout.contains("c2^2 = 27225"), "{stdout}");
 }
