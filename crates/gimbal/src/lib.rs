@@ -55,6 +55,7 @@ pub mod check;
 pub mod config;
 pub mod control;
 pub mod error;
+pub mod export;
 pub mod format;
 pub mod io;
 pub mod lpv;

@@ -24,7 +24,10 @@ mod plant;
 mod signal;
 mod trajectory;
 
-pub use closed_loop::{CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, Experiment, run_experiment};
+pub use closed_loop::{
+    CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, ControllerSample, Experiment, run_experiment,
+    run_experiment_observed,
+};
 pub use experiments::{BUILTIN_EXPERIMENTS, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};
 use signal::GridSignal;
