@@ -6,7 +6,7 @@
 # again. Stops the daemons it started by their PIDs.
 #
 # Usage: GIMBAL=/path/to/gimbal .ci/slurm-e2e.sh   (run by
-#   `cargo test -p gimbal-cli --test shard_cli -- --ignored slurm`, which .ci/run calls)
+#   `cargo test -p gimbal-cli --test cli -- --ignored slurm`, which .ci/run calls)
 # Needs root and Debian's slurm-wlm and munge (.ci/run installs them). Without them it exits 77
 # (skipped), except under CI=true, where it fails. Configuration after
 # /work/shared/notes/slurm-single-node.md (Debian 12, Slurm 22.05).

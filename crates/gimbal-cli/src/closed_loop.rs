@@ -2,12 +2,13 @@
 //! writes the CSV (and optionally the metrics as JSON) and prints a summary.
 
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
-use gimbal::control::{Controller, Pi, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Controller, Pi, ScheduledStateFeedback, Scheduling};
 use gimbal::error::{Error, Result};
 use gimbal::metrics::{Metrics, MetricsRecord};
 use gimbal::model::GimbalParams;
 use gimbal::report::{num, qty};
 use gimbal::sim::{Experiment, run_experiment};
+use gimbal::synthesis::FtbDesign;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -16,7 +17,7 @@ use std::time::Instant;
 pub struct ControllerFlags {
     pub kind: Option<ControllerKind>,
     pub design: Option<PathBuf>,
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
     /// `--plant-mismatch allow`: run a design on a plant it was not made for.
     pub allow_mismatch: bool,
 }
@@ -28,6 +29,9 @@ pub struct Built {
     pub design: String,
     /// The design's gimbal, when it is not the plant (only under `--plant-mismatch allow`).
     pub plant_mismatch: Option<String>,
+    /// The FTB design whose certificate an FTB run is judged against (its own c1, c2, R, d, box);
+    /// `None` for the PI.
+    pub ftb_design: Option<FtbDesign>,
 }
 
 /// Builds the controller: the flags first, then the file's `[controller]`. A design is refused
@@ -61,14 +65,14 @@ pub fn build_controller(
                 [zero.unwrap_or(gimbal::control::PAPER_ZERO); 2],
             )?),
         };
-        return Ok(Built { controller, design: "none".into(), plant_mismatch: None });
+        return Ok(Built { controller, design: "none".into(), plant_mismatch: None, ftb_design: None });
     }
     let field = if flags.design.is_some() { "--design" } else { "controller.design" };
     let mut plant_mismatch = None;
-    let (ftb, design) = match flags.design.as_ref().or(file.design.as_ref()) {
+    let (ftb_design, design) = match flags.design.as_ref().or(file.design.as_ref()) {
         // A design file is loaded with its certificate re-verified against its own vertices.
         Some(d) => {
-            let loaded = gimbal::synthesis::Design::load(d)?;
+            let loaded = gimbal::config::design::read_design_json(d)?;
             let made_for = &loaded.settings.gimbal_params;
             if !made_for.same_plant(plant) {
                 if !flags.allow_mismatch {
@@ -87,12 +91,7 @@ pub fn build_controller(
                 }
                 plant_mismatch = Some(made_for.identity());
             }
-            let c = loaded.controller("ftb")?;
-            let c = match flags.weights.or(file.weights) {
-                Some(rule) => c.with_rule(rule)?,
-                None => c,
-            };
-            (c, d.display().to_string())
+            (FtbDesign::from_design(&loaded)?, d.display().to_string())
         }
         None => {
             if !plant.same_plant(&GimbalParams::paper()) {
@@ -108,15 +107,19 @@ pub fn build_controller(
                     ),
                 ));
             }
-            let w = flags.weights.or(file.weights).unwrap_or_default();
-            (ScheduledStateFeedback::paper_eq48(w), "paper eq 48".to_string())
+            (FtbDesign::paper_eq48(), "paper eq 48".to_string())
         }
+    };
+    let ftb = ScheduledStateFeedback::from_design("ftb", &ftb_design)?;
+    let ftb = match flags.weights.or(file.weights) {
+        Some(rule) => ftb.with_rule(rule)?,
+        None => ftb,
     };
     let controller: Box<dyn Controller> = match kind {
         ControllerKind::PiMatched => Box::new(Pi::matched_to(&ftb)?),
         _ => Box::new(ftb),
     };
-    Ok(Built { controller, design, plant_mismatch })
+    Ok(Built { controller, design, plant_mismatch, ftb_design: Some(ftb_design) })
 }
 
 /// Runs the experiment, writes the outputs and prints the summary.

@@ -1,12 +1,11 @@
 //! `gimbal export`: a design as a C99 module and a no_std Rust crate, with golden vectors.
 
-use gimbal::config::closed_loop::experiment_from;
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
+use gimbal::config::scenario::experiment_from;
 use gimbal::error::Result;
 use gimbal::export::{ExportOptions, LawChoice, Precision, export};
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
-use gimbal::synthesis::Design;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -43,7 +42,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     gimbal::io::check_output_tree(&args.out)?;
-    let design = Design::load(&args.design)?;
+    let design = gimbal::config::design::read_design_json(&args.design)?;
     let experiment = experiment_of(&args.scenario)?;
     let opts = ExportOptions {
         sample_rate_hz: args.sample_rate_hz,

@@ -1,11 +1,12 @@
 //! `gimbal simulate`: an open-loop run of the full nonlinear model, written as CSV.
 
 use crate::closed_loop::{self, ControllerFlags, build_controller};
-use gimbal::config::closed_loop::{ControllerKind, ControllerRequest, experiment_from, is_closed_loop};
+use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
 use gimbal::config::read_toml;
 use gimbal::config::scenario::ScenarioFile;
 use gimbal::config::scenario::load_scenario;
-use gimbal::control::{Sampling, WeightRule};
+use gimbal::config::scenario::{experiment_from, is_closed_loop};
+use gimbal::control::{Sampling, Scheduling};
 use gimbal::error::{Error, Result};
 use gimbal::report::qty;
 use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
@@ -43,8 +44,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE.json")]
     design: Option<PathBuf>,
     /// Scheduling weights of the FTB controller: exact convex weights, or the paper's eqs 49-52
-    #[arg(long, value_name = "RULE", value_parser = ["exact", "paper"])]
-    weights: Option<String>,
+    #[arg(long, value_name = "RULE", value_enum)]
+    weights: Option<WeightsArg>,
     /// Run the controller sampled at this rate with zero-order hold (default: continuous time)
     #[arg(long, value_name = "HZ")]
     sample_rate_hz: Option<f64>,
@@ -163,17 +164,20 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
     let flags = ControllerFlags {
         kind: args.controller.as_deref().map(ControllerKind::parse).transpose()?,
         design: args.design.clone(),
-        weights: args
-            .weights
-            .as_deref()
-            .map(|w| if w == "paper" { WeightRule::Paper } else { WeightRule::Exact }),
+        weights: args.weights.map(|w| match w {
+            WeightsArg::Exact => Scheduling::Exact,
+            WeightsArg::Paper => Scheduling::Paper,
+        }),
         allow_mismatch: args.plant_mismatch.as_deref() == Some("allow"),
     };
     let built = build_controller(&flags, &request, &exp.scenario.gimbal.params)?;
-    if flags.kind.or(request.kind) != Some(ControllerKind::Ftb) {
-        // The FTB certificate speaks of the FTB controller only: no FTB check for a PI run.
-        exp.certificate = None;
-    }
+    // An FTB run is judged against the FTB settings of the design it runs (its own c1, c2, R, d);
+    // the certificate speaks of the FTB controller only: no FTB check for a PI run.
+    exp.certificate = if flags.kind.or(request.kind) == Some(ControllerKind::Ftb) {
+        built.ftb_design.clone()
+    } else {
+        None
+    };
     // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(m) = &args.metrics {
@@ -183,4 +187,13 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
         gimbal::io::prepare_output_file(p)?;
     }
     closed_loop::run(&exp, &built, &args.out, args.metrics.as_deref(), args.plot.as_deref())
+}
+
+/// `--weights`: the scheduling rule of the FTB controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum WeightsArg {
+    /// The polytope's exact convex weights.
+    Exact,
+    /// The paper's eqs 49-52 as printed.
+    Paper,
 }

@@ -3,10 +3,10 @@
 use gimbal::error::{Error, Result};
 use gimbal::report::{num, qty};
 use gimbal::shard::Shard;
-use gimbal::synthesis::result::Design;
+use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::GridSettings;
 use gimbal::verify::{
-    DisturbanceKind, InitialSet, McSettings, PlantSet, Summary, Target, VerifySettings, run_verify,
+    DisturbanceKind, InitialSet, McSettings, PlantSet, Summary, VerifySettings, run_verify,
 };
 use std::io::Write;
 use std::path::PathBuf;
@@ -57,11 +57,11 @@ pub struct Args {
     #[arg(long, default_value_t = 21)]
     theta_grid: usize,
     /// Plant effects: covered (viscous only) or full (Coulomb and cable too, counted in w)
-    #[arg(long, default_value = "covered", value_parser = ["covered", "full"])]
-    plant: String,
+    #[arg(long, value_enum, default_value_t = PlantArg::Covered)]
+    plant: PlantArg,
     /// Initial states on the ellipsoid x'Rx = c1^2 (surface) or inside it (ball)
-    #[arg(long, default_value = "surface", value_parser = ["surface", "ball"])]
-    initial: String,
+    #[arg(long, value_enum, default_value_t = InitialArg::Surface)]
+    initial: InitialArg,
     /// Disturbance kinds, cycled by run index (comma separated)
     #[arg(long, default_value = "sine,step,pulse,noise,worst-case", value_delimiter = ',')]
     kinds: Vec<String>,
@@ -148,8 +148,8 @@ pub fn run(args: Args) -> Result<()> {
     if args.only.is_none() {
         gimbal::io::check_output_dir(&args.out)?;
     }
-    let design = Design::load(&args.design)?;
-    let mut target = Target::from_design(&design)?;
+    let design = gimbal::config::design::read_design_json(&args.design)?;
+    let mut target = FtbDesign::from_design(&design)?;
     if let Some(f) = args.scale_gains {
         gimbal::config::check::finite(None, "--scale-gains", f)?;
         target = target.with_gains_scaled(f);
@@ -163,9 +163,15 @@ pub fn run(args: Args) -> Result<()> {
             runs: args.runs,
             seed: args.seed,
             dt: args.dt,
-            initial: if args.initial == "ball" { InitialSet::Ball } else { InitialSet::Surface },
+            initial: match args.initial {
+                InitialArg::Surface => InitialSet::Surface,
+                InitialArg::Ball => InitialSet::Ball,
+            },
             kinds,
-            plant: if args.plant == "full" { PlantSet::Full } else { PlantSet::Covered },
+            plant: match args.plant {
+                PlantArg::Covered => PlantSet::Covered,
+                PlantArg::Full => PlantSet::Full,
+            },
             ..McSettings::default()
         },
         grid: GridSettings { per_side: args.grid, theta_points: args.theta_grid },
@@ -208,4 +214,22 @@ pub fn run(args: Args) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `--initial`: where the initial states lie.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum InitialArg {
+    /// On the ellipsoid x'Rx = c1^2.
+    Surface,
+    /// Inside it.
+    Ball,
+}
+
+/// `--plant`: which effects the nonlinear plant has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlantArg {
+    /// Viscous friction only (what the design model covers).
+    Covered,
+    /// Coulomb friction and cable restraint too (counted in w).
+    Full,
 }

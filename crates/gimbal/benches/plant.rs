@@ -7,7 +7,7 @@
 //! are recorded in docs/performance.md. Throughput is reported in steps per second.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use gimbal::control::{Channel, Pi, ScheduledStateFeedback, WeightRule};
+use gimbal::control::{Channel, Pi, ScheduledStateFeedback, Scheduling};
 use gimbal::model::{Effects, Gimbal, GimbalParams, JointState};
 use gimbal::sim::{
     BaseMotion, Scenario, Signal, Sine, Timing, TorqueProfile, paper_experiment, rk4_step, run_experiment,
@@ -69,7 +69,7 @@ fn closed_vs_open(c: &mut Criterion) {
     group.throughput(Throughput::Elements(steps));
     group.sample_size(10);
     group.bench_function("open_13s", |b| b.iter(|| simulate(black_box(&exp.scenario)).unwrap()));
-    let ftb = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let ftb = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
     group.bench_function("closed_ftb_13s", |b| b.iter(|| run_experiment(black_box(&exp), &ftb).unwrap()));
     let bare = gimbal::sim::Experiment { certificate: None, ..exp.clone() };
     group.bench_function("closed_ftb_13s_no_certificate", |b| {

@@ -17,11 +17,12 @@
 //! Nothing here panics on any input; a panic would be a bug, and the page reports it as one.
 
 use crate::config::design::parse_design;
+use crate::control::ScheduledStateFeedback;
 use crate::control::{Channel, Pi};
 use crate::error::Error;
 use crate::metrics::{ErrorStats, FtbMetrics};
-use crate::sim::{Certificate, paper_experiment, run_experiment};
-use crate::synthesis::{Design, design};
+use crate::sim::{paper_experiment, run_experiment};
+use crate::synthesis::{FtbDesign, design};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
@@ -170,7 +171,7 @@ pub fn design_answer(toml: &str) -> DesignAnswer {
                      {:.3e}); x(t)'Rx(t) < {}^2 on [0, {} s] for x(0)'Rx(0) <= {}^2 and int w'w <= {}^2",
                     c.conditions.len(),
                     c.min_margin,
-                    crate::synthesis::sig(c.c2, 6),
+                    crate::format::sig_trim(c.c2, 6),
                     d.settings.t,
                     d.settings.c1,
                     d.settings.d
@@ -280,19 +281,10 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
         }
     };
     a.commanded = channel.as_str().to_string();
-    let d = Design::from_json(design_json, Some(Path::new("design JSON")))?;
-    let ftb = d.controller("ftb")?;
-    let st = &d.settings;
+    let d = crate::config::design::parse_design_json(design_json, Some(Path::new("design JSON")))?;
     // The run is judged against this design's own certificate, as `gimbal reproduce` does.
-    let cert = Certificate {
-        model: st.model(),
-        bounds: st.bounds(),
-        r: nalgebra::Matrix4::from_fn(|i, j| st.r[i][j]),
-        c1: st.c1,
-        c2: d.certificate.c2,
-        d: st.d,
-        t: st.t,
-    };
+    let cert = FtbDesign::from_design(&d)?;
+    let ftb = ScheduledStateFeedback::from_design("ftb", &cert)?;
     let pi = Pi::paper();
     let pick = |v: &[f64]| v.iter().step_by(SERIES_EVERY_ROWS).map(|&x| x as f32).collect::<Vec<f32>>();
     for (ctl, c) in [("ftb", &ftb as &dyn crate::control::Controller), ("pi", &pi)] {

@@ -45,37 +45,12 @@
 //! singularity. The formulas are written out and compared in `docs/lpv.md`.
 
 use crate::error::{Error, Result};
-use crate::model::GimbalParams;
+use crate::model::{GimbalParams, check_params};
 use crate::paper;
-use nalgebra::{Matrix4, Matrix4x2, Vector2, Vector3, Vector4};
+use nalgebra::{Matrix2x4, Matrix4, Matrix4x2, Vector2, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-/// The smallest `cos theta` the reduced and LPV equations accept: `|theta| <= acos(1e-3)`, about
-/// 89.94 deg. Beyond it the `1/cos theta` entries exceed 1000 times their theta = 0 size.
-pub const MIN_COS_THETA: f64 = 1.0e-3;
-
-/// Checks that theta is finite and away from +-90 deg; returns `(sin theta, cos theta)`.
-///
-/// `field` names the value in the error (e.g. `theta`, `theta.max`).
-pub fn check_theta(field: &str, theta: f64) -> Result<(f64, f64)> {
-    if !theta.is_finite() {
-        return Err(Error::input(None, field, format!("theta must be a finite angle in rad, got {theta}")));
-    }
-    let (s, c) = theta.sin_cos();
-    if c < MIN_COS_THETA {
-        return Err(Error::input(
-            None,
-            field,
-            format!(
-                "theta = {theta:.6} rad ({:.4} deg) is too close to +-90 deg (or beyond): cos(theta) = \
-                 {c:.3e} < {MIN_COS_THETA:e}. The reduced and LPV equations divide by cos(theta) \
-                 (paper eqs 14-15); only the full model (model.rs) is valid there",
-                theta.to_degrees()
-            ),
-        ));
-    }
-    Ok((s, c))
-}
+pub use crate::model::{MIN_COS_THETA, check_theta};
 
 /// `(sin theta, cos theta)` where [`check_theta`] accepts theta, `None` elsewhere: the same rule
 /// without building an error message (for per-step use).
@@ -126,7 +101,7 @@ impl ThetaRange {
     }
 
     /// Whether the range is a single angle.
-    pub fn is_fixed(&self) -> bool {
+    pub(crate) fn is_fixed(&self) -> bool {
         self.min == self.max
     }
 }
@@ -184,6 +159,45 @@ impl SchedulingBox {
             (self.theta.min, self.theta.max),
         ]
     }
+
+    /// The nearest point of the box (each coordinate clamped to its side).
+    pub fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
+        let [ax, ay, th] = self.sides();
+        SchedulingPoint {
+            omega_ax: pt.omega_ax.clamp(ax.0, ax.1),
+            omega_ay: pt.omega_ay.clamp(ay.0, ay.1),
+            theta: pt.theta.clamp(th.0, th.1),
+        }
+    }
+}
+
+/// How the vertex weights `p_j` of `K(p) = sum_j p_j K_j` (eq 46) are computed from the scheduling
+/// point. The rule is part of a design: it decides the relaxation of (42)-(43) the synthesis uses,
+/// and the certificate covers only the rule it was made for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheduling {
+    /// The polytope's own convex (multilinear) weights ([`Polytope::convex_weights`]), the same ones
+    /// that give `A(p) = sum_i p_i A_i`: the pairwise conditions `Theta_ii < 0`,
+    /// `Theta_ij + Theta_ji < 0` (i < j) of eqs 42-43 suffice.
+    #[default]
+    Exact,
+    /// The paper's weights of eqs 49-52 as printed ([`paper_weights`]), applied to K_1..K_4 in the
+    /// printed order. They do not reproduce `A(p)` from the vertices, so the plant and the gain are
+    /// blended with different weights; the certificate then needs `Theta_ij < 0` for every ordered
+    /// pair (i, j). Only for the paper's 4-vertex box with `omega_ax0 + omega_ay0 <= 1` rad/s (where
+    /// eqs 49-52 are non-negative).
+    Paper,
+}
+
+impl Scheduling {
+    /// The name used in files and on the command line (`exact`, `paper`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Scheduling::Exact => "exact",
+            Scheduling::Paper => "paper",
+        }
+    }
 }
 
 /// Which design model: the paper's as printed, or the one derived from the full model.
@@ -235,35 +249,6 @@ pub struct Polytope {
     pub bounds: SchedulingBox,
     /// The form the matrices come from.
     pub form: LpvForm,
-}
-
-fn positive(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::input(None, field, format!("must be finite and > 0, got {v}")))
-    }
-}
-
-fn non_negative(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::input(None, field, format!("must be finite and >= 0, got {v}")))
-    }
-}
-
-/// Checks the parameters the LPV and reduced equations use.
-pub(crate) fn check_params(p: &GimbalParams) -> Result<()> {
-    positive("inner.jxx", p.inner.xx)?;
-    positive("inner.jyy", p.inner.yy)?;
-    positive("inner.jzz", p.inner.zz)?;
-    positive("outer.jxx", p.outer.xx)?;
-    positive("outer.jyy", p.outer.yy)?;
-    positive("outer.jzz", p.outer.zz)?;
-    non_negative("elevation.viscous", p.elevation.viscous)?;
-    non_negative("azimuth.viscous", p.azimuth.viscous)?;
-    Ok(())
 }
 
 fn check_rate(field: &str, v: f64) -> Result<f64> {
@@ -605,6 +590,18 @@ impl Polytope {
         Ok(w)
     }
 
+    /// The vertex weights of `rule` at a point clamped onto the box first ([`SchedulingBox::clamp`]),
+    /// in vertex order. Only non-finite coordinates are an error.
+    pub(crate) fn scheduled_weights(&self, rule: Scheduling, pt: &SchedulingPoint) -> Result<Weights> {
+        match rule {
+            Scheduling::Exact => self.convex_weights_clamped(pt),
+            Scheduling::Paper => {
+                let c = self.bounds.clamp(pt);
+                Ok(paper_weights(c.omega_ax, c.omega_ay).into())
+            }
+        }
+    }
+
     /// The weighted sums `(sum w_j A_j, sum w_j B_j, sum w_j G_j)`; `weights` must have one entry
     /// per vertex.
     pub fn blend(&self, weights: &[f64]) -> Result<(Matrix4<f64>, Matrix4x2<f64>, Matrix4x2<f64>)> {
@@ -625,6 +622,16 @@ impl Polytope {
         }
         Ok((a, b, g))
     }
+}
+
+/// `K(p) = sum_j p_j K_j` (eq 46): the vertex gains blended with the weights `p` (one per gain, in
+/// vertex order). The one blending of gains; [`Polytope::blend`] blends the plant.
+pub(crate) fn blend_gains(p: &[f64], gains: &[Matrix2x4<f64>]) -> Matrix2x4<f64> {
+    let mut k = Matrix2x4::zeros();
+    for (pj, kj) in p.iter().zip(gains) {
+        k += kj * *pj;
+    }
+    k
 }
 
 /// The paper's scheduling weights, eqs 49-52 exactly as printed, `[p1, p2, p3, p4]`, for

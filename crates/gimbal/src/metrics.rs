@@ -130,7 +130,7 @@ pub struct DisturbanceEnergy {
 impl DisturbanceEnergy {
     /// Whether the run's disturbance is within the budget the certificate assumes (both the
     /// physical and the residual measure, and the design model defined all along).
-    pub fn within_budget(&self) -> bool {
+    pub(crate) fn within_budget(&self) -> bool {
         self.undefined_steps == 0 && self.physical <= self.d2 && self.residual <= self.d2
     }
 }

@@ -30,7 +30,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The name of the manifest file in every output directory.
-pub const MANIFEST: &str = "manifest.json";
+pub(crate) const MANIFEST: &str = "manifest.json";
 
 /// One shard of an indexed list: `index` in `1..=count` (1-based).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -43,7 +43,7 @@ pub struct Shard {
 
 /// The largest shard count accepted (more shards than this would be mostly empty for the largest
 /// allowed sweep).
-pub const MAX_SHARDS: usize = 100_000;
+pub(crate) const MAX_SHARDS: usize = 100_000;
 
 impl Default for Shard {
     fn default() -> Self {
@@ -126,7 +126,7 @@ impl Shard {
     }
 
     /// Whether this is the whole list (`1/1`).
-    pub fn is_whole(&self) -> bool {
+    pub(crate) fn is_whole(&self) -> bool {
         self.count == 1
     }
 }
@@ -143,12 +143,12 @@ pub fn fmt_f64(x: f64) -> String {
 
 /// Appends [`fmt_f64`] of `x` to `out`.
 #[inline]
-pub fn push_f64(out: &mut String, x: f64) {
+pub(crate) fn push_f64(out: &mut String, x: f64) {
     crate::float::push(out, x, crate::float::TABLE);
 }
 
 /// Reads a float written by [`fmt_f64`].
-pub fn parse_f64(s: &str) -> Option<f64> {
+pub(crate) fn parse_f64(s: &str) -> Option<f64> {
     match s {
         "NaN" => Some(f64::NAN),
         "inf" => Some(f64::INFINITY),
@@ -189,14 +189,14 @@ impl Fnv64 {
     }
 
     /// The hash as 16 hex digits.
-    pub fn hex(&self) -> String {
+    pub(crate) fn hex(&self) -> String {
         format!("{:016x}", self.0)
     }
 }
 
 /// The hash of a canonical configuration text, as written in manifests: `fnv1a64:` and 16 hex
 /// digits. The text should be built from the *resolved* configuration with [`fmt_f64`] numbers.
-pub fn config_hash(kind: &str, canonical: &str) -> String {
+pub(crate) fn config_hash(kind: &str, canonical: &str) -> String {
     let mut h = Fnv64::new();
     h.field(kind).field(env!("CARGO_PKG_VERSION")).field(canonical);
     format!("fnv1a64:{}", h.hex())
@@ -247,7 +247,7 @@ pub fn sha256(bytes: &[u8]) -> String {
 }
 
 /// This build's tool string.
-pub fn tool_id() -> String {
+pub(crate) fn tool_id() -> String {
     format!("gimbal {}", env!("CARGO_PKG_VERSION"))
 }
 
@@ -315,7 +315,7 @@ pub struct Table {
 
 impl Table {
     /// The CSV text: header, then rows, each line ending in `\n`.
-    pub fn to_csv(&self) -> String {
+    pub(crate) fn to_csv(&self) -> String {
         let mut s = String::with_capacity(
             self.header.len() + 1 + self.rows.iter().map(|r| r.1.len() + 1).sum::<usize>(),
         );
@@ -590,7 +590,7 @@ where
 }
 
 /// A progress bar on stderr if stderr is a terminal (and a label is given), else `None`.
-pub fn progress_bar(len: u64, label: Option<&str>) -> Option<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(len: u64, label: Option<&str>) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     let label = label?;
     if !std::io::stderr().is_terminal() {

@@ -32,11 +32,9 @@
 
 use super::check;
 use crate::control::{
-    CommandProfile, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile, Sampling, WeightRule,
+    CommandProfile, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile, Sampling, Scheduling,
 };
 use crate::error::{Error, Result};
-use crate::sim::Experiment;
-use crate::sim::closed_loop::Certificate;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -122,7 +120,7 @@ pub struct ControllerFile {
     /// A design file, relative to the scenario file.
     pub design: Option<String>,
     /// Scheduling weights of the FTB controller.
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
     /// Sample rate of a sampled-data controller, Hz.
     pub sample_rate_hz: Option<f64>,
     /// PI proportional gain, N m s/rad, both axes.
@@ -170,7 +168,7 @@ pub struct ControllerRequest {
     /// A design file (resolved against the scenario file's directory).
     pub design: Option<PathBuf>,
     /// FTB weight rule, if the file says.
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
     /// PI gain override, N m s/rad.
     pub kp: Option<f64>,
     /// PI zero override, rad/s.
@@ -201,7 +199,7 @@ impl RateProfileFile {
                 RateProfile::piecewise_linear(field, pts)
             }
         };
-        r.map_err(|e| super::scenario::in_file(e, file))
+        r.map_err(|e| super::in_file(e, file))
     }
 }
 
@@ -246,13 +244,13 @@ impl SensorsFile {
             },
             noise_seed: self.noise_seed,
         };
-        h.validate().map_err(|e| super::scenario::in_file(e, file))?;
+        h.validate().map_err(|e| super::in_file(e, file))?;
         Ok(h)
     }
 }
 
 impl ControllerFile {
-    fn validate(&self, file: Option<&Path>) -> Result<(Sampling, ControllerRequest)> {
+    pub(crate) fn validate(&self, file: Option<&Path>) -> Result<(Sampling, ControllerRequest)> {
         let sampling = match self.sample_rate_hz {
             None => Sampling::Continuous,
             Some(r) => Sampling::Sampled { rate_hz: check::positive(file, "controller.sample_rate_hz", r)? },
@@ -270,42 +268,12 @@ impl ControllerFile {
     }
 }
 
-/// Whether a parsed scenario file describes a closed-loop experiment (has `[command]`,
-/// `[controller]` or `[sensors]`).
-pub fn is_closed_loop(f: &super::scenario::ScenarioFile) -> bool {
-    f.command.is_some() || f.controller.is_some() || f.sensors.is_some()
-}
-
-/// Reads a scenario file as a closed-loop experiment: the open-loop sections as for
-/// [`super::scenario::load_scenario`], then `[command]` (default: no command), `[sensors]`
-/// (default: the paper's 15 deg/h payload gyro drift, everything else ideal) and `[controller]`.
-/// The certificate checked is the paper's ([`Certificate::paper`]). Returns the experiment and what
-/// the file asks of the controller.
-pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
-    let f: super::scenario::ScenarioFile = super::read_toml(path)?;
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    experiment_from(&f, Some(path), &stem)
-}
-
-/// Builds a closed-loop experiment from a parsed scenario file (see [`load_experiment`]).
-pub fn experiment_from(
-    f: &super::scenario::ScenarioFile,
-    file: Option<&Path>,
-    name: &str,
-) -> Result<(Experiment, ControllerRequest)> {
-    let scenario = f.validate(file, name)?;
-    let command = f.command.clone().unwrap_or_default().validate(file)?;
-    let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
-    let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
-    let exp = Experiment { scenario, command, hardware, sampling, certificate: Some(Certificate::paper()) };
-    exp.check().map_err(|e| super::scenario::in_file(e, file))?;
-    Ok((exp, request))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::scenario::experiment_from;
     use crate::control::Channel;
+    use crate::sim::Experiment;
 
     const FILE: &str = r#"
         duration = 13.0
@@ -340,7 +308,7 @@ mod tests {
         b.scenario.name = "t".into();
         assert_eq!(e, b);
         assert_eq!(req.kind, Some(ControllerKind::Ftb));
-        assert_eq!(req.weights, Some(WeightRule::Paper));
+        assert_eq!(req.weights, Some(Scheduling::Paper));
     }
 
     #[test]

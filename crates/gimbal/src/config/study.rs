@@ -32,7 +32,7 @@
 //! by it (its friction switches are kept), and a design made for another gimbal is refused.
 
 use super::{check, read_toml};
-use crate::control::WeightRule;
+use crate::control::Scheduling;
 use crate::error::{Error, Result};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -84,7 +84,7 @@ pub struct ControllerEntry {
     /// `design`: a design TOML or JSON, relative to the study file.
     pub design: Option<String>,
     /// Scheduling weights of a design.
-    pub weights: Option<WeightRule>,
+    pub weights: Option<Scheduling>,
     /// Sampled-data controller at this rate, Hz.
     pub sample_rate_hz: Option<f64>,
 }
@@ -134,12 +134,12 @@ pub enum ControllerSpec {
         /// The file.
         path: PathBuf,
         /// Weight rule (default: the design's own).
-        weights: Option<WeightRule>,
+        weights: Option<Scheduling>,
     },
     /// The paper's published eq-48 gains (paper's gimbal only).
     PaperEq48 {
         /// Weight rule (default exact).
-        weights: WeightRule,
+        weights: Scheduling,
     },
 }
 

@@ -46,13 +46,13 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// The largest number of points a sweep may have.
-pub const MAX_POINTS: usize = 100_000;
+pub(crate) const MAX_POINTS: usize = 100_000;
 
 /// The highest frequency of the disturbance-rejection figure, Hz (far above any gimbal loop).
 pub const MAX_REJECTION_HZ: f64 = 1e5;
 
 /// The axis names, slowest-varying first (see the module documentation).
-pub const AXES: [&str; 9] = ["mode", "theta", "omega_ay0", "omega_ax0", "d", "T", "c1", "alpha", "c2"];
+pub(crate) const AXES: [&str; 9] = ["mode", "theta", "omega_ay0", "omega_ax0", "d", "T", "c1", "alpha", "c2"];
 
 /// A numeric axis as written: one value, a list, or a range.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -233,7 +233,7 @@ pub struct SweepPoint {
 
 impl SweepPoint {
     /// The design-file keys this point sets, as a TOML table (to be laid over the base).
-    pub fn design_keys(&self) -> toml::Table {
+    pub(crate) fn design_keys(&self) -> toml::Table {
         let mut t = toml::Table::new();
         let mut put = |k: &str, v: Option<f64>| {
             if let Some(v) = v {
@@ -681,7 +681,7 @@ impl SweepFile {
 
 impl Sweep {
     /// The design keys of point `g`: the base with the point's axis values laid over it.
-    pub fn design_table(&self, g: usize) -> toml::Table {
+    pub(crate) fn design_table(&self, g: usize) -> toml::Table {
         let mut t = self.base.clone();
         for (k, v) in self.points[g].design_keys() {
             t.insert(k, v);

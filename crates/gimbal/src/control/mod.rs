@@ -28,10 +28,11 @@ mod hardware;
 mod pi;
 mod state_feedback;
 
+pub use crate::lpv::Scheduling;
 pub use command::{Channel, CommandProfile, RateProfile};
 pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
-pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback, WeightRule};
+pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 
 use crate::model::Torques;
 use nalgebra::{SVector, Vector3};
@@ -129,7 +130,7 @@ pub trait Controller: Send + Sync {
 /// over the period) and the internal state at the next sample instant, by forward Euler (exact for
 /// integrators of a held input; see the module documentation).
 #[inline]
-pub fn sampled_update(
+pub(crate) fn sampled_update(
     c: &dyn Controller,
     xc: &ControllerState,
     m: &Measurement,

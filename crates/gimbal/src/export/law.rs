@@ -127,7 +127,7 @@ pub struct SampledLaw {
 impl SampledLaw {
     /// The law of a gain-scheduled design with the exact weights, at period `ts`.
     pub fn scheduled(c: &ScheduledStateFeedback, ts: f64) -> Result<Self> {
-        if c.rule() != crate::control::WeightRule::Exact {
+        if c.rule() != crate::control::Scheduling::Exact {
             return Err(Error::input(
                 None,
                 "settings.scheduling",
@@ -325,7 +325,7 @@ impl Controller for ExportedController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{ScheduledStateFeedback, WeightRule, sampled_update};
+    use crate::control::{ScheduledStateFeedback, Scheduling, sampled_update};
     use nalgebra::Vector3;
 
     /// Deterministic pseudo-random numbers in [-1, 1).
@@ -356,7 +356,7 @@ mod tests {
     /// over 1, 2, 4 and 8 vertices and for the PI.
     #[test]
     fn f64_law_is_the_simulators_controller_bit_for_bit() {
-        let paper = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let paper = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let model =
             crate::lpv::LpvModel::new(crate::model::GimbalParams::paper(), crate::lpv::LpvForm::Paper);
         let boxes = [
@@ -372,7 +372,7 @@ mod tests {
         for b in boxes {
             let poly = model.polytope(&b).unwrap();
             let gains = (0..poly.len()).map(|j| paper.gains()[j % 4] * (1.0 + 0.1 * j as f64)).collect();
-            controllers.push(ScheduledStateFeedback::new("t", gains, poly, WeightRule::Exact).unwrap());
+            controllers.push(ScheduledStateFeedback::new("t", gains, poly, Scheduling::Exact).unwrap());
         }
         let ts = 1.0 / 1000.0;
         let mut seed = 7;
@@ -400,7 +400,7 @@ mod tests {
 
     #[test]
     fn f32_law_is_close_to_f64() {
-        let c = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let c = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let law = SampledLaw::scheduled(&c, 1e-3).unwrap();
         let mut seed = 3;
         for _ in 0..1000 {
@@ -424,7 +424,7 @@ mod tests {
         let mut e = crate::sim::paper_experiment(crate::control::Channel::Pitch);
         e.sampling = crate::control::Sampling::Sampled { rate_hz: 1000.0 };
         e.scenario.timing = crate::sim::Timing::new(3.0, 1e-4, 10).unwrap();
-        let c = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+        let c = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let law = ExportedController::new("ftb", SampledLaw::scheduled(&c, 1e-3).unwrap(), Precision::F64);
         let a = crate::sim::run_experiment(&e, &c).unwrap();
         let b = crate::sim::run_experiment(&e, &law).unwrap();
@@ -434,7 +434,7 @@ mod tests {
 
     #[test]
     fn paper_weights_are_refused() {
-        let c = ScheduledStateFeedback::paper_eq48(WeightRule::Paper);
+        let c = ScheduledStateFeedback::paper_eq48(Scheduling::Paper);
         let e = SampledLaw::scheduled(&c, 1e-3).unwrap_err();
         assert!(e.to_string().contains("exact convex weights"), "{e}");
     }

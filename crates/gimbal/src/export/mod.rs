@@ -20,7 +20,7 @@
 //! ```no_run
 //! use gimbal::export::{ExportOptions, LawChoice, Precision, export};
 //! use gimbal::sim::paper_experiment;
-//! let design = gimbal::synthesis::Design::load("design.json".as_ref())?;
+//! let design = gimbal::config::design::read_design_json("design.json".as_ref())?;
 //! let opts = ExportOptions {
 //!     sample_rate_hz: 1000.0,
 //!     precision: Precision::F64,
@@ -282,7 +282,10 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
         ));
     }
     let ts = 1.0 / rate;
-    let ftb = design.controller("ftb")?;
+    let ftb = crate::control::ScheduledStateFeedback::from_design(
+        "ftb",
+        &crate::synthesis::FtbDesign::from_design(design)?,
+    )?;
     let (law, reference, gains): (SampledLaw, Box<dyn Controller>, Vec<Matrix2x4<f64>>) = match opts.law {
         LawChoice::Ftb => (SampledLaw::scheduled(&ftb, ts)?, Box::new(ftb.clone()), ftb.gains().to_vec()),
         LawChoice::Pi => {

@@ -13,7 +13,7 @@
 //! Text is emitted as SVG `<text>` in a generic sans-serif family: no font files are read and no
 //! system library is needed; the browser that shows the report picks the font.
 
-use super::format::{nice_step, tick_formatter};
+use crate::format::{nice_step, tick_formatter};
 use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -57,6 +57,23 @@ pub enum Dash {
     Dashed,
     /// Short dashes.
     Dotted,
+    /// No line: a filled circle at each point (a scatter).
+    Markers,
+    /// No line: an open circle at each point (a scatter).
+    OpenMarkers,
+}
+
+impl Dash {
+    fn is_marker(self) -> bool {
+        matches!(self, Dash::Markers | Dash::OpenMarkers)
+    }
+}
+
+/// Radius of a scatter marker, px.
+const MARKER_RADIUS: i32 = 4;
+
+fn marker_style(color: Rgb, width: u32, dash: Dash) -> ShapeStyle {
+    if dash == Dash::Markers { rgb(color).filled() } else { rgb(color).stroke_width(width) }
 }
 
 /// How a series is drawn.
@@ -223,7 +240,7 @@ impl Panel {
     }
 
     /// Adds histogram bars.
-    pub fn bars(mut self, b: Bars) -> Self {
+    pub(crate) fn bars(mut self, b: Bars) -> Self {
         self.bars.push(b);
         self
     }
@@ -241,7 +258,7 @@ impl Panel {
     }
 
     /// Sets the x range policy.
-    pub fn x_range(mut self, r: Range) -> Self {
+    pub(crate) fn x_range(mut self, r: Range) -> Self {
         self.x_range = r;
         self
     }
@@ -277,7 +294,7 @@ pub struct Figure {
 }
 
 /// Default for [`Figure::max_points`].
-pub const DEFAULT_MAX_POINTS: usize = 4000;
+pub(crate) const DEFAULT_MAX_POINTS: usize = 4000;
 
 impl Figure {
     /// A single-panel figure (add lines with [`Figure::series`]).
@@ -824,6 +841,25 @@ fn draw_panel(
     }
 
     for p in prepared {
+        if p.dash.is_marker() {
+            let (x0, x1, y0, y1) = bbox;
+            let style = marker_style(p.color, p.width, p.dash);
+            let pts: Vec<(f64, f64)> = p
+                .runs
+                .iter()
+                .flatten()
+                .copied()
+                .filter(|&(x, y)| x >= x0 && x <= x1 && y >= y0 && y <= y1)
+                .collect();
+            let anno = chart
+                .draw_series(pts.into_iter().map(|c| Circle::new(c, MARKER_RADIUS, style)))
+                .map_err(err)?;
+            if !p.name.is_empty() {
+                labelled = true;
+                anno.label(p.name.as_str()).legend(move |c| Circle::new(c, MARKER_RADIUS, style));
+            }
+            continue;
+        }
         let style = rgb(p.color).stroke_width(p.width);
         let mut pieces = Vec::new();
         for run in &p.runs {
@@ -838,7 +874,9 @@ fn draw_panel(
             let anno = match p.dash {
                 Dash::Solid => chart.draw_series(LineSeries::new(piece, style)).map_err(err)?,
                 Dash::Dashed => chart.draw_series(DashedLineSeries::new(piece, 9, 5, style)).map_err(err)?,
-                Dash::Dotted => chart.draw_series(DashedLineSeries::new(piece, 3, 4, style)).map_err(err)?,
+                Dash::Dotted | Dash::Markers | Dash::OpenMarkers => {
+                    chart.draw_series(DashedLineSeries::new(piece, 3, 4, style)).map_err(err)?
+                }
             };
             if first && !p.name.is_empty() {
                 labelled = true;
@@ -872,6 +910,7 @@ fn draw_panel(
 /// What a legend entry shows before its name.
 enum Glyph {
     Line(ShapeStyle, Dash),
+    Marker(ShapeStyle),
     Box(ShapeStyle),
 }
 
@@ -879,7 +918,12 @@ enum Glyph {
 fn legend_entries(panel: &Panel, prepared: &[Prepared]) -> Vec<(String, Glyph)> {
     let mut e = Vec::new();
     for p in prepared.iter().filter(|p| !p.name.is_empty()) {
-        e.push((p.name.clone(), Glyph::Line(rgb(p.color).stroke_width(p.width), p.dash)));
+        let glyph = if p.dash.is_marker() {
+            Glyph::Marker(marker_style(p.color, p.width, p.dash))
+        } else {
+            Glyph::Line(rgb(p.color).stroke_width(p.width), p.dash)
+        };
+        e.push((p.name.clone(), glyph));
     }
     for r in panel.refs.iter().filter(|r| !r.label.is_empty() && r.value.is_finite()) {
         e.push((r.label.clone(), Glyph::Line(rgb(r.color).stroke_width(2), Dash::Dashed)));
@@ -928,11 +972,18 @@ fn draw_legend_strip(
                     let pieces: &[(i32, i32)] = match dash {
                         Dash::Solid => &[(0, 26)],
                         Dash::Dashed => &[(0, 10), (16, 26)],
-                        Dash::Dotted => &[(0, 3), (7, 10), (14, 17), (21, 24)],
+                        Dash::Dotted | Dash::Markers | Dash::OpenMarkers => {
+                            &[(0, 3), (7, 10), (14, 17), (21, 24)]
+                        }
                     };
                     for &(a, b) in pieces {
                         strip.draw(&PathElement::new(vec![(x + a, y), (x + b, y)], *style)).map_err(err)?;
                     }
+                }
+                Glyph::Marker(style) => {
+                    strip
+                        .draw(&Circle::new((x + LEGEND_SAMPLE / 2, y), MARKER_RADIUS, *style))
+                        .map_err(err)?;
                 }
                 Glyph::Box(style) => {
                     strip
@@ -953,7 +1004,7 @@ fn legend_line<'a, DB: DrawingBackend + 'a>(anno: &mut SeriesAnno<'a, DB>, style
     match dash {
         Dash::Solid => anno.legend(move |p| EmptyElement::at(p) + seg(0, 24)),
         Dash::Dashed => anno.legend(move |p| EmptyElement::at(p) + seg(0, 9) + seg(14, 24)),
-        Dash::Dotted => {
+        Dash::Dotted | Dash::Markers | Dash::OpenMarkers => {
             anno.legend(move |p| EmptyElement::at(p) + seg(0, 3) + seg(7, 10) + seg(14, 17) + seg(21, 24))
         }
     };

@@ -13,6 +13,7 @@
 //! experiments) backs the report's discussion of why this project's errors are larger than the
 //! paper's.
 
+pub mod analysis;
 pub mod design;
 pub mod figures;
 pub mod paper_results;
@@ -20,14 +21,14 @@ pub mod report;
 pub mod summary;
 pub mod tables;
 
-use crate::control::{Channel, Controller, Pi, ScheduledStateFeedback, WeightRule};
+use crate::control::{Channel, Controller, Pi, ScheduledStateFeedback};
 use crate::error::{Error, Result};
-use crate::sim::{Certificate, ClosedLoopRun, Experiment, paper_experiment, run_experiment};
+use crate::sim::{ClosedLoopRun, Experiment, paper_experiment, run_experiment};
+use crate::synthesis::FtbDesign;
 use design::DesignView;
 use paper_results::{Ctl, Exp, Role};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 use tables::Errors;
 
@@ -43,7 +44,7 @@ pub enum Variant {
 
 impl Variant {
     /// A suffix for names and files: empty, or `-no-coulomb`.
-    pub fn suffix(self) -> &'static str {
+    pub(crate) fn suffix(self) -> &'static str {
         match self {
             Variant::Paper => "",
             Variant::NoCoulomb => "-no-coulomb",
@@ -68,7 +69,7 @@ pub struct Run {
 
 impl Run {
     /// The CSV file name, e.g. `paper-pitch-ftb.csv`.
-    pub fn csv_name(&self) -> String {
+    pub(crate) fn csv_name(&self) -> String {
         format!("{}{}-{}.csv", self.exp.name(), self.variant.suffix(), self.ctl.name())
     }
 
@@ -203,8 +204,8 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     // the time grid is checked before any work
     let experiments =
         Exp::ALL.iter().map(|&e| Ok((e, opts.experiment(e, Variant::Paper)?))).collect::<Result<Vec<_>>>()?;
-    let (design, ftb, ftb_cert) = design::paper_design()?;
-    let eq48 = ScheduledStateFeedback::paper_eq48(WeightRule::Exact).named("ftb-eq48");
+    let (design, ftb) = design::paper_design()?;
+    let eq48 = ScheduledStateFeedback::from_design("ftb-eq48", &FtbDesign::paper_eq48())?;
     let design_s = started.elapsed().as_secs_f64();
 
     let pi = Pi::paper();
@@ -227,65 +228,47 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     }
     let sim_started = Instant::now();
     let threads = opts.threads.clamp(1, jobs.len().max(1));
-    let next = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<Result<Run>>>> = Mutex::new((0..jobs.len()).map(|_| None).collect());
     let bar = crate::shard::progress_bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
-    std::thread::scope(|s| {
-        for _ in 0..threads {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(exp, ctl, variant)) = jobs.get(i) else { break };
-                    // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured
-                    // in the FTB runs only: they cost as much as the rest of the run.
-                    let mut x = match opts.experiment(exp, variant) {
-                        Ok(x) => x,
-                        Err(e) => {
-                            results.lock().expect("no panic while holding the lock")[i] = Some(Err(e));
-                            continue;
-                        }
-                    };
-                    x.certificate = match ctl {
-                        Ctl::Ftb => Some(ftb_cert.clone()),
-                        Ctl::FtbEq48 => Some(Certificate::paper()),
-                        Ctl::Pi | Ctl::PiMatched => None,
-                    };
-                    let x = &x;
-                    let c = controllers.iter().find(|(k, _)| *k == ctl).expect("built above").1;
-                    let t0 = Instant::now();
-                    let r = run_experiment(x, c)
-                        .map(|run| Run { exp, ctl, variant, run, seconds: t0.elapsed().as_secs_f64() })
-                        .and_then(|run| {
-                            if let Some(dir) = &opts.csv_dir {
-                                run.run.trajectory.write_csv(&dir.join(run.csv_name()))?;
-                            }
-                            Ok(run)
-                        })
-                        .map_err(|e| match e {
-                            Error::Numerical(m) => Error::Numerical(format!(
-                                "{}{} with `{}`: {m}",
-                                exp.name(),
-                                variant.suffix(),
-                                ctl.name()
-                            )),
-                            other => other,
-                        });
-                    results.lock().expect("no panic while holding the lock")[i] = Some(r);
-                    if let Some(b) = &bar {
-                        b.inc(1);
-                    }
+    let run_job = |&(exp, ctl, variant): &(Exp, Ctl, Variant)| -> Result<Run> {
+        // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured in the
+        // FTB runs only, each against its own design: they cost as much as the rest of the run.
+        let mut x = opts.experiment(exp, variant)?;
+        x.certificate = match ctl {
+            Ctl::Ftb => Some(design.ftb.clone()),
+            Ctl::FtbEq48 => Some(FtbDesign::paper_eq48()),
+            Ctl::Pi | Ctl::PiMatched => None,
+        };
+        let c = controllers.iter().find(|(k, _)| *k == ctl).expect("built above").1;
+        let t0 = Instant::now();
+        let r = run_experiment(&x, c)
+            .map(|run| Run { exp, ctl, variant, run, seconds: t0.elapsed().as_secs_f64() })
+            .and_then(|run| {
+                if let Some(dir) = &opts.csv_dir {
+                    run.run.trajectory.write_csv(&dir.join(run.csv_name()))?;
                 }
+                Ok(run)
+            })
+            .map_err(|e| match e {
+                Error::Numerical(m) => {
+                    Error::Numerical(format!("{}{} with `{}`: {m}", exp.name(), variant.suffix(), ctl.name()))
+                }
+                other => other,
             });
+        if let Some(b) = &bar {
+            b.inc(1);
         }
-    });
+        r
+    };
+    // Each run is independent; results come back in job order whatever the thread count.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {threads} worker threads: {e}")))?;
+    let runs: Vec<Run> = pool.install(|| jobs.par_iter().map(run_job).collect::<Result<_>>())?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
     let simulation_s = sim_started.elapsed().as_secs_f64();
-    let mut runs = Vec::with_capacity(jobs.len());
-    for r in results.into_inner().expect("threads joined") {
-        runs.push(r.expect("every job ran")?);
-    }
     let simulation_sequential_s = runs.iter().map(|r| r.seconds).sum();
 
     Ok(Reproduction {
@@ -310,7 +293,7 @@ impl Reproduction {
     }
 
     /// The error statistics of a variant's runs.
-    pub fn errors_of(&self, variant: Variant) -> impl Fn(Exp, Ctl, Role) -> Option<Errors> + '_ {
+    pub(crate) fn errors_of(&self, variant: Variant) -> impl Fn(Exp, Ctl, Role) -> Option<Errors> + '_ {
         move |exp, ctl, role| self.run(exp, ctl, variant).map(|r| r.errors(role))
     }
 

@@ -37,7 +37,7 @@ impl Exp {
     }
 
     /// The commanded channel, in words.
-    pub fn tracking_channel(self) -> &'static str {
+    pub(crate) fn tracking_channel(self) -> &'static str {
         match self {
             Exp::Pitch => "pitch",
             Exp::Yaw => "yaw",
@@ -45,7 +45,7 @@ impl Exp {
     }
 
     /// The channel commanded to zero, in words.
-    pub fn coupling_channel(self) -> &'static str {
+    pub(crate) fn coupling_channel(self) -> &'static str {
         match self {
             Exp::Pitch => "yaw",
             Exp::Yaw => "pitch",

@@ -47,12 +47,13 @@ use crate::control::{
     Schedule, sampled_update,
 };
 use crate::error::{Error, Result};
-use crate::lpv::{LpvForm, LpvModel, SchedulingBox, SchedulingPoint};
+use crate::lpv::{LpvForm, SchedulingPoint};
 use crate::metrics::{DisturbanceEnergy, EnergyAccumulator, ErrorAccumulator, FtbMetrics, Metrics};
 use crate::model::{
-    BaseSample, FrameRates, GimbalParams, JointLosses, JointState, JointTrig, PSI, PSI_DOT, THETA, THETA_DOT,
-    Torques, frame_rates, frame_rates_with,
+    BaseSample, FrameRates, JointLosses, JointState, JointTrig, PSI, PSI_DOT, THETA, THETA_DOT, Torques,
+    frame_rates, frame_rates_with,
 };
+use crate::synthesis::FtbDesign;
 use nalgebra::{Matrix4, SVector, Vector4};
 use std::io::Write;
 use std::path::Path;
@@ -66,7 +67,7 @@ const BASE_F: usize = 10;
 const ERR_INT: usize = 13;
 
 /// A controller state larger than this (rad, for integrals of rate errors) is a diverging run.
-pub const CONTROLLER_STATE_LIMIT: f64 = 1.0e6;
+pub(crate) const CONTROLLER_STATE_LIMIT: f64 = 1.0e6;
 
 /// The closed-loop CSV columns: the open-loop ones, then the closed-loop signals.
 pub const CLOSED_LOOP_COLUMNS: [&str; 18] = [
@@ -90,46 +91,6 @@ pub const CLOSED_LOOP_COLUMNS: [&str; 18] = [
     "xRx",
 ];
 
-/// What a finite-time-boundedness design promises, and on which model: the settings
-/// `(c1, c2, T, R, d)` of eq 37 and the design model whose exogenous input w the run's disturbance
-/// is measured in.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Certificate {
-    /// The design model (its form fixes the torque channels of w).
-    pub model: LpvModel,
-    /// The scheduling box of the design (the residual w is computed at the run's scheduling point
-    /// clamped onto it; for a fixed-theta design, at the design theta).
-    pub bounds: SchedulingBox,
-    /// The weight R > 0 of x'Rx.
-    pub r: Matrix4<f64>,
-    /// Bound on the initial state, x(0)'Rx(0) <= c1^2.
-    pub c1: f64,
-    /// Bound on the state over [0, T], x'Rx <= c2^2.
-    pub c2: f64,
-    /// Disturbance budget, integral of w'w <= d^2.
-    pub d: f64,
-    /// The finite time T, s.
-    pub t: f64,
-}
-
-impl Certificate {
-    /// The paper's settings (sec. 3): c1 = 1, c2 = 165, T = 13 s, d = 1, on the paper's design model
-    /// ([`LpvForm::Paper`]) over the paper's box
-    /// ([`crate::control::ScheduledStateFeedback::paper_box`]). The paper does not print R; it is
-    /// taken as the identity.
-    pub fn paper() -> Self {
-        Certificate {
-            model: LpvModel::new(GimbalParams::paper(), LpvForm::Paper),
-            bounds: crate::control::ScheduledStateFeedback::paper_box(),
-            r: Matrix4::identity(),
-            c1: 1.0,
-            c2: 165.0,
-            d: 1.0,
-            t: 13.0,
-        }
-    }
-}
-
 /// A closed-loop experiment: an open-loop scenario (gimbal, effects, initial state, base motion,
 /// time grid; its `torque` acts as an extra disturbance torque at the motors) plus the command,
 /// the hardware, the sampling and, optionally, the certificate to check against.
@@ -143,8 +104,9 @@ pub struct Experiment {
     pub hardware: Hardware,
     /// Continuous-time or sampled-data controller.
     pub sampling: Sampling,
-    /// The FTB settings to measure the run against (x'Rx, disturbance energy).
-    pub certificate: Option<Certificate>,
+    /// The FTB design whose claim `(c1, c2, T, R, d)` the run is measured against (x'Rx, the
+    /// disturbance energy on its design model and box): the design the run's controller comes from.
+    pub certificate: Option<FtbDesign>,
 }
 
 /// A closed-loop trajectory: the open-loop columns plus the closed-loop signals (see the module
@@ -551,7 +513,7 @@ impl<'a> Meter<'a> {
             model_valid: exp
                 .certificate
                 .as_ref()
-                .is_some_and(|c| crate::lpv::check_params(&c.model.params).is_ok()),
+                .is_some_and(|c| crate::model::check_params(&c.model.params).is_ok()),
             design_theta: (f64::NAN, None),
         }
     }
@@ -621,7 +583,7 @@ impl<'a> Meter<'a> {
     #[allow(clippy::too_many_arguments)]
     fn disturbance(
         &mut self,
-        cert: &Certificate,
+        cert: &FtbDesign,
         plant: &JointState,
         inp: &Inputs,
         pt: &Point,
@@ -659,7 +621,7 @@ impl<'a> Meter<'a> {
 
         // residual: x' - A x - B u = G w along the run, with the true tracking state, on the design
         // model at the run's scheduling point clamped onto the design box
-        let [ax, ay, th] = cert.bounds.sides();
+        let [ax, ay, th] = cert.polytope.bounds.sides();
         let dp = SchedulingPoint::new(
             spt.omega_ax.clamp(ax.0, ax.1),
             spt.omega_ay.clamp(ay.0, ay.1),
@@ -798,9 +760,9 @@ impl Experiment {
             }
         }
         if let Some(c) = &self.certificate {
-            c.bounds.validate()?;
+            c.polytope.bounds.validate()?;
             for (f, v) in [("certificate.c1", c.c1), ("certificate.c2", c.c2), ("certificate.d", c.d)] {
-                crate::config::check::non_negative(None, f, v)?;
+                crate::check::non_negative(None, f, v)?;
             }
         }
         Ok(())
@@ -808,12 +770,12 @@ impl Experiment {
 
     /// The time grid actually integrated: the scenario's, or for a sampled-data run the largest
     /// step not above the scenario's dt that divides the sample period.
-    pub fn effective_timing(&self) -> Result<Timing> {
+    pub(crate) fn effective_timing(&self) -> Result<Timing> {
         let t = self.scenario.timing;
         match self.sampling {
             Sampling::Continuous => Ok(t),
             Sampling::Sampled { rate_hz } => {
-                let rate = crate::config::check::positive(None, "controller.sample_rate_hz", rate_hz)?;
+                let rate = crate::check::positive(None, "controller.sample_rate_hz", rate_hz)?;
                 let ts = 1.0 / rate;
                 if ts > t.duration() {
                     return Err(Error::input(

@@ -25,8 +25,8 @@ mod signal;
 mod trajectory;
 
 pub use closed_loop::{
-    CLOSED_LOOP_COLUMNS, Certificate, ClosedLoopRun, ClosedLoopTrajectory, ControllerSample, Experiment,
-    run_experiment, run_experiment_observed,
+    CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, ControllerSample, Experiment, run_experiment,
+    run_experiment_observed,
 };
 pub use experiments::{BUILTIN_EXPERIMENTS, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};
@@ -43,17 +43,17 @@ pub const MAX_STEPS: u64 = 1_000_000_000;
 
 /// The most rows one run may record (11 columns of 8 bytes: under 1 GB in memory, about 2 GB of
 /// CSV).
-pub const MAX_ROWS: u64 = 10_000_000;
+pub(crate) const MAX_ROWS: u64 = 10_000_000;
 
 /// The most sinusoids in one signal.
-pub const MAX_SINES: usize = 64;
+pub(crate) const MAX_SINES: usize = 64;
 
 /// Sinusoids must be resolved by at least this many integration steps per period.
-pub const MIN_STEPS_PER_PERIOD: f64 = 20.0;
+pub(crate) const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 
 /// RK4 is stable on a real decaying mode exp(-lambda t) only while lambda dt < 2.785; the friction
 /// stiffness check keeps a margin below that.
-pub const MAX_STIFFNESS_DT: f64 = 2.5;
+pub(crate) const MAX_STIFFNESS_DT: f64 = 2.5;
 
 /// The time grid of a run: validated, so `dt > 0`, `dt <= duration`, and the step and row counts
 /// are within [`MAX_STEPS`] and [`MAX_ROWS`].
@@ -70,8 +70,8 @@ impl Timing {
     /// Errors name the scenario-file field (`duration`, `dt`, `output_every`).
     pub fn new(duration: f64, dt: f64, output_every: u64) -> Result<Timing> {
         let bad = |field: &str, reason: String| Err(Error::input(None, field, reason));
-        crate::config::check::positive(None, "duration", duration)?;
-        crate::config::check::positive(None, "dt", dt)?;
+        crate::check::positive(None, "duration", duration)?;
+        crate::check::positive(None, "dt", dt)?;
         if dt > duration {
             return bad("dt", format!("must be <= duration ({duration} s), got {dt} s"));
         }
@@ -163,7 +163,7 @@ impl Scenario {
         let dt = self.timing.dt;
         check_params(&self.gimbal.params)?;
         for (i, field) in ["initial.psi_deg", "initial.theta_deg"].iter().enumerate() {
-            let v = crate::config::check::finite(None, field, self.initial[i])?;
+            let v = crate::check::finite(None, field, self.initial[i])?;
             if v.abs() > MAX_INITIAL_ANGLE {
                 return Err(Error::input(
                     None,
@@ -173,7 +173,7 @@ impl Scenario {
             }
         }
         for (i, field) in [(PSI_DOT, "initial.psi_dot_deg_s"), (THETA_DOT, "initial.theta_dot_deg_s")] {
-            let v = crate::config::check::finite(None, field, self.initial[i])?;
+            let v = crate::check::finite(None, field, self.initial[i])?;
             if v.abs() > RATE_LIMIT {
                 return Err(Error::input(
                     None,
@@ -199,7 +199,7 @@ impl Scenario {
 }
 
 /// The active effects in words, e.g. `viscous + Coulomb (tanh, 0.001 rad/s) + cable`.
-pub fn describe_effects(e: &Effects) -> String {
+pub(crate) fn describe_effects(e: &Effects) -> String {
     let mut parts = Vec::new();
     if e.viscous {
         parts.push("viscous".to_string());
@@ -251,7 +251,7 @@ fn check_params(p: &GimbalParams) -> Result<()> {
 }
 
 fn check_signal(field: &str, s: &Signal, dt: f64) -> Result<()> {
-    use crate::config::check;
+    use crate::check;
     if s.sines.len() > MAX_SINES {
         return Err(Error::input(
             None,
@@ -294,11 +294,7 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
         let coulomb = if e.coulomb { joint.coulomb } else { 0.0 };
         match e.coulomb_model {
             CoulombModel::Tanh { velocity_scale } => {
-                crate::config::check::positive(
-                    None,
-                    "friction.coulomb_model.velocity_scale",
-                    velocity_scale,
-                )?;
+                crate::check::positive(None, "friction.coulomb_model.velocity_scale", velocity_scale)?;
                 let lambda = (viscous + coulomb / velocity_scale) / inertia;
                 if lambda * dt > MAX_STIFFNESS_DT {
                     let dt_max = MAX_STIFFNESS_DT / lambda;
@@ -328,7 +324,7 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
             }
             CoulombModel::Karnopp { velocity_window } => {
                 let field = "friction.coulomb_model.velocity_window";
-                crate::config::check::positive(None, field, velocity_window)?;
+                crate::check::positive(None, field, velocity_window)?;
                 let jump = coulomb * dt / inertia;
                 if velocity_window < jump {
                     return Err(Error::input(

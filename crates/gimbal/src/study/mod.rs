@@ -16,7 +16,8 @@ use crate::control::{Controller, Pi, Sampling, ScheduledStateFeedback};
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
 use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as FrequencyOptions};
-use crate::sim::{Certificate, ClosedLoopRun, Experiment, builtin_experiment, run_experiment};
+use crate::sim::{ClosedLoopRun, Experiment, builtin_experiment, run_experiment};
+use crate::synthesis::FtbDesign;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -27,7 +28,7 @@ pub struct StudyController {
     /// The controller.
     pub controller: Box<dyn Controller>,
     /// The design behind it (designs and eq 48), with the certificate its runs are measured against.
-    pub design: Option<(ScheduledStateFeedback, Certificate)>,
+    pub design: Option<(ScheduledStateFeedback, FtbDesign)>,
     /// The design JSON (written as `design-NAME.json`), for designs from files.
     pub design_json: Option<String>,
     /// What it is, in words (kind, gains, source file).
@@ -96,11 +97,11 @@ fn design_controller(
     setup: &StudySetup,
     c: &ControllerSetup,
     path: &Path,
-    weights: Option<crate::control::WeightRule>,
-) -> Result<(ScheduledStateFeedback, Certificate, String)> {
+    weights: Option<crate::control::Scheduling>,
+) -> Result<(ScheduledStateFeedback, FtbDesign, String)> {
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
     let d = if is_json {
-        crate::synthesis::Design::load(path)?
+        crate::config::design::read_design_json(path)?
     } else {
         let ds = crate::config::design::load_design(path)?;
         crate::synthesis::design(&ds)?
@@ -122,20 +123,11 @@ fn design_controller(
             c.name
         )));
     }
-    let mut k = d.controller(&c.name)?;
+    let cert = FtbDesign::from_design(&d)?;
+    let mut k = ScheduledStateFeedback::from_design(c.name.clone(), &cert)?;
     if let Some(w) = weights {
         k = k.with_rule(w)?;
     }
-    let st = &d.settings;
-    let cert = Certificate {
-        model: st.model(),
-        bounds: st.bounds(),
-        r: nalgebra::Matrix4::from_fn(|i, j| st.r[i][j]),
-        c1: st.c1,
-        c2: st.c2,
-        d: st.d,
-        t: st.t,
-    };
     Ok((k, cert, d.to_json()?))
 }
 
@@ -181,7 +173,7 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
                 StudyController {
                     setup: c.clone(),
                     controller: Box::new(k.clone()),
-                    design: Some((k, Certificate::paper())),
+                    design: Some((k, FtbDesign::paper_eq48())),
                     design_json: None,
                     description: format!("the paper's published gains, eq 48 ({weights:?} weights)"),
                 }
@@ -241,7 +233,7 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
         let (name, source, mut exp) = match src {
             ExperimentSource::Builtin(n) => (n.clone(), format!("built-in `{n}`"), builtin_experiment(n)?),
             ExperimentSource::File(p) => {
-                let (e, _) = crate::config::closed_loop::load_experiment(p)?;
+                let (e, _) = crate::config::scenario::load_experiment(p)?;
                 let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
                 (stem, format!("scenario file {}", p.display()), e)
             }

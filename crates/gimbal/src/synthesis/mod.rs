@@ -7,26 +7,29 @@
 //! * [`verify`]: the independent `f64` check of a certificate.
 //! * [`spectrum`]: closed-loop eigenvalues at the vertices and on a grid of the box.
 
+pub mod ftb;
 pub mod result;
 pub mod scaling;
 pub mod solve;
 pub mod spec;
 pub mod spectrum;
+pub mod text;
 pub mod verify;
 
 use crate::error::{Error, Result};
+use crate::format::sig_trim;
 use crate::lpv::SchedulingBox;
 use spec::{FtbSpec, Mode, Scheduling, SynthesisOptions};
 
 /// The number of vertices of the polytope of a box (1, 2, 4 or 8).
-pub fn vertex_count(bounds: &SchedulingBox) -> usize {
+pub(crate) fn vertex_count(bounds: &SchedulingBox) -> usize {
     bounds.sides().iter().map(|&(lo, hi)| if hi > lo { 2 } else { 1 }).product()
 }
 
 /// Checks the combination of box, specification and options that the individual validations
 /// cannot: the paper's scheduling rule needs the paper's 4-vertex box with non-negative weights,
 /// and analysis gains must come one per vertex.
-pub fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOptions) -> Result<()> {
+pub(crate) fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOptions) -> Result<()> {
     spec.validate()?;
     options.validate()?;
     bounds.validate()?;
@@ -75,17 +78,19 @@ pub fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOp
     Ok(())
 }
 
+pub use ftb::{FtbDesign, LyapunovCertificate};
 pub use result::Design;
 pub use solve::LmiSolution;
+pub use text::design_report;
 pub use verify::{PlantVertex, Verification};
 
-use crate::config::design::DesignSetup;
 use crate::lpv::Polytope;
 use nalgebra::DMatrix;
 use result::{
     AlphaPoint, CertificateJson, DesignSettings, PaperComparison, SolverReport, VertexJson, to_rows,
 };
 use solve::{C2, LmiSetup, lmi_mode};
+pub use spec::DesignSetup;
 use std::time::Instant;
 use verify::{CertificateValues, CheckInput};
 
@@ -105,21 +110,6 @@ pub struct Synthesis {
     pub solves: usize,
     /// Wall time of all solves, s.
     pub solve_time_s: f64,
-}
-
-/// `v` rounded to `digits` significant digits, without trailing zeros (fixed notation between
-/// 1e-4 and 1e9, else exponent).
-pub fn sig(v: f64, digits: usize) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let mag = v.abs().log10().floor() as i32;
-    if !(-4..9).contains(&mag) {
-        return format!("{:.*e}", digits.saturating_sub(1), v);
-    }
-    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
 /// The largest `||K_j||_2`.
@@ -219,7 +209,7 @@ fn infeasible_hint(vertices: &[PlantVertex], spec: &FtbSpec, options: &Synthesis
             "alpha = {} is not below the cap ln(c2^2/c1^2)/T = {cap:.6}: (39) and (41) cannot hold \
              together; lower alpha below {cap:.4} or raise c2 above c1 e^(alpha T / 2) = {}",
             spec.alpha,
-            sig(spec.c1 * (spec.alpha * spec.t / 2.0).exp(), 6)
+            sig_trim(spec.c1 * (spec.alpha * spec.t / 2.0).exp(), 6)
         );
     }
     let mut extra = String::new();
@@ -244,7 +234,7 @@ fn infeasible_hint(vertices: &[PlantVertex], spec: &FtbSpec, options: &Synthesis
              solve): raise c2 above it, or change alpha (min-c2 mode searches it), d, the box or the \
              gain bound",
             spec.alpha,
-            sig(sol.c2, 6)
+            sig_trim(sol.c2, 6)
         ),
         Err(_) => format!(
             "no c2 is certifiable at alpha = {} with these options (a min-c2 solve is infeasible \
@@ -468,7 +458,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
     if opts.mode == Mode::MinC2 && syn.solution.c2 > setup.spec.c2 {
         warnings.push(format!(
             "the smallest certified c2 = {} exceeds the configured c2 = {}",
-            sig(syn.solution.c2, 6),
+            sig_trim(syn.solution.c2, 6),
             setup.spec.c2
         ));
     }
@@ -501,7 +491,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
         warnings.push(format!("the solves took {:.3} s in all (limit {tl} s per solve)", syn.solve_time_s));
     }
     let paper_comparison = (is_paper_box(&setup.bounds) && poly.len() == 4).then(|| {
-        let pg: Vec<DMatrix<f64>> = spec::paper_gains().iter().map(spec::gain_to_dmatrix).collect();
+        let pg: Vec<DMatrix<f64>> = crate::paper::eq48_gains().iter().map(spec::gain_to_dmatrix).collect();
         PaperComparison {
             paper_gains: pg.iter().map(to_rows).collect(),
             relative_difference: syn

@@ -1,7 +1,7 @@
 //! The design result: what a synthesis produced, as a serde type written to and read from the
 //! design JSON that the other commands (`simulate`, `verify`, `reproduce`) load.
 //!
-//! Matrices are row-major nested lists. [`Design::from_json`] refuses a file whose shapes, numbers
+//! Matrices are row-major nested lists. `config::design::read_design_json` refuses a file whose shapes, numbers
 //! or certificate are wrong: it rebuilds the vertices from the file's own settings (gimbal
 //! parameters, LPV form, box) and compares them with the stored ones, checks `L_j = K_j X`, and
 //! re-runs the independent check ([`super::verify`]) of every condition. A tampered file is refused
@@ -10,7 +10,6 @@
 use super::spec::{AlphaSearch, FtbSpec, Mode, Scheduling, SolverOptions, Stability};
 use super::spectrum::Spectra;
 use super::verify::{CertificateValues, CheckInput, ConditionCheck, PlantVertex, verify, x_from_q1};
-use crate::control::{ScheduledStateFeedback, WeightRule};
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, Polytope, SchedulingBox, ThetaRange};
 use crate::model::GimbalParams;
@@ -19,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The `format` tag of a design JSON.
-pub const FORMAT: &str = "gimbal-design";
+pub(crate) const FORMAT: &str = "gimbal-design";
 /// The version of the design JSON layout.
 pub const VERSION: u32 = 1;
 
@@ -27,12 +26,12 @@ pub const VERSION: u32 = 1;
 pub type Rows = Vec<Vec<f64>>;
 
 /// Row-major nested lists of a matrix.
-pub fn to_rows(m: &DMatrix<f64>) -> Rows {
+pub(crate) fn to_rows(m: &DMatrix<f64>) -> Rows {
     (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
 }
 
 /// The matrix of row-major nested lists, checked to be `rows x cols` and finite; `field` names it.
-pub fn from_rows(
+pub(crate) fn from_rows(
     field: &str,
     r: &Rows,
     rows: usize,
@@ -254,31 +253,9 @@ impl Design {
         self.gains.iter().map(|k| Matrix2x4::from_fn(|i, j| k[i][j])).collect()
     }
 
-    /// The gain-scheduled controller of this design (eq 46) for the closed-loop simulations,
-    /// scheduled with the design's own rule (the certificate covers exactly that rule).
-    pub fn controller(&self, name: &str) -> Result<ScheduledStateFeedback> {
-        let rule = match self.settings.scheduling {
-            Scheduling::Exact => WeightRule::Exact,
-            Scheduling::Paper => WeightRule::Paper,
-        };
-        ScheduledStateFeedback::new(name, self.gain_matrices(), self.polytope()?, rule)
-    }
-
     /// The polytope the design was made for, rebuilt from its settings.
     pub fn polytope(&self) -> Result<Polytope> {
         self.settings.model().polytope(&self.settings.bounds())
-    }
-
-    /// The FTB specification of the certificate (its alpha, the certificate's c2 in (41)).
-    pub fn spec(&self) -> Result<FtbSpec> {
-        Ok(FtbSpec {
-            c1: self.settings.c1,
-            c2: self.settings.c2,
-            t: self.settings.t,
-            d: self.settings.d,
-            alpha: self.settings.alpha,
-            r: from_rows("settings.R", &self.settings.r, 4, 4, None)?,
-        })
     }
 
     /// Serialises to pretty JSON.
@@ -287,23 +264,8 @@ impl Design {
             .map_err(|e| Error::Numerical(format!("cannot serialise the design: {e}")))
     }
 
-    /// Parses and checks a design JSON (see the module docs); `file` is used in messages.
-    pub fn from_json(text: &str, file: Option<&Path>) -> Result<Design> {
-        let d: Design = crate::config::parse_json(text, Some(file.unwrap_or(Path::new("design JSON"))))?;
-        d.check(file)?;
-        Ok(d)
-    }
-
-    /// Reads a design JSON and checks it (see [`Design::from_json`]). Reading goes through
-    /// [`crate::config::read_json`]: binary or oversized files, syntax errors, wrong types and
-    /// unknown keys are reported with the line, column, the field's path and a suggestion.
-    pub fn load(path: &Path) -> Result<Design> {
-        let d: Design = crate::config::read_json(path)?;
-        d.check(Some(path))?;
-        Ok(d)
-    }
-
-    /// The checks of [`Design::from_json`] on a parsed design.
+    /// The checks of a design JSON on a parsed design (see the module docs; the file is read by
+    /// `config::design::read_design_json`).
     pub fn check(&self, file: Option<&Path>) -> Result<()> {
         let bad = |field: &str, reason: String| Error::input(file, field, reason);
         if self.format != FORMAT || self.version != VERSION {

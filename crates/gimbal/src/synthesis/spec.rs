@@ -7,39 +7,29 @@
 //! (`config::design`) and programmatic use.
 
 use crate::error::{Error, Result};
+use crate::lpv::{LpvForm, LpvModel, SchedulingBox};
+use crate::model::GimbalParams;
 use nalgebra::{DMatrix, Matrix2x4, Matrix4, SymmetricEigen};
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 
 /// The paper's FTB setting (sec. 3): `c1 = 1`, `c2 = 165`, `T = 13` s, `d = 1`, `R = I`.
-pub const PAPER_C1: f64 = 1.0;
+pub(crate) const PAPER_C1: f64 = 1.0;
 /// See [`PAPER_C1`].
-pub const PAPER_C2: f64 = 165.0;
+pub(crate) const PAPER_C2: f64 = 165.0;
 /// See [`PAPER_C1`], s.
-pub const PAPER_T: f64 = 13.0;
+pub(crate) const PAPER_T: f64 = 13.0;
 /// See [`PAPER_C1`].
-pub const PAPER_D: f64 = 1.0;
+pub(crate) const PAPER_D: f64 = 1.0;
 /// Half-widths of the scheduling box implied by the weights of eqs 49-52, rad/s.
-pub const PAPER_OMEGA0: f64 = 0.5;
+pub(crate) const PAPER_OMEGA0: f64 = 0.5;
 /// Our choice of the elevation angle the paper leaves unstated (see `docs/synthesis.md`): the
 /// published `K1 != K3` needs `tan(theta) != 0`; 20 deg keeps every open-loop vertex damped.
-pub const PAPER_THETA_DEG: f64 = 20.0;
+pub(crate) const PAPER_THETA_DEG: f64 = 20.0;
 /// Our choice of the `alpha` the paper leaves unstated (see `docs/synthesis.md`): about a quarter of
 /// the cap `ln(c2^2/c1^2)/T = 0.7855`, which leaves a factor `e^{(cap - alpha) T} ~ 2000` of room in
 /// (41).
-pub const PAPER_ALPHA: f64 = 0.2;
-
-/// The published state-feedback gains of eq 48, `K1..K4` (N m/rad, N m s/rad), in the vertex
-/// order A1 (-,-), A2 (+,-), A3 (-,+), A4 (+,+) of eqs 33-34.
-pub fn paper_gains() -> Vec<Matrix2x4<f64>> {
-    #[rustfmt::skip]
-    let k = [
-        [[-0.0396, -68.3903, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -132.5956]],
-        [[-0.0396, -68.3903, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -132.5956]],
-        [[-0.0396, -28.8318, -0.001, 0.0290], [-0.003, 0.0118, -0.0967, -35.2223]],
-        [[-0.0396, -28.8318, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -35.2223]],
-    ];
-    k.iter().map(|m| Matrix2x4::from_fn(|i, j| m[i][j])).collect()
-}
+pub(crate) const PAPER_ALPHA: f64 = 0.2;
 
 /// The finite-time boundedness specification of eq 37 and the scalar alpha of eqs 41, 45:
 /// `x(0)' R x(0) <= c1^2  =>  x(t)' R x(t) < c2^2` for all `t in [0, T]` and every disturbance with
@@ -75,7 +65,7 @@ impl FtbSpec {
     }
 
     /// The same specification with another alpha.
-    pub fn with_alpha(&self, alpha: f64) -> Self {
+    pub(crate) fn with_alpha(&self, alpha: f64) -> Self {
         FtbSpec { alpha, ..self.clone() }
     }
 
@@ -123,7 +113,7 @@ pub fn alpha_cap(c1: f64, c2: f64, t: f64) -> f64 {
 }
 
 /// Checks that `r` is a finite, square, symmetric positive definite matrix; `field` names it.
-pub fn check_weight(field: &str, r: &DMatrix<f64>) -> Result<()> {
+pub(crate) fn check_weight(field: &str, r: &DMatrix<f64>) -> Result<()> {
     if r.nrows() != r.ncols() || r.nrows() == 0 {
         return Err(Error::input(
             None,
@@ -186,31 +176,7 @@ impl Mode {
     }
 }
 
-/// How the gain `K(p) = sum_j p_j K_j` is scheduled, which decides the relaxation of (42)-(43).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Scheduling {
-    /// The polytope's own convex weights ([`crate::lpv::Polytope::convex_weights`]), the same ones
-    /// that give `A(p) = sum_i p_i A_i`: the pairwise conditions `Theta_ii < 0`,
-    /// `Theta_ij + Theta_ji < 0` (i < j) of eqs 42-43 suffice.
-    Exact,
-    /// The paper's weights of eqs 49-52 ([`crate::lpv::paper_weights`]). They do not reproduce
-    /// `A(p)` from the vertices, so the plant and the gain are blended with different weights
-    /// `q`, `r`; the certificate then needs `Theta_ij < 0` for every ordered pair (i, j), which
-    /// covers any pair of weight vectors. Only for the paper's 4-vertex box with
-    /// `omega_ax0 + omega_ay0 <= 1` rad/s (where eqs 49-52 are non-negative).
-    Paper,
-}
-
-impl Scheduling {
-    /// The name used in files (`exact`, `paper`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Scheduling::Exact => "exact",
-            Scheduling::Paper => "paper",
-        }
-    }
-}
+pub use crate::lpv::Scheduling;
 
 /// The optional quadratic-stability / decay-rate condition: with the same X and L_j,
 /// `A_i X + B_i L_j + (.)' + 2 beta X < 0` (relaxed like Theta), so that `V = x' X^-1 x` decays at
@@ -223,9 +189,9 @@ pub struct Stability {
 }
 
 /// The most grid points of an alpha line search (one LMI solve each).
-pub const MAX_ALPHA_GRID: usize = 1000;
+pub(crate) const MAX_ALPHA_GRID: usize = 1000;
 /// The most golden-section steps of an alpha line search.
-pub const MAX_ALPHA_REFINE: usize = 100;
+pub(crate) const MAX_ALPHA_REFINE: usize = 100;
 
 /// The alpha line search of `min-c2` and `analysis` modes: a grid on `[min, max]` followed by a
 /// golden-section refinement around the best grid point.
@@ -460,4 +426,49 @@ pub fn gain_to_dmatrix(k: &Matrix2x4<f64>) -> DMatrix<f64> {
 /// Converts a fixed-size 4 x 4 weight to the dynamic form used by the synthesis.
 pub fn weight_to_dmatrix(r: &Matrix4<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(4, 4, |i, j| r[(i, j)])
+}
+
+/// A design problem, resolved and validated: everything [`super::design`] needs. Built from a design
+/// file by `config::design`, or in Rust from [`DesignSetup::paper`] with the fields changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignSetup {
+    /// How the gimbal was named: `"paper"` or the path as written in the file.
+    pub gimbal_ref: String,
+    /// The gimbal's parameters.
+    pub params: GimbalParams,
+    /// LPV form.
+    pub form: LpvForm,
+    /// The scheduling box.
+    pub bounds: SchedulingBox,
+    /// The FTB specification.
+    pub spec: FtbSpec,
+    /// Mode and options.
+    pub options: SynthesisOptions,
+    /// Whether the analysis gains are the paper's published ones (eq 48).
+    pub gains_are_paper: bool,
+    /// The design file, if any.
+    pub source: Option<PathBuf>,
+}
+
+impl DesignSetup {
+    /// The paper's design problem (the built-in default): Table 1, the paper's LPV form,
+    /// `omega_ax0 = omega_ay0 = 0.5` rad/s, theta = 20 deg, `c1 = 1`, `c2 = 165`, `T = 13`,
+    /// `d = 1`, `alpha = 0.2`, `R = I`, feasibility mode, exact scheduling.
+    pub fn paper() -> Self {
+        DesignSetup {
+            gimbal_ref: "paper".into(),
+            params: GimbalParams::paper(),
+            form: LpvForm::Paper,
+            bounds: SchedulingBox::fixed_theta(PAPER_OMEGA0, PAPER_OMEGA0, PAPER_THETA_DEG.to_radians()),
+            spec: FtbSpec::paper(),
+            options: SynthesisOptions::default(),
+            gains_are_paper: false,
+            source: None,
+        }
+    }
+
+    /// The LPV model of the setup.
+    pub fn model(&self) -> LpvModel {
+        LpvModel::new(self.params.clone(), self.form)
+    }
 }

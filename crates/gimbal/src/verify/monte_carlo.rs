@@ -27,11 +27,11 @@ use super::disturbance::{
     DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop, generate, initial_state,
     sqrt_and_inv_sqrt,
 };
-use super::rng::{Rng, run_seed};
-use super::target::Target;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
 use crate::model::{BaseSample, Effects, Gimbal, JointState, JointTrig, Torques, rk4_step};
+use crate::rng::{Rng, run_seed};
+use crate::synthesis::FtbDesign;
 use nalgebra::{Matrix2x4, Matrix4, SVector, Vector2, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -132,13 +132,13 @@ impl RunResult {
 }
 
 /// Rates beyond this (rad/s) end a run as diverged.
-pub const DIVERGENCE_RATE: f64 = 1.0e4;
+pub(crate) const DIVERGENCE_RATE: f64 = 1.0e4;
 
 /// Everything computed once for all runs.
 #[derive(Debug, Clone)]
 pub struct Prepared {
     /// The design.
-    pub target: Target,
+    pub target: FtbDesign,
     /// The settings.
     pub settings: McSettings,
     /// Steps per run.
@@ -155,8 +155,8 @@ pub struct Prepared {
 
 impl Prepared {
     /// Checks the settings against the target and precomputes what the runs share.
-    pub fn new(target: &Target, settings: &McSettings) -> Result<Prepared> {
-        crate::config::check::positive(None, "dt", settings.dt)?;
+    pub fn new(target: &FtbDesign, settings: &McSettings) -> Result<Prepared> {
+        crate::check::positive(None, "dt", settings.dt)?;
         let steps = (target.t / settings.dt).round();
         if !(1.0..=1e9).contains(&steps) {
             return Err(Error::input(

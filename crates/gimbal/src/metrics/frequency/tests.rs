@@ -1,5 +1,5 @@
 use super::*;
-use crate::control::{Gain, Hardware, Pi, ScheduledStateFeedback, WeightRule};
+use crate::control::{Gain, Hardware, Pi, ScheduledStateFeedback, Scheduling};
 use crate::lpv::{LpvForm, SchedulingBox};
 use crate::model::{Effects, GimbalParams, Inertia, Joint};
 use crate::sim::{Signal, Sine, Timing, paper_experiment, run_experiment};
@@ -21,7 +21,7 @@ fn one_vertex_design(params: &GimbalParams, k: Gain) -> ScheduledStateFeedback {
     let poly = LpvModel::new(params.clone(), LpvForm::Derived)
         .polytope(&SchedulingBox::fixed_theta(0.0, 0.0, 0.0))
         .unwrap();
-    ScheduledStateFeedback::new("int", vec![k], poly, WeightRule::Exact).unwrap()
+    ScheduledStateFeedback::new("int", vec![k], poly, Scheduling::Exact).unwrap()
 }
 
 fn close(a: f64, b: f64, rel: f64) -> bool {
@@ -163,7 +163,7 @@ fn sine_sweep_of_the_nonlinear_plant_matches_the_loop() {
     let params = GimbalParams::paper();
     let model = LpvModel::new(params.clone(), LpvForm::Derived);
     let pi = Pi::paper();
-    let eq48 = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let eq48 = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
     let opts = Options::default();
     let pt = SchedulingPoint::new(0.0, 0.0, 0.0);
     let amp = 1e-3; // rad/s of base rate
@@ -220,7 +220,7 @@ fn sine_sweep_of_the_nonlinear_plant_matches_the_loop() {
 #[test]
 fn matched_pi_crosses_over_near_the_design() {
     let model = LpvModel::new(GimbalParams::paper(), LpvForm::Derived);
-    let eq48 = ScheduledStateFeedback::paper_eq48(WeightRule::Exact);
+    let eq48 = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
     let matched = Pi::matched_to(&eq48).unwrap();
     let opts = Options::default();
     let pt = SchedulingPoint::new(0.0, 0.0, 0.0);
