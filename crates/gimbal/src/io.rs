@@ -73,7 +73,14 @@ pub fn forget_inputs() {
 pub fn is_input(path: &Path) -> bool {
     let Some(id) = file_id(path) else { return false };
     let inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
-    inputs.iter().any(|i| i.canonical == id.canonical || (i.dev_ino.is_some() && i.dev_ino == id.dev_ino))
+    inputs.iter().any(|i| {
+        i.canonical == id.canonical
+            || (i.dev_ino.is_some()
+                && i.dev_ino == id.dev_ino
+                // an inode is the input's only while the input's path still names it: a deleted
+                // input's inode number can be given to a new file
+                && file_id(&i.canonical).is_some_and(|now| now.dev_ino == i.dev_ino))
+    })
 }
 
 fn refused(path: &Path, action: &'static str, why: impl Into<String>) -> Error {
