@@ -2,25 +2,18 @@
 //! promises, the tables it prints, the report's self-containment, clean failure on a bad `--out`,
 //! and (when Chromium is installed) that the report renders.
 
+use super::{gimbal, text};
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::OnceLock;
-
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("cannot run the gimbal binary")
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("reproduce-{name}"));
     let _ = fs::remove_dir_all(&dir);
     fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
