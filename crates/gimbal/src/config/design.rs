@@ -31,6 +31,21 @@
 //! grid = 12
 //! refine = 12
 //!
+//! [budget]                 # optional: derive d from physical bounds (then no `d`)
+//! elevation_deg = [-2.0, 32.0]   # joint angles the runs stay within, deg
+//! azimuth_deg = [-2.0, 32.0]
+//! base_rate_deg_s = [3.0, 3.0, 3.0]  # amplitude bound of p, q, r
+//! base_frequency_hz = 3.0        # highest base-motion frequency
+//! command_rate_deg_s = [6.0, 6.0]    # |cmd_ey|, |cmd_ez|
+//! command_accel_deg_s2 = [6.0, 6.0]
+//! torque_max_nm = [2.0, 2.0]     # the motors' peak torques
+//! coulomb_nm = [0.75, 0.75]      # default: the gimbal's
+//! cable_nm_per_rad = [0.1, 0.1]  # default: the gimbal's
+//!
+//! [tolerance]              # optional: derive R and c2 = 1 (then no `R`, no `c2`; c1 default 0.01)
+//! peak_error_deg_s = [20.0, 20.0]    # |e_y|, |e_z| guaranteed while x'Rx <= c2^2
+//! integral_deg = [260.0, 260.0]      # bound on the error integrals; default peak x T
+//!
 //! [solver]
 //! margin = 1e-6             # strict inequalities F > 0 become F >= margin I
 //! max_iter = 200
@@ -45,6 +60,7 @@ use crate::config::gimbal::load_gimbal;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingBox, ThetaRange};
 use crate::synthesis::Design;
+use crate::synthesis::budget::{PhysicalBounds, Tolerance, derive_budget, guaranteed_peak};
 use crate::synthesis::spec::{
     AlphaSearch, FtbSpec, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T, Scheduling,
     SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
@@ -59,6 +75,40 @@ use std::path::Path;
 pub struct StabilityFile {
     /// Guaranteed decay rate, 1/s.
     pub decay_rate: f64,
+}
+
+/// The `[budget]` table: physical bounds in the units people use (deg, deg/s, Hz, N m).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BudgetFile {
+    /// Coulomb level per joint, N m (default: the gimbal's).
+    pub coulomb_nm: Option<[f64; 2]>,
+    /// Cable stiffness per joint, N m/rad (default: the gimbal's).
+    pub cable_nm_per_rad: Option<[f64; 2]>,
+    /// Elevation joint range of the runs, deg.
+    pub elevation_deg: [f64; 2],
+    /// Azimuth joint range of the runs, deg.
+    pub azimuth_deg: [f64; 2],
+    /// Amplitude bound of each base rate (p, q, r), deg/s.
+    pub base_rate_deg_s: [f64; 3],
+    /// The highest base-motion frequency, Hz.
+    pub base_frequency_hz: f64,
+    /// Bound on |cmd_ey|, |cmd_ez|, deg/s.
+    pub command_rate_deg_s: [f64; 2],
+    /// Bound on the commands' derivatives, deg/s^2.
+    pub command_accel_deg_s2: [f64; 2],
+    /// The motors' peak torques, N m.
+    pub torque_max_nm: [f64; 2],
+}
+
+/// The `[tolerance]` table.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToleranceFile {
+    /// Peak LOS-rate error per channel, deg/s.
+    pub peak_error_deg_s: [f64; 2],
+    /// Bound on the error integrals, deg (default: peak x T).
+    pub integral_deg: Option<[f64; 2]>,
 }
 
 /// The `[alpha_search]` table.
@@ -141,6 +191,10 @@ pub struct DesignFile {
     pub solver: Option<SolverFile>,
     /// Analysis gains: `"paper"` or a list of 2 x 4 matrices.
     pub gains: Option<toml::Value>,
+    /// Physical bounds to derive d from.
+    pub budget: Option<BudgetFile>,
+    /// Peak-error tolerance to derive R and c2 from.
+    pub tolerance: Option<ToleranceFile>,
 }
 
 pub use crate::synthesis::spec::DesignSetup;
@@ -288,15 +342,77 @@ impl DesignFile {
             }
             Some(v) => matrix_from_value(file, "R", v, 4, 4)?,
         };
-        let spec = FtbSpec {
-            c1: self.c1.unwrap_or(PAPER_C1),
-            c2: self.c2.unwrap_or(PAPER_C2),
-            t: self.t.unwrap_or(PAPER_T),
+        let t = self.t.unwrap_or(PAPER_T);
+        let tolerance = match &self.tolerance {
+            None => None,
+            Some(tf) => {
+                for (given, key) in [(self.c2.is_some(), "c2"), (self.r.is_some(), "R")] {
+                    if given {
+                        return Err(Error::input(
+                            file,
+                            key,
+                            "is derived from [tolerance] (R = diag(1/I^2, 1/E^2, ...), c2 = 1): give one or \
+                             the other, not both",
+                        ));
+                    }
+                }
+                let rad = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
+                let peak = rad(tf.peak_error_deg_s);
+                let tol = Tolerance {
+                    peak_error: peak,
+                    integral: tf.integral_deg.map(rad).unwrap_or([peak[0] * t, peak[1] * t]),
+                };
+                tol.validate().map_err(|e| in_file(e, file))?;
+                Some(tol)
+            }
+        };
+        let (c2, r, c1_default) = match &tolerance {
+            Some(tol) => (Tolerance::C2, tol.weight(), 0.01),
+            None => (self.c2.unwrap_or(PAPER_C2), r, PAPER_C1),
+        };
+        let mut spec = FtbSpec {
+            c1: self.c1.unwrap_or(c1_default),
+            c2,
+            t,
             d: self.d.unwrap_or(PAPER_D),
             alpha: self.alpha.unwrap_or(PAPER_ALPHA),
             r,
         };
         spec.validate().map_err(|e| in_file(e, file))?;
+        let budget = match &self.budget {
+            None => None,
+            Some(bf) => {
+                if self.d.is_some() {
+                    return Err(Error::input(
+                        file,
+                        "d",
+                        "is derived from [budget] (d^2 = T (b_el^2 + b_az^2)): give one or the other, not both",
+                    ));
+                }
+                let rad = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
+                let b3 = bf.base_rate_deg_s;
+                let pb = PhysicalBounds {
+                    coulomb: bf.coulomb_nm.unwrap_or([params.elevation.coulomb, params.azimuth.coulomb]),
+                    cable: bf.cable_nm_per_rad.unwrap_or([params.elevation.cable, params.azimuth.cable]),
+                    elevation: rad(bf.elevation_deg),
+                    azimuth: rad(bf.azimuth_deg),
+                    base_rate: [b3[0].to_radians(), b3[1].to_radians(), b3[2].to_radians()],
+                    base_frequency: bf.base_frequency_hz,
+                    command_rate: rad(bf.command_rate_deg_s),
+                    command_accel: rad(bf.command_accel_deg_s2),
+                    torque_max: bf.torque_max_nm,
+                };
+                let error_bound = match &tolerance {
+                    Some(tol) => tol.peak_error,
+                    None => guaranteed_peak(&spec.r, spec.c2),
+                };
+                let model = crate::lpv::LpvModel::new(params.clone(), form);
+                let b =
+                    derive_budget(&model, &bounds, &pb, spec.t, error_bound).map_err(|e| in_file(e, file))?;
+                spec.d = b.d;
+                Some(b)
+            }
+        };
 
         let mode = self.mode.unwrap_or(Mode::Feasibility);
         let defaults = AlphaSearch::default();
@@ -365,6 +481,8 @@ impl DesignFile {
             spec,
             options,
             gains_are_paper,
+            budget,
+            tolerance,
             source: file.map(Path::to_path_buf),
         };
         crate::synthesis::check_setup(&setup.bounds, &setup.spec, &setup.options)
@@ -487,6 +605,48 @@ mod tests {
         assert!(e.contains("fast") && e.contains("feasibility"), "{e}");
         let e = err("[solver]\nmargn = 1e-6");
         assert!(e.contains("margn"), "{e}");
+    }
+
+    const BUDGET: &str = "[budget]\nelevation_deg = [-2.0, 32.0]\nazimuth_deg = [-2.0, 32.0]\n\
+        base_rate_deg_s = [3.0, 3.0, 3.0]\nbase_frequency_hz = 3.0\ncommand_rate_deg_s = [6.0, 6.0]\n\
+        command_accel_deg_s2 = [6.0, 6.0]\ntorque_max_nm = [2.0, 2.0]\n";
+
+    #[test]
+    fn budget_and_tolerance_derive_d_r_and_c2() {
+        let s = parse(&format!("{BUDGET}[tolerance]\npeak_error_deg_s = [40.0, 20.0]\n")).unwrap();
+        let b = s.budget.as_ref().unwrap();
+        assert_eq!(s.spec.d, b.d);
+        assert!(
+            (b.d2
+                - b.terms.iter().map(|t| t.peak[0]).sum::<f64>().powi(2) * 13.0
+                - b.terms.iter().map(|t| t.peak[1]).sum::<f64>().powi(2) * 13.0)
+                .abs()
+                < 1e-9 * b.d2
+        );
+        assert_eq!(b.bounds.coulomb, [0.75, 0.75], "defaults to the gimbal's Coulomb levels");
+        assert_eq!((s.spec.c2, s.spec.c1), (1.0, 0.01));
+        let g = crate::synthesis::budget::guaranteed_peak(&s.spec.r, s.spec.c2);
+        assert!((g[0].to_degrees() - 40.0).abs() < 1e-9 && (g[1].to_degrees() - 20.0).abs() < 1e-9, "{g:?}");
+        assert_eq!(b.error_bound, s.tolerance.unwrap().peak_error);
+        // a larger error bound can only raise the model's share
+        let s2 = parse(&format!("{BUDGET}[tolerance]\npeak_error_deg_s = [80.0, 40.0]\n")).unwrap();
+        assert!(s2.spec.d > s.spec.d);
+    }
+
+    #[test]
+    fn budget_and_tolerance_conflicts_are_named() {
+        let e = err(&format!("d = 2.0\n{BUDGET}"));
+        assert!(e.contains("`d`") && e.contains("[budget]"), "{e}");
+        let e = err("c2 = 3.0\n[tolerance]\npeak_error_deg_s = [1.0, 1.0]");
+        assert!(e.contains("`c2`") && e.contains("[tolerance]"), "{e}");
+        let e = err("[tolerance]\npeak_error_deg_s = [0.0, 1.0]");
+        assert!(e.contains("tolerance.peak_error_deg_s"), "{e}");
+        let e = err(&BUDGET.replace("base_frequency_hz = 3.0", "base_frequency_hz = -3.0"));
+        assert!(e.contains("budget.base_frequency_hz"), "{e}");
+        let e = err(&BUDGET.replace("[-2.0, 32.0]\nazimuth", "[40.0, 32.0]\nazimuth"));
+        assert!(e.contains("budget.elevation_deg"), "{e}");
+        let e = err("[budget]\nelevation_deg = [0.0, 1.0]");
+        assert!(e.contains("azimuth_deg"), "{e}");
     }
 
     #[test]

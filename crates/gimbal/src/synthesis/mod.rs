@@ -7,6 +7,7 @@
 //! * [`verify`]: the independent `f64` check of a certificate.
 //! * [`spectrum`]: closed-loop eigenvalues at the vertices and on a grid of the box.
 
+pub mod budget;
 pub mod ftb;
 pub mod result;
 pub mod scaling;
@@ -490,6 +491,20 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
     {
         warnings.push(format!("the solves took {:.3} s in all (limit {tl} s per solve)", syn.solve_time_s));
     }
+    if let Some(b) = &setup.budget {
+        let g = budget::guaranteed_peak(&setup.spec.r, syn.solution.c2);
+        if g[0] > b.error_bound[0] * (1.0 + 1e-9) || g[1] > b.error_bound[1] * (1.0 + 1e-9) {
+            warnings.push(format!(
+                "the certificate guarantees |e_y| <= {} and |e_z| <= {} deg/s, more than the {} and {} deg/s \
+                 the disturbance budget assumed for the model residual: d does not cover runs with such \
+                 errors (lower the tolerance's demand, or raise the gains)",
+                sig_trim(g[0].to_degrees(), 4),
+                sig_trim(g[1].to_degrees(), 4),
+                sig_trim(b.error_bound[0].to_degrees(), 4),
+                sig_trim(b.error_bound[1].to_degrees(), 4)
+            ));
+        }
+    }
     let paper_comparison = (is_paper_box(&setup.bounds) && poly.len() == 4).then(|| {
         let pg: Vec<DMatrix<f64>> = crate::paper::eq48_gains().iter().map(spec::gain_to_dmatrix).collect();
         PaperComparison {
@@ -593,5 +608,14 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
         alpha_search: syn.alpha_search,
         paper_comparison,
         warnings,
+        budget: setup.budget.clone(),
+        tolerance: setup.tolerance.map(|tol| {
+            let deg = |v: [f64; 2]| [v[0].to_degrees(), v[1].to_degrees()];
+            result::ToleranceReport {
+                peak_error_deg_s: deg(tol.peak_error),
+                integral_deg: deg(tol.integral),
+                guaranteed_peak_deg_s: deg(budget::guaranteed_peak(&setup.spec.r, sol.c2)),
+            }
+        }),
     })
 }

@@ -245,6 +245,25 @@ pub struct Design {
     pub paper_comparison: Option<PaperComparison>,
     /// Warnings for a person (unstable poles, no gain bound in `min-c2`, ...).
     pub warnings: Vec<String>,
+    /// How `d^2` was made up, for a design with a `[budget]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub budget: Option<super::budget::DisturbanceBudget>,
+    /// The peak-error specification, for a design with a `[tolerance]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<ToleranceReport>,
+}
+
+/// The peak-error tolerance of a design and what its certificate guarantees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToleranceReport {
+    /// The tolerance asked for, `(|e_y|, |e_z|)`, deg/s.
+    pub peak_error_deg_s: [f64; 2],
+    /// The bound on the error integrals asked for, deg.
+    pub integral_deg: [f64; 2],
+    /// What the certificate guarantees: `c2 sqrt((R^-1)_22)`, `c2 sqrt((R^-1)_44)` with the certified
+    /// c2, deg/s (at most the tolerance).
+    pub guaranteed_peak_deg_s: [f64; 2],
 }
 
 impl Design {

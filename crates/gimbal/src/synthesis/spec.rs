@@ -446,6 +446,10 @@ pub struct DesignSetup {
     pub options: SynthesisOptions,
     /// Whether the analysis gains are the paper's published ones (eq 48).
     pub gains_are_paper: bool,
+    /// The disturbance budget `d` was derived from (`[budget]`), if any.
+    pub budget: Option<super::budget::DisturbanceBudget>,
+    /// The peak-error tolerance `R` and `c2` were derived from (`[tolerance]`), if any.
+    pub tolerance: Option<super::budget::Tolerance>,
     /// The design file, if any.
     pub source: Option<PathBuf>,
 }
@@ -463,6 +467,8 @@ impl DesignSetup {
             spec: FtbSpec::paper(),
             options: SynthesisOptions::default(),
             gains_are_paper: false,
+            budget: None,
+            tolerance: None,
             source: None,
         }
     }

@@ -63,6 +63,9 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
     for n in &s.notes {
         let _ = writeln!(o, "note: {n}");
     }
+    if let Some(b) = &d.budget {
+        budget_text(&mut o, b);
+    }
     let _ = writeln!(
         o,
         "\nvertex gains K_j (u = K(p) x, x = [int w_ey rad, w_ey rad/s, int w_ez rad, w_ez rad/s]; N m/rad, N m s/rad)"
@@ -138,6 +141,19 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
         "  min margin (39)-(43) = {:.4e}; LMI Lab tmin = {:.4e} (negative: strictly feasible)",
         c.min_margin, d.tmin
     );
+    if let Some(tol) = &d.tolerance {
+        let _ = writeln!(
+            o,
+            "  peak-error tolerance |e_y|, |e_z| <= {}, {} deg/s (integrals within {}, {} deg): the certificate \
+             guarantees |e_y| <= {} deg/s, |e_z| <= {} deg/s (c2 sqrt((R^-1)_ii))",
+            sig(tol.peak_error_deg_s[0], 4),
+            sig(tol.peak_error_deg_s[1], 4),
+            sig(tol.integral_deg[0], 4),
+            sig(tol.integral_deg[1], 4),
+            sig(tol.guaranteed_peak_deg_s[0], 4),
+            sig(tol.guaranteed_peak_deg_s[1], 4)
+        );
+    }
     if let Some(points) = &d.alpha_search {
         let _ = writeln!(o, "\nalpha line search ({} solves):", d.solver.solves);
         for p in points {
@@ -174,4 +190,38 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
         let _ = writeln!(o, "warning: {w}");
     }
     o
+}
+
+/// The budget's breakdown: one line per cause, then the sum.
+fn budget_text(o: &mut String, b: &super::budget::DisturbanceBudget) {
+    let _ = writeln!(
+        o,
+        "disturbance budget (int_0^T w'w <= d^2 for every run within the bounds, T = {} s; {}):",
+        b.t, b.g
+    );
+    let _ = writeln!(o, "  {:<8} {:>10} {:>10} {:>12}  what", "cause", "peak el", "peak az", "T |peak|^2");
+    for t in &b.terms {
+        let _ = writeln!(
+            o,
+            "  {:<8} {:>10} {:>10} {:>12}  {}",
+            t.cause,
+            sig(t.peak[0], 4),
+            sig(t.peak[1], 4),
+            sig(t.energy, 4),
+            t.what
+        );
+    }
+    let _ = writeln!(
+        o,
+        "  {:<8} {:>10} {:>10} {:>12}  d^2 = T (b_el^2 + b_az^2) = {}, d = {} (peaks in N m; LOS-rate errors \
+         up to {}, {} deg/s)",
+        "sum",
+        sig(b.peak[0], 4),
+        sig(b.peak[1], 4),
+        sig(b.d2, 4),
+        sig(b.d2, 5),
+        sig(b.d, 5),
+        sig(b.error_bound[0].to_degrees(), 4),
+        sig(b.error_bound[1].to_degrees(), 4)
+    );
 }
