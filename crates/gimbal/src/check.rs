@@ -9,7 +9,7 @@ use std::path::Path;
 /// A number for a message: shortest round-trip text, exponent form outside 1e-5..1e16 (so that
 /// 1e308 is not printed with 300 digits).
 fn num(v: f64) -> String {
-    crate::float::to_string(v, crate::float::TABLE)
+    crate::float::fmt_f64(v)
 }
 
 /// The value must be a finite number.

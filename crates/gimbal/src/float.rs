@@ -233,6 +233,32 @@ impl std::fmt::Write for StackText {
     }
 }
 
+/// Formats a float for shard tables, JSON summaries and messages ([`TABLE`]): Rust's shortest representation that reads back to
+/// the same `f64` (`{}`), switching to exponent form (`{:e}`, also shortest round-trip) outside
+/// `1e-5 <= |x| < 1e16` so that no field gets hundreds of digits. Non-finite values are written
+/// `NaN`, `inf`, `-inf`. Independent of locale and thread.
+pub fn fmt_f64(x: f64) -> String {
+    let mut s = String::new();
+    push_f64(&mut s, x);
+    s
+}
+
+/// Appends [`fmt_f64`] of `x` to `out`.
+#[inline]
+pub(crate) fn push_f64(out: &mut String, x: f64) {
+    push(out, x, TABLE);
+}
+
+/// Reads a float written by [`fmt_f64`].
+pub(crate) fn parse_f64(s: &str) -> Option<f64> {
+    match s {
+        "NaN" => Some(f64::NAN),
+        "inf" => Some(f64::INFINITY),
+        "-inf" => Some(f64::NEG_INFINITY),
+        _ => s.parse().ok(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -344,5 +370,20 @@ mod tests {
             let t = k as f64 * 1e-4;
             assert_eq!(round_significant(t), format!("{t:.11e}").parse::<f64>().unwrap());
         }
+    }
+
+    #[test]
+    fn float_format_round_trips() {
+        for x in
+            [0.0, -0.0, 1.0, 165.0, 0.1, 1.0 / 3.0, 1e-7, 6.02e23, -2.5e-300, f64::MAX, f64::MIN_POSITIVE]
+        {
+            let s = fmt_f64(x);
+            assert_eq!(parse_f64(&s).unwrap().to_bits(), x.to_bits(), "{x} -> {s}");
+            assert!(s.len() < 30, "{s}");
+        }
+        assert_eq!(fmt_f64(165.0), "165");
+        assert_eq!(fmt_f64(0.25), "0.25");
+        assert_eq!(fmt_f64(1e-7), "1e-7");
+        assert!(parse_f64(&fmt_f64(f64::NAN)).unwrap().is_nan());
     }
 }

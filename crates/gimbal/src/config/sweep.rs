@@ -41,7 +41,7 @@
 use super::check;
 use super::read_toml;
 use crate::error::{Error, Result};
-use crate::shard::fmt_f64;
+use crate::float::fmt_f64;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 

@@ -228,7 +228,7 @@ pub fn reproduce(opts: &Options) -> Result<Reproduction> {
     }
     let sim_started = Instant::now();
     let threads = opts.threads.clamp(1, jobs.len().max(1));
-    let bar = crate::shard::progress_bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
+    let bar = crate::progress::bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
     let run_job = |&(exp, ctl, variant): &(Exp, Ctl, Variant)| -> Result<Run> {
         // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured in the
         // FTB runs only, each against its own design: they cost as much as the rest of the run.

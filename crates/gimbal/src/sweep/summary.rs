@@ -11,9 +11,10 @@
 //! vary).
 
 use crate::error::{Error, Result};
+use crate::float::parse_f64;
 use crate::report::plot::Dash;
 use crate::report::{Figure, Legend, PALETTE, Panel, Series};
-use crate::shard::{Manifest, Table, parse_f64};
+use crate::shard::{Manifest, Table};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -83,7 +83,7 @@ impl FtbSpec {
             if v.is_finite() && ok {
                 Ok(())
             } else {
-                Err(Error::input(None, f, format!("must be {rule}, got {}", crate::shard::fmt_f64(v))))
+                Err(Error::input(None, f, format!("must be {rule}, got {}", crate::float::fmt_f64(v))))
             }
         };
         field("c1", self.c1, self.c1 > 0.0, "a finite number > 0")?;

@@ -406,7 +406,7 @@ pub fn worst_case(
             return Err(Error::Numerical(format!("worst-case input of {} overflows", lp.name)));
         }
     }
-    Ok(SampledDisturbance { dt, samples, description: format!("lambda={}", crate::shard::fmt_f64(lambda)) })
+    Ok(SampledDisturbance { dt, samples, description: format!("lambda={}", crate::float::fmt_f64(lambda)) })
 }
 
 /// `(R^{1/2}, R^{-1/2})` of a symmetric positive definite R.

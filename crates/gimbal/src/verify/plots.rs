@@ -2,8 +2,9 @@
 
 use super::summary::Summary;
 use crate::error::{Error, Result};
+use crate::float::{fmt_f64, parse_f64};
 use crate::report::{Figure, Histogram, PALETTE, Report, Text};
-use crate::shard::{Manifest, Table, fmt_f64, parse_f64};
+use crate::shard::{Manifest, Table};
 use std::path::Path;
 
 /// The histogram's file name.

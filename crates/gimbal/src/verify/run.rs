@@ -16,7 +16,8 @@ use super::grid::{GridResult, GridSettings, check_point, fixed_conditions, grid_
 use super::monte_carlo::{McSettings, Prepared, RunResult};
 use super::summary::{Summary, summarize};
 use crate::error::{Error, Result};
-use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, fmt_f64, par_map_indexed};
+use crate::float::fmt_f64;
+use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, par_map_indexed};
 use crate::synthesis::FtbDesign;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

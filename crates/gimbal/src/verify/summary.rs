@@ -2,7 +2,8 @@
 //! the verdict, the fixed conditions, the grid's failures and the distribution of the runs.
 
 use crate::error::{Error, Result};
-use crate::shard::{Manifest, Table, fmt_f64};
+use crate::float::fmt_f64;
+use crate::shard::{Manifest, Table};
 use serde::Serialize;
 
 /// Distribution figures of a sample.
@@ -117,20 +118,20 @@ fn col(t: &Table, name: &str) -> Result<usize> {
 }
 
 fn num(fields: &[&str], k: usize) -> f64 {
-    fields.get(k).and_then(|s| crate::shard::parse_f64(s)).unwrap_or(f64::NAN)
+    fields.get(k).and_then(|s| crate::float::parse_f64(s)).unwrap_or(f64::NAN)
 }
 
 /// The summary of the tables (see [`Summary`]).
 pub(crate) fn summarize(manifest: &Manifest, grid: &Table, runs: &Table) -> Result<Summary> {
     let setting =
-        |k: &str| manifest.settings.get(k).and_then(|s| crate::shard::parse_f64(s)).unwrap_or(f64::NAN);
+        |k: &str| manifest.settings.get(k).and_then(|s| crate::float::parse_f64(s)).unwrap_or(f64::NAN);
     let c2 = setting("c2");
     let c2_certified = setting("c2_certified");
     let fixed_conditions: Vec<(String, f64)> = (0..)
         .map_while(|k| manifest.settings.get(&format!("fixed{k}")))
         .map(|s| {
             let (name, m) = s.rsplit_once('|').unwrap_or((s.as_str(), "NaN"));
-            (name.to_string(), crate::shard::parse_f64(m).unwrap_or(f64::NAN))
+            (name.to_string(), crate::float::parse_f64(m).unwrap_or(f64::NAN))
         })
         .collect();
     let (cm, cr, cx, cy, ct) = (col(grid, "lmi_margin")?, col(grid, "max_real")?, 1, 2, 3);
