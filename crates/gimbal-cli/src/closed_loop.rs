@@ -173,7 +173,23 @@ pub fn run(
         let _ = writeln!(so, "  plant mismatch (allowed): the design was made for the gimbal {m}");
     }
     let _ = write!(so, "{}", summary(&run.metrics));
+    if let Some(d) = &built.ftb_design {
+        let _ = writeln!(so, "{}", peak_line(d, &run.metrics));
+    }
     Ok(())
+}
+
+/// The peak errors the design's certificate guarantees (`c2 sqrt((R^-1)_ii)`) beside the measured.
+fn peak_line(d: &FtbDesign, m: &Metrics) -> String {
+    let g = d.guaranteed_peak();
+    format!(
+        "  peak errors: measured |e_y| {}, |e_z| {}; the certificate guarantees |e_y| <= {}, |e_z| <= {} \
+         (c2 sqrt((R^-1)_ii)) while its hypotheses hold",
+        qty(m.pitch.max_abs_deg_s(), "deg/s"),
+        qty(m.yaw.max_abs_deg_s(), "deg/s"),
+        qty(g[0].to_degrees(), "deg/s"),
+        qty(g[1].to_degrees(), "deg/s")
+    )
 }
 
 /// The metrics for a person, one line each.

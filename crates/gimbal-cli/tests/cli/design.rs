@@ -69,6 +69,42 @@ fn shipped_design_examples_run() {
     }
 }
 
+/// `examples/design-spec.toml`: d derived from the physical bounds (breakdown by cause in the
+/// text and the JSON), R and c2 from the tolerance, the guaranteed peak reported and consistent
+/// with the tolerance the budget assumed (docs/synthesis.md, section 13).
+#[test]
+fn design_to_a_specification_reports_the_budget_and_the_guaranteed_peak() {
+    let dir = scratch("spec");
+    let out = dir.join("design-tuned.json");
+    let cfg = workspace().join("examples/design-spec.toml");
+    let o = gimbal(&["design", "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    for needle in
+        ["disturbance budget", "coulomb", "cable", "base", "command", "model", "d^2 = T (b_el^2 + b_az^2)"]
+    {
+        assert!(stdout.contains(needle), "missing '{needle}' in:\n{stdout}");
+    }
+    assert!(stdout.contains("the certificate guarantees |e_y| <="), "{stdout}");
+    assert!(
+        !stdout.contains("more than the"),
+        "the guarantee must lie within the budget's tolerance:\n{stdout}"
+    );
+    let json = fs::read_to_string(&out).unwrap();
+    let d = gimbal::config::design::parse_design_json(&json, Some(&out)).expect("the written design loads");
+    let b = d.budget.as_ref().expect("budget in the design JSON");
+    let causes: Vec<&str> = b.terms.iter().map(|t| t.cause.as_str()).collect();
+    assert_eq!(causes, ["coulomb", "cable", "base", "command", "model"]);
+    assert!((b.d - d.settings.d).abs() <= 1e-12 * b.d, "the certificate's d is the budget's");
+    // Table 1's Coulomb friction alone could put T (0.75^2 + ...) ~ 14 into w
+    assert!(b.terms[0].energy > 13.0 && b.d2 > b.terms[0].energy);
+    let tol = d.tolerance.as_ref().expect("tolerance in the design JSON");
+    for i in 0..2 {
+        assert!(tol.guaranteed_peak_deg_s[i] <= tol.peak_error_deg_s[i], "{tol:?}");
+        assert!(tol.guaranteed_peak_deg_s[i] > 0.5 * tol.peak_error_deg_s[i], "{tol:?}");
+    }
+}
+
 #[test]
 fn infeasible_settings_exit_2_and_bad_input_exits_1_before_any_work() {
     let dir = scratch("refuse");

@@ -150,6 +150,14 @@ pub fn guaranteed_peak(r: &DMatrix<f64>, c2: f64) -> [f64; 2] {
     }
 }
 
+impl super::FtbDesign {
+    /// The peak LOS-rate errors `(|e_y|, |e_z|)`, rad/s, that this design's certificate guarantees
+    /// while its hypotheses hold ([`guaranteed_peak`] with its R and c2).
+    pub fn guaranteed_peak(&self) -> [f64; 2] {
+        guaranteed_peak(&DMatrix::from_fn(4, 4, |i, j| self.r[(i, j)]), self.c2)
+    }
+}
+
 /// One cause's share of the budget.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
