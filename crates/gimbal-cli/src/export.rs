@@ -1,13 +1,10 @@
 //! `gimbal export`: a design as a C99 module and a no_std Rust crate, with golden vectors.
 
-use gimbal::config::read_toml;
-use gimbal::config::scenario::ScenarioFile;
-use gimbal::config::scenario::experiment_from;
+use gimbal::config::scenario::experiment_named;
 use gimbal::error::Result;
 use gimbal::export::{ExportOptions, LawChoice, Precision, export};
-use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Export a certified design as deployable code: a C99 module and a no_std Rust crate
 ///
@@ -43,7 +40,9 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     gimbal::io::check_output_tree(&args.out)?;
     let design = gimbal::config::design::read_design_json(&args.design)?;
-    let experiment = experiment_of(&args.scenario)?;
+    let Some((experiment, _)) = experiment_named(&args.scenario, true)? else {
+        unreachable!("a required experiment is given or refused")
+    };
     let opts = ExportOptions {
         sample_rate_hz: args.sample_rate_hz,
         precision: Precision::parse(&args.precision)?,
@@ -87,18 +86,4 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// A built-in experiment by name, or a scenario file.
-fn experiment_of(scenario: &Path) -> Result<Experiment> {
-    let name = scenario.to_string_lossy();
-    if !scenario.exists() && BUILTIN_EXPERIMENTS.contains(&name.as_ref()) {
-        return builtin_experiment(&name);
-    }
-    if !scenario.is_file() {
-        return builtin_experiment(&name);
-    }
-    let file: ScenarioFile = read_toml(scenario)?;
-    let stem = scenario.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    Ok(experiment_from(&file, Some(scenario), &stem)?.0)
 }

@@ -94,6 +94,22 @@ fn threads(requested: Option<usize>) -> gimbal::error::Result<Option<usize>> {
     Ok(Some(n))
 }
 
+/// Runs `work` on a pool of `threads` workers (from [`threads`]), or on rayon's global pool (all
+/// cores) when `None`.
+fn in_pool<T: Send>(
+    threads: Option<usize>,
+    work: impl FnOnce() -> gimbal::error::Result<T> + Send,
+) -> gimbal::error::Result<T> {
+    match threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| gimbal::error::Error::input(None, "--threads", e.to_string()))?
+            .install(work),
+        None => work(),
+    }
+}
+
 fn exit_code(code: i32) -> ExitCode {
     ExitCode::from(u8::try_from(code).unwrap_or(1))
 }
@@ -108,6 +124,8 @@ fn install_panic_hook() {
             .or_else(|| payload.downcast_ref::<String>().cloned())
             .unwrap_or_default();
         let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        // a panic message can hold a whole value's Debug text (kilobytes): one short line still
+        let msg = gimbal::error::cut(msg.lines().next().unwrap_or(""), 600);
         eprintln!(
             "error: internal error{at}: {msg} (a bug in gimbal: please report it with the input files)"
         );

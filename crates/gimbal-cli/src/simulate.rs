@@ -2,14 +2,11 @@
 
 use crate::closed_loop::{self, ControllerFlags, build_controller};
 use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
-use gimbal::config::read_toml;
-use gimbal::config::scenario::ScenarioFile;
-use gimbal::config::scenario::load_scenario;
-use gimbal::config::scenario::{experiment_from, is_closed_loop};
+use gimbal::config::scenario::{experiment_named, load_scenario};
 use gimbal::control::{Sampling, Scheduling};
 use gimbal::error::{Error, Result};
 use gimbal::report::qty;
-use gimbal::sim::{BUILTIN_EXPERIMENTS, Experiment, builtin_experiment};
+use gimbal::sim::Experiment;
 use gimbal::sim::{Trajectory, simulate};
 use std::io::Write;
 use std::path::PathBuf;
@@ -76,7 +73,7 @@ pub fn run(args: Args) -> Result<()> {
         outputs.push(("--plot", p.as_path()));
     }
     gimbal::io::check_distinct(&outputs)?;
-    if let Some(experiment) = closed_loop_experiment(&args)? {
+    if let Some(experiment) = experiment_named(&args.scenario, args.controller.is_some())? {
         return run_closed_loop(&args, experiment);
     }
     let scenario = load_scenario(&args.scenario)?;
@@ -132,28 +129,6 @@ fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
         )),
         None => Ok(()),
     }
-}
-
-/// The closed-loop experiment the arguments ask for, if any: a built-in name, or a scenario file
-/// with closed-loop sections or run with `--controller`.
-fn closed_loop_experiment(args: &Args) -> Result<Option<(Experiment, ControllerRequest)>> {
-    let name = args.scenario.to_string_lossy();
-    if !args.scenario.exists() && BUILTIN_EXPERIMENTS.contains(&name.as_ref()) {
-        return Ok(Some((builtin_experiment(&name)?, ControllerRequest::default())));
-    }
-    if !args.scenario.is_file() {
-        // let the open-loop path report the missing file
-        if args.controller.is_none() {
-            return Ok(None);
-        }
-        return Err(builtin_experiment(&name).unwrap_err());
-    }
-    let file: ScenarioFile = read_toml(&args.scenario)?;
-    if args.controller.is_none() && !is_closed_loop(&file) {
-        return Ok(None);
-    }
-    let stem = args.scenario.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    experiment_from(&file, Some(&args.scenario), &stem).map(Some)
 }
 
 fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerRequest)) -> Result<()> {

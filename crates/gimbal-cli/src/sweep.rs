@@ -1,7 +1,7 @@
 //! `gimbal sweep`: explore the design space.
 
 use gimbal::config::sweep::load_sweep;
-use gimbal::error::{Error, Result};
+use gimbal::error::Result;
 use gimbal::report::{num, qty};
 use gimbal::shard::Shard;
 use gimbal::sweep::run_sweep;
@@ -49,14 +49,7 @@ pub fn run(args: Args) -> Result<()> {
     let sweep = load_sweep(&args.config)?;
     let started = std::time::Instant::now();
     let work = || run_sweep(&sweep, shard, &args.out, Some("points"));
-    let output = match threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::input(None, "--threads", e.to_string()))?
-            .install(work)?,
-        None => work()?,
-    };
+    let output = crate::in_pool(threads, work)?;
     let elapsed = started.elapsed().as_secs_f64();
     let mut out = std::io::stdout().lock();
     match &output.summary {

@@ -186,14 +186,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let started = std::time::Instant::now();
     let work = || run_verify(&target, &settings, shard, &args.out, Some("runs"));
-    let output = match threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::input(None, "--threads", e.to_string()))?
-            .install(work)?,
-        None => work()?,
-    };
+    let output = crate::in_pool(threads, work)?;
     let elapsed = started.elapsed().as_secs_f64();
     let mut out = std::io::stdout().lock();
     match &output.summary {

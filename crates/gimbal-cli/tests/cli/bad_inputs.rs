@@ -1,15 +1,15 @@
-//! The bad-input corpus beyond scenarios: design configs, sweep configs and design JSON files are
-//! run through the binary, each must be refused with its exit code and a one-line message naming
+//! The bad-input corpus: scenarios, design configs, sweep configs and design JSON files are run
+//! through the binary, each must be refused with its exit code and a one-line message naming
 //! the field, without a panic and without writing an output file. Also: every subcommand refuses
 //! an unwritable `--out` before doing any work, and binary garbage or an empty file is refused
 //! wherever a file is read.
 //!
-//! Corpus format (as in `tests/cli/scenarios.rs` for the top-level scenario files): a TOML file's leading
-//! comment lines hold one or more `# expect: <substring>` and optionally `# exit: <code>`
-//! (default 1). The subdirectory says which command reads the file:
+//! Corpus format: a TOML file's leading comment lines hold one or more `# expect: <substring>`
+//! and optionally `# exit: <code>` (default 1). The subdirectory says which command reads the file:
 //!
 //! | directory | command |
 //! | --- | --- |
+//! | top level | `gimbal simulate --scenario FILE --out OUT.csv` (`gimbals/`: the gimbal files they name) |
 //! | `design/` | `gimbal design --config FILE --out OUT.json` |
 //! | `sweep/` | `gimbal sweep --config FILE --out DIR` (no file may appear under DIR) |
 //!
@@ -17,32 +17,13 @@
 //! --out DIR` with the expectations of the table [`JSON_CASES`] (the same files are checked through
 //! the library loader in `crates/gimbal/tests/robust/design_json.rs`).
 
+use super::{gimbal, scratch, text, workspace};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("cannot run the gimbal binary")
-}
-
 fn corpus() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad-inputs")
-}
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// A fresh, empty directory for one test's output.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("bad-inputs-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
 }
 
 /// The expectations in a corpus file's leading comments (see the module documentation).
@@ -84,6 +65,16 @@ fn problems(o: &Output, expects: &[String], exit: i32) -> Vec<String> {
         p.push(format!("stdout not empty: {}", text(&o.stdout)));
     }
     p
+}
+
+/// Runs `args`, which must be refused (exit 1) with every one of `expects` in its one error line
+/// (see [`problems`]); returns what went wrong, with the command and its stderr, if anything did.
+fn refusal_problem<S: AsRef<str>>(args: &[S], expects: &[&str]) -> Option<String> {
+    let args: Vec<&str> = args.iter().map(AsRef::as_ref).collect();
+    let o = gimbal(&args);
+    let expects: Vec<String> = expects.iter().map(|s| s.to_string()).collect();
+    let p = problems(&o, &expects, 1);
+    (!p.is_empty()).then(|| format!("{args:?}: {}\n    stderr: {}", p.join("; "), text(&o.stderr).trim_end()))
 }
 
 /// Every file (not directory) under `dir`, recursively.
@@ -136,6 +127,14 @@ fn run_corpus(sub: &str, ext: &str, args: impl Fn(&str, &str) -> Vec<String>) ->
 }
 
 #[test]
+fn bad_scenarios_are_refused_cleanly() {
+    let n = run_corpus("", "csv", |file, out| {
+        ["simulate", "--scenario", file, "--out", out].map(String::from).to_vec()
+    });
+    assert!(n >= 30, "scenario corpus shrank: {n} files");
+}
+
+#[test]
 fn bad_design_configs_are_refused_cleanly() {
     let n = run_corpus("design", "json", |file, out| {
         ["design", "--config", file, "--out", out].map(String::from).to_vec()
@@ -149,6 +148,44 @@ fn bad_sweep_configs_are_refused_cleanly() {
         ["sweep", "--config", file, "--out", out].map(String::from).to_vec()
     });
     assert!(n >= 15, "sweep corpus shrank: {n} files");
+}
+
+/// A directory named like a built-in experiment (`paper-pitch` in the working directory) is
+/// refused as a directory by every command that takes `--scenario` (`simulate --controller`
+/// panicked on it), and nothing is written.
+#[test]
+fn a_directory_named_like_a_builtin_experiment_is_refused() {
+    let dir = scratch("builtin-name-dir");
+    let o = gimbal(&["design", "--out", dir.join("paper.json").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    fs::create_dir(dir.join("paper-pitch")).unwrap();
+    let cases: [&[&str]; 3] = [
+        &["simulate", "--scenario", "paper-pitch", "--controller", "pi", "--out", "x.csv"],
+        &["simulate", "--scenario", "paper-pitch", "--out", "x.csv"],
+        &[
+            "export",
+            "--design",
+            "paper.json",
+            "--sample-rate-hz",
+            "1000",
+            "--scenario",
+            "paper-pitch",
+            "--out",
+            "e",
+        ],
+    ];
+    for args in cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).current_dir(&dir).output().unwrap();
+        let p = problems(&o, &["paper-pitch".into(), "it is a directory".into()], 1);
+        assert!(p.is_empty(), "{args:?}: {}\n    stderr: {}", p.join("; "), text(&o.stderr));
+    }
+    let mut left: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    left.sort();
+    assert_eq!(
+        left,
+        vec![std::ffi::OsString::from("paper-pitch"), "paper.json".into()],
+        "outputs left behind"
+    );
 }
 
 /// Bytes that are no text file: a PNG header, NUL bytes, invalid UTF-8.
@@ -244,17 +281,7 @@ fn unwritable_outputs_are_refused_for_every_subcommand() {
             vec!["design", "--out", out],
             vec!["design", "--config", design, "--out", out],
         ];
-        for args in commands {
-            let o = gimbal(&args);
-            let p = problems(&o, &[expect.to_string()], 1);
-            if !p.is_empty() {
-                failures.push(format!(
-                    "{args:?}: {}\n    stderr: {}",
-                    p.join("; "),
-                    text(&o.stderr).trim_end()
-                ));
-            }
-        }
+        failures.extend(commands.iter().filter_map(|args| refusal_problem(args, &[expect])));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     let left: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
@@ -338,17 +365,7 @@ fn unwritable_output_directories_are_refused() {
             vec!["verify", "--design", design, "--out", out, "--runs", "1"],
             vec!["reproduce", "--out", out],
         ];
-        for args in commands {
-            let o = gimbal(&args);
-            let p = problems(&o, &[expect.to_string()], 1);
-            if !p.is_empty() {
-                failures.push(format!(
-                    "{args:?}: {}\n    stderr: {}",
-                    p.join("; "),
-                    text(&o.stderr).trim_end()
-                ));
-            }
-        }
+        failures.extend(commands.iter().filter_map(|args| refusal_problem(args, &[expect])));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     let mut left: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
@@ -583,15 +600,8 @@ fn outputs_never_destroy_inputs_or_special_files() {
         ),
         (vec!["reproduce", "--out", &w("r"), "--threads", "0"].map_s(), vec!["error: --threads: "]),
     ];
-    let mut failures = Vec::new();
-    for (args, expects) in &cases {
-        let o = gimbal(&args.iter().map(String::as_str).collect::<Vec<_>>());
-        let expects: Vec<String> = expects.iter().map(|s| s.to_string()).collect();
-        let p = problems(&o, &expects, 1);
-        if !p.is_empty() {
-            failures.push(format!("{args:?}: {}\n    stderr: {}", p.join("; "), text(&o.stderr).trim_end()));
-        }
-    }
+    let failures: Vec<String> =
+        cases.iter().filter_map(|(args, expects)| refusal_problem(args, expects)).collect();
     assert!(
         failures.is_empty(),
         "{} of {} misbehaved:\n{}",
@@ -768,10 +778,7 @@ fn designs_run_only_on_their_own_plant() {
         ),
     ];
     for (args, expects) in &refused {
-        let o = gimbal(&args.iter().map(String::as_str).collect::<Vec<_>>());
-        let expects: Vec<String> = expects.iter().map(|s| s.to_string()).collect();
-        let p = problems(&o, &expects, 1);
-        assert!(p.is_empty(), "{args:?}: {}\n    stderr: {}", p.join("; "), text(&o.stderr));
+        assert_eq!(refusal_problem(args, expects), None);
     }
     assert_eq!(snapshot(&dir), before, "a refused run wrote or changed a file");
     // allowed, and recorded

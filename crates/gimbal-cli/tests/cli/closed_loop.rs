@@ -1,26 +1,11 @@
 //! End-to-end tests of `gimbal simulate` in closed loop.
 
+use super::{gimbal, scratch, text};
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 const HEADER: &str =
     "t,psi,theta,psi_dot,theta_dot,w_ex,w_ey,w_ez,w_ax,w_ay,w_az,e_y,e_z,cmd_y,cmd_z,u_el,u_az,xRx";
-
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("cannot run the gimbal binary")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cl-cli-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 fn rows(csv: &Path) -> Vec<Vec<f64>> {
     let s = fs::read_to_string(csv).unwrap();

@@ -21,3 +21,64 @@ pub fn gimbal(args: &[&str]) -> std::process::Output {
 pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
+
+/// The workspace root (the examples live in `examples/`).
+pub fn workspace() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A fresh, empty directory for one test's output: `CARGO_TARGET_TMPDIR/<calling file>-<name>`,
+/// so that the test modules' directories never collide.
+#[track_caller]
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let file = std::path::Path::new(std::panic::Location::caller().file());
+    let module = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{module}-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The headless browser on PATH (`chromium`, `chromium-browser` or `google-chrome`), or `None`,
+/// said on stderr, where none is installed (the caller then skips). Under `CI=true` a missing
+/// browser is a failure: `.ci/run` installs Debian's `chromium`.
+pub fn chromium() -> Option<&'static str> {
+    let found = ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|b| std::process::Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()));
+    if found.is_none() {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "CI=true but no chromium on PATH: .ci/run must install it (apt-get install chromium)"
+        );
+        eprintln!("skipped: no chromium on PATH (apt-get install chromium to run this test)");
+    }
+    found
+}
+
+/// Runs headless `browser` on the file `page` with a fresh profile in `work/profile`, every host
+/// unresolvable (a self-contained page needs no network), and the `extra` flags.
+pub fn headless(
+    browser: &str,
+    work: &std::path::Path,
+    page: &std::path::Path,
+    extra: &[String],
+) -> std::process::Output {
+    let mut args: Vec<String> = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--host-resolver-rules=MAP * ~NOTFOUND",
+    ]
+    .map(String::from)
+    .to_vec();
+    args.push(format!("--user-data-dir={}", work.join("profile").display()));
+    args.extend(extra.iter().cloned());
+    args.push(format!("file://{}", page.canonicalize().unwrap().display()));
+    std::process::Command::new(browser).args(&args).output().expect("chromium runs")
+}

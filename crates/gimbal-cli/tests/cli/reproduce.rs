@@ -2,19 +2,11 @@
 //! promises, the tables it prints, the report's self-containment, clean failure on a bad `--out`,
 //! and (when Chromium is installed) that the report renders.
 
-use super::{gimbal, text};
+use super::{chromium, gimbal, headless, scratch, text};
 use serde_json::Value;
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::PathBuf;
 use std::sync::OnceLock;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("reproduce-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
 const CONTROLLERS: [&str; 4] = ["pi", "pi-matched", "ftb", "ftb-eq48"];
@@ -180,38 +172,12 @@ fn a_bad_out_fails_cleanly_before_any_work() {
 /// installs Debian's `chromium`).
 #[test]
 fn the_report_renders_in_headless_chromium() {
-    let Some(browser) = ["chromium", "chromium-browser", "google-chrome"]
-        .iter()
-        .find(|b| Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()))
-    else {
-        assert!(
-            !std::env::var("CI").is_ok_and(|v| v == "true"),
-            "CI=true but no chromium on PATH: .ci/run must install it (apt-get install chromium)"
-        );
-        eprintln!("skipped: no chromium on PATH (apt-get install chromium to run this test)");
-        return;
-    };
+    let Some(browser) = chromium() else { return };
     let (dir, _) = reproduced();
     let shots = scratch("chromium");
     let png = shots.join("report.png");
-    let profile = shots.join("profile");
-    let o = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            &format!("--user-data-dir={}", profile.display()),
-            &format!("--screenshot={}", png.display()),
-            "--window-size=1200,3000",
-            &format!("file://{}", dir.join("report.html").canonicalize().unwrap().display()),
-        ])
-        .output()
-        .expect("chromium runs");
+    let extra = [format!("--screenshot={}", png.display()), "--window-size=1200,3000".to_string()];
+    let o = headless(browser, &shots, &dir.join("report.html"), &extra);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let bytes = fs::read(&png).expect("a screenshot was written");
     assert!(bytes.starts_with(b"\x89PNG"), "not a PNG");

@@ -1,30 +1,10 @@
 //! End-to-end tests of the `gimbal` binary: the examples run, bad inputs are refused cleanly.
 
+use super::{gimbal, scratch, text, workspace};
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
 const HEADER: &str = "t,psi,theta,psi_dot,theta_dot,w_ex,w_ey,w_ez,w_ax,w_ay,w_az";
-
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("cannot run the gimbal binary")
-}
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// A fresh, empty directory for one test's output.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
 
 /// Runs `simulate` on a scenario and checks the CSV: exact header, the expected number of rows
 /// (`ceil(steps / output_every) + 1`), every value finite, times increasing to the end time.
@@ -71,76 +51,6 @@ fn coulomb_and_cable_example() {
 #[test]
 fn custom_gimbal_example() {
     check_example("custom-gimbal.toml", 30_000, 5, 3.0);
-}
-
-/// The expectations written in a bad input's leading comments: `# expect: <substring>` (one or
-/// more) and optionally `# exit: <code>` (default 1).
-fn expectations(path: &Path) -> (Vec<String>, i32) {
-    let body = fs::read_to_string(path).unwrap();
-    let mut expects = Vec::new();
-    let mut exit = 1;
-    for line in body.lines().take_while(|l| l.starts_with('#')) {
-        if let Some(e) = line.strip_prefix("# expect:") {
-            expects.push(e.trim().to_string());
-        } else if let Some(c) = line.strip_prefix("# exit:") {
-            exit = c.trim().parse().expect("bad `# exit:` line");
-        }
-    }
-    assert!(!expects.is_empty(), "{}: no `# expect:` line", path.display());
-    (expects, exit)
-}
-
-/// Every file in tests/bad-inputs/ is refused with its expected exit code and message, without a
-/// panic and without writing any output.
-#[test]
-fn bad_inputs_are_refused_cleanly() {
-    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad-inputs");
-    let mut files: Vec<PathBuf> = fs::read_dir(&corpus)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    assert!(files.len() >= 30, "corpus shrank: {} files", files.len());
-    let dir = scratch("bad-inputs");
-    let mut failures = Vec::new();
-    for file in &files {
-        let name = file.file_name().unwrap().to_string_lossy().into_owned();
-        let (expects, exit) = expectations(file);
-        let out = dir.join(format!("{name}.csv"));
-        let o = gimbal(&["simulate", "--scenario", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
-        let stderr = text(&o.stderr);
-        let mut problems = Vec::new();
-        if o.status.code() != Some(exit) {
-            problems.push(format!("exit code {:?}, expected {exit}", o.status.code()));
-        }
-        if !stderr.starts_with("error: ") || stderr.lines().count() != 1 {
-            problems.push("stderr is not one `error: ` line".to_string());
-        }
-        if stderr.contains("panicked") || stderr.contains("RUST_BACKTRACE") {
-            problems.push("panicked".to_string());
-        }
-        for e in &expects {
-            if !stderr.contains(e.as_str()) {
-                problems.push(format!("stderr lacks `{e}`"));
-            }
-        }
-        if !o.stdout.is_empty() {
-            problems.push(format!("stdout not empty: {}", text(&o.stdout)));
-        }
-        if !problems.is_empty() {
-            failures.push(format!("{name}: {}\n    stderr: {}", problems.join("; "), stderr.trim_end()));
-        }
-    }
-    let left: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert!(left.is_empty(), "output files written on error: {left:?}");
-    assert!(
-        failures.is_empty(),
-        "{} of {} bad inputs misbehaved:\n{}",
-        failures.len(),
-        files.len(),
-        failures.join("\n")
-    );
 }
 
 #[test]

@@ -1,19 +1,9 @@
 //! End to end through the command line: `verify` and `sweep` in shards, `merge`, and the errors
 //! for bad `--shard` values and incomplete shard sets.
 
-use std::path::{Path, PathBuf};
+use super::{gimbal, scratch};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("the gimbal binary runs")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gimbal-shard-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
@@ -31,7 +21,7 @@ fn ok(o: &Output) {
 
 #[test]
 fn verify_shards_merge_to_the_single_run() {
-    let root = tmp("verify");
+    let root = scratch("verify");
     let design = root.join("design.json");
     ok(&gimbal(&["design", "--out", s(&design)]));
     let common =
@@ -96,7 +86,7 @@ fn verify_shards_merge_to_the_single_run() {
 
 #[test]
 fn sweep_shards_merge_to_the_single_run() {
-    let root = tmp("sweep");
+    let root = scratch("sweep");
     let cfg = root.join("sweep.toml");
     std::fs::write(&cfg, "[grid]\nc2 = { start = 2.0, stop = 300.0, count = 7, scale = \"log\" }\n").unwrap();
     let single = root.join("single");
@@ -123,7 +113,7 @@ fn sweep_shards_merge_to_the_single_run() {
 /// one `sha256sum` prints.
 #[test]
 fn merge_refuses_an_edited_shard_table() {
-    let root = tmp("tamper");
+    let root = scratch("tamper");
     let design = root.join("design.json");
     ok(&gimbal(&["design", "--out", s(&design)]));
     let common =

@@ -2,19 +2,11 @@
 //! examples/ (two experiments, three controllers) whose report headless Chromium opens, and bad
 //! study files refused with nothing written.
 
-use super::{gimbal, text};
+use super::{chromium, gimbal, headless, scratch, text};
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::OnceLock;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("study-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
@@ -76,40 +68,10 @@ fn a_custom_gimbal_study_writes_its_files_and_the_frequency_view() {
 /// missing (`.ci/run` installs Debian's `chromium`); skips, saying so, elsewhere.
 #[test]
 fn the_study_report_renders_in_headless_chromium_without_network() {
-    let Some(browser) = ["chromium", "chromium-browser"]
-        .iter()
-        .find(|b| Command::new(b).arg("--version").output().is_ok_and(|o| o.status.success()))
-    else {
-        assert!(
-            std::env::var("CI").map(|v| v != "true").unwrap_or(true),
-            "CI=true but no chromium on PATH: .ci/run installs Debian's chromium"
-        );
-        eprintln!("skipped: no chromium on PATH (apt-get install chromium to run this test)");
-        return;
-    };
+    let Some(browser) = chromium() else { return };
     let (dir, _) = studied();
     let work = scratch("chromium");
-    let url = format!("file://{}", dir.join("report.html").canonicalize().unwrap().display());
-    let common = |extra: &[String]| {
-        let mut args: Vec<String> = [
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--host-resolver-rules=MAP * ~NOTFOUND",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        args.push(format!("--user-data-dir={}", work.join("profile").display()));
-        args.extend(extra.iter().cloned());
-        args.push(url.clone());
-        Command::new(browser).args(&args).output().expect("chromium runs")
-    };
+    let common = |extra: &[String]| headless(browser, &work, &dir.join("report.html"), extra);
     let o = common(&["--dump-dom".to_string()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let dom = text(&o.stdout);

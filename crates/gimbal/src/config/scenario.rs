@@ -40,7 +40,8 @@ use super::closed_loop::ControllerRequest;
 use super::{check, in_file};
 use crate::error::{Error, Result};
 use crate::model::{CoulombModel, Effects, Gimbal, JointState};
-use crate::sim::{BaseMotion, Experiment, MAX_SINES, Scenario, Signal, Sine, Timing, TorqueProfile};
+use crate::sim::{BUILTIN_EXPERIMENTS, BaseMotion, Experiment, MAX_SINES, Scenario, Signal, Sine, Timing};
+use crate::sim::{TorqueProfile, builtin_experiment};
 use crate::synthesis::FtbDesign;
 use serde::Deserialize;
 use std::path::Path;
@@ -182,12 +183,16 @@ pub struct FrictionFile {
     pub coulomb_model: Option<CoulombModel>,
 }
 
+/// A scenario's default name: its file's stem.
+fn stem(path: &Path) -> String {
+    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
 /// Reads, parses and validates a scenario file. Relative gimbal paths are taken from the
 /// scenario file's directory; the scenario is named after the file's stem.
 pub fn load_scenario(path: &Path) -> Result<Scenario> {
     let f: ScenarioFile = super::read_toml(path)?;
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    f.validate(Some(path), &stem)
+    f.validate(Some(path), &stem(path))
 }
 
 impl ScenarioFile {
@@ -353,8 +358,27 @@ pub fn is_closed_loop(f: &ScenarioFile) -> bool {
 /// the file asks of the controller.
 pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
     let f: ScenarioFile = super::read_toml(path)?;
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    experiment_from(&f, Some(path), &stem)
+    experiment_from(&f, Some(path), &stem(path))
+}
+
+/// The closed-loop experiment a `--scenario` argument names: a built-in experiment
+/// ([`BUILTIN_EXPERIMENTS`], when no file of that name exists) or a scenario file, read as
+/// [`load_experiment`] does. With `required` false (`gimbal simulate` without `--controller`), a
+/// missing path or a file without closed-loop sections gives `None`: an open-loop run, which
+/// reports a missing file itself. With `required` true the answer is an experiment or an error.
+pub fn experiment_named(scenario: &Path, required: bool) -> Result<Option<(Experiment, ControllerRequest)>> {
+    let name = scenario.to_string_lossy();
+    if !scenario.exists() {
+        if !required && !BUILTIN_EXPERIMENTS.contains(&name.as_ref()) {
+            return Ok(None);
+        }
+        return Ok(Some((builtin_experiment(&name)?, ControllerRequest::default())));
+    }
+    let f: ScenarioFile = super::read_toml(scenario)?;
+    if !required && !is_closed_loop(&f) {
+        return Ok(None);
+    }
+    experiment_from(&f, Some(scenario), &stem(scenario)).map(Some)
 }
 
 /// Builds a closed-loop experiment from a parsed scenario file (see [`load_experiment`]).

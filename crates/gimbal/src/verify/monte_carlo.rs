@@ -339,7 +339,7 @@ impl Prepared {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::verify::test_support::paper_gain_target;
+    use crate::verify::eq48_plain_target;
 
     fn settings(runs: usize) -> McSettings {
         McSettings { runs, seed: 42, dt: 1e-3, ..McSettings::default() }
@@ -347,7 +347,7 @@ mod tests {
 
     #[test]
     fn runs_are_reproducible_and_bounded() {
-        let t = paper_gain_target(1.0);
+        let t = eq48_plain_target(1.0);
         let p = Prepared::new(&t, &settings(5)).unwrap();
         for g in 0..5 {
             let a = p.run(g).unwrap();
@@ -362,7 +362,7 @@ mod tests {
 
     #[test]
     fn full_plant_counts_friction_energy() {
-        let t = paper_gain_target(1.0);
+        let t = eq48_plain_target(1.0);
         let s = McSettings { plant: PlantSet::Full, ..settings(2) };
         let p = Prepared::new(&t, &s).unwrap();
         let r = p.run(0).unwrap();
@@ -374,7 +374,7 @@ mod tests {
     #[test]
     fn gains_scaled_down_break_the_bound() {
         // With 1/100 of the gains, a worst-case push over 1 s grows x'Rx well beyond a tight c2.
-        let t = paper_gain_target(1.0).with_gains_scaled(0.01).with_claimed_c2(1.5);
+        let t = eq48_plain_target(1.0).with_gains_scaled(0.01).with_claimed_c2(1.5);
         let s = McSettings { kinds: vec![DisturbanceKind::WorstCase], ..settings(3) };
         let p = Prepared::new(&t, &s).unwrap();
         let r = p.run(0).unwrap();
@@ -385,13 +385,13 @@ mod tests {
 #[cfg(test)]
 mod timing {
     use super::*;
-    use crate::verify::test_support::paper_gain_target;
+    use crate::verify::eq48_plain_target;
 
     /// `cargo test -p gimbal --lib verify::monte_carlo::timing -- --ignored --nocapture`
     #[test]
     #[ignore]
     fn one_paper_run_at_1e4() {
-        let t = paper_gain_target(13.0);
+        let t = eq48_plain_target(13.0);
         let p = Prepared::new(&t, &McSettings::default()).unwrap();
         for g in 0..5 {
             let start = std::time::Instant::now();

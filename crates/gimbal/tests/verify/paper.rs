@@ -3,24 +3,17 @@
 //! certified one). Short runs keep the suite quick; the 1,000-run check is `#[ignore]`d:
 //! `cargo test --release -p gimbal --test verify_paper -- --ignored`.
 
+use super::tmp;
 use gimbal::config::design::DesignSetup;
 use gimbal::shard::Shard;
 use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::{GridSettings, fixed_conditions};
 
 use gimbal::verify::{McSettings, Summary, VerifySettings, run_verify};
-use std::path::PathBuf;
 
 fn paper_target() -> FtbDesign {
     let design = gimbal::synthesis::design(&DesignSetup::paper()).expect("the paper setting is feasible");
     FtbDesign::from_design(&design).unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gimbal-verify-paper-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn verify(t: &FtbDesign, runs: usize, dt: f64, name: &str) -> Summary {

@@ -1,38 +1,15 @@
 //! Sharding and reproducibility of `verify`: N shards merged equal the single run byte for byte,
 //! the thread count does not change anything, and bad shard sets are refused with a clear error.
 
-use gimbal::lpv::{LpvForm, LpvModel, Scheduling, SchedulingBox};
-use gimbal::model::GimbalParams;
+use super::tmp;
 use gimbal::shard::{Shard, merge_shards};
-use gimbal::synthesis::{FtbDesign, LyapunovCertificate};
+use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::GridSettings;
-use gimbal::verify::{McSettings, VerifySettings, run_verify};
-use nalgebra::{Matrix2, Matrix4};
+use gimbal::verify::{McSettings, VerifySettings, eq48_plain_target, run_verify};
 use std::path::{Path, PathBuf};
 
-/// The paper's published gains (eq 48) at theta = 20 deg with a plain certificate (X = Q1 = I/2,
-/// Q2 = I): enough to exercise the machinery; the short horizon keeps the test quick.
 fn target() -> FtbDesign {
-    let model = LpvModel::new(GimbalParams::paper(), LpvForm::Paper);
-    let polytope = model.polytope(&SchedulingBox::fixed_theta(0.5, 0.5, 20f64.to_radians())).unwrap();
-    FtbDesign {
-        model,
-        polytope,
-        gains: gimbal::paper::eq48_gains(),
-        scheduling: Scheduling::Exact,
-        c1: 1.0,
-        c2: 165.0,
-        t: 0.4,
-        d: 1.0,
-        r: Matrix4::identity(),
-        certificate: Some(LyapunovCertificate {
-            alpha: 0.2,
-            q1: Matrix4::identity() * 0.5,
-            x: Matrix4::identity() * 0.5,
-            q2: Matrix2::identity(),
-            lambdas: [0.1, 0.1, 2.0],
-        }),
-    }
+    eq48_plain_target(0.4)
 }
 
 fn settings(seed: u64) -> VerifySettings {
@@ -40,13 +17,6 @@ fn settings(seed: u64) -> VerifySettings {
         mc: McSettings { runs: 11, seed, dt: 1e-3, ..McSettings::default() },
         grid: GridSettings { per_side: 4, theta_points: 1 },
     }
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gimbal-verify-shards-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn read(p: &Path) -> Vec<u8> {

@@ -1,5 +1,6 @@
 //! Sharded sweeps: N shards merged equal the single run byte for byte, whatever the thread count.
 
+use super::tmp;
 use gimbal::config::sweep::parse_sweep;
 use gimbal::shard::{Shard, merge_shards};
 use gimbal::sweep::run_sweep;
@@ -7,13 +8,6 @@ use std::path::{Path, PathBuf};
 
 const SWEEP: &str =
     "[grid]\nalpha = [0.1, 0.3]\nc2 = { start = 2.0, stop = 200.0, count = 5, scale = \"log\" }\n";
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gimbal-sweep-shards-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 #[test]
 fn merged_shards_equal_the_single_run() {
