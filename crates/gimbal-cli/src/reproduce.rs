@@ -3,20 +3,21 @@
 use gimbal::error::Result;
 use gimbal::report::{num, qty};
 use gimbal::reproduce::paper_results::{Ctl, Exp};
-use gimbal::reproduce::{Options, Variant, reproduce};
+use gimbal::reproduce::{Finished, Options, Variant, paper_study};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
 /// Reproduce the paper's sec. 4: design, both experiments, Tables 2-3, figures, report
 ///
-/// Runs the FTB design with the paper's settings (c1 = 1, c2 = 165, T = 13 s, d = 1), then the
-/// built-in experiments paper-pitch and paper-yaw with the paper's PI (eq 55), a PI matched to the
-/// FTB design's rate gains, and the FTB controller, and a no-Coulomb-friction check. Prints the
-/// paper's Tables 2 and 3 and the maximum errors quoted in sec. 4 beside this project's, and writes
-/// into DIR: summary.json (every metric), design.json, one CSV per run, and report.html (a
-/// self-contained technical note with the tables and figures). Each file is written atomically;
-/// DIR is checked before any work starts.
+/// Runs the paper study (examples/paper-study.toml, built in: `gimbal study --config
+/// examples/paper-study.toml` does the same): the FTB design with the paper's settings (c1 = 1,
+/// c2 = 165, T = 13 s, d = 1), then the built-in experiments paper-pitch and paper-yaw with the
+/// paper's PI (eq 55), a PI matched to the FTB design's rate gains, the FTB controller and the
+/// paper's eq-48 gains, and a no-Coulomb-friction check. Prints the paper's Tables 2 and 3 and the
+/// maximum errors quoted in sec. 4 beside this project's, and writes into DIR: summary.json (every
+/// metric), design.json, one CSV per run, and report.html (a self-contained technical note with the
+/// tables and figures). Each file is written atomically; DIR is checked before any work starts.
 #[derive(clap::Args)]
 pub struct Args {
     /// Output directory (created if missing)
@@ -50,18 +51,28 @@ pub fn run(args: Args) -> Result<()> {
     opts.dt = args.dt;
     opts.csv_every = args.csv_every;
     opts.progress = true;
-    let mut rep = reproduce(&opts)?;
-    let written = rep.write(&args.out, true)?;
-    let total = started.elapsed().as_secs_f64();
+    let mut finished = gimbal::reproduce::run(&paper_study()?, &opts)?;
+    let written = finished.write(&args.out, true)?;
+    let Finished::Paper(rep) = &finished else { unreachable!("the paper study has [paper]") };
+    print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
+    Ok(())
+}
 
+/// What `reproduce` (and `study` of a `[paper]` study) prints.
+pub fn print_paper(
+    rep: &gimbal::reproduce::Reproduction,
+    written: &[PathBuf],
+    out: &std::path::Path,
+    total: f64,
+) {
     let mut so = std::io::stdout().lock();
     let _ = writeln!(
         so,
         "reproduced Chen et al. sec. 4: FTB design ({}), {} closed-loop runs of {} on {} thread(s)\n",
         rep.design.origin,
-        rep.runs.len(),
-        qty(rep.experiments.first().map(|(_, x)| x.scenario.timing.duration()).unwrap_or_default(), "s"),
-        rep.timing.threads
+        rep.study.runs.len(),
+        qty(rep.experiment(Exp::Pitch).scenario.timing.duration(), "s"),
+        rep.timing().threads
     );
     let _ = write!(so, "{}", rep.tables_text());
     for exp in Exp::ALL {
@@ -83,16 +94,16 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
     }
+    let t = rep.timing();
     let _ = writeln!(
         so,
         "\nwrote {} files to {} (report: {}) in {}: design {}, runs {}, report {}",
         written.len(),
-        args.out.display(),
-        args.out.join("report.html").display(),
+        out.display(),
+        out.join("report.html").display(),
         qty(total, "s"),
-        qty(rep.timing.design_s, "s"),
-        qty(rep.timing.simulation_s, "s"),
-        qty(rep.timing.report_s, "s")
+        qty(t.design_s, "s"),
+        qty(t.simulation_s, "s"),
+        qty(t.report_s, "s")
     );
-    Ok(())
 }

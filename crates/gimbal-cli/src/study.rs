@@ -15,7 +15,9 @@ use std::time::Instant;
 /// the study's gimbal and analyses every controller's loop in the frequency domain (crossover,
 /// margins, bandwidth, sensitivity at the base-motion frequencies) at each design point. Writes
 /// into DIR: report.html (self-contained), summary.json, design-NAME.json per design file, and one
-/// CSV per run. See examples/study-custom.toml and docs/report.md.
+/// CSV per run. A study with a [paper] section writes what `gimbal reproduce` writes
+/// (examples/paper-study.toml is the study reproduce runs). See examples/study-custom.toml and
+/// docs/report.md.
 #[derive(clap::Args)]
 pub struct Args {
     /// Study file (TOML)
@@ -27,17 +29,34 @@ pub struct Args {
     /// Threads for the closed-loop runs (default: the available cores, at most 4)
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// RK4 step, s, of every experiment (default: each experiment's own)
+    #[arg(long, value_name = "SECONDS")]
+    dt: Option<f64>,
+    /// A CSV row every N integration steps (default: every 1 ms when --dt is given, else each
+    /// experiment's own); the metrics always use every step
+    #[arg(long, value_name = "N")]
+    csv_every: Option<u64>,
 }
 
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let setup = gimbal::config::study::load_study(&args.config)?;
     gimbal::io::check_output_dir(&args.out)?;
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4));
-    let study = gimbal::study::run_study(&setup, threads)?;
-    let written = study.write(&args.out)?;
+    let mut opts = gimbal::study::RunOptions::default();
+    if let Some(n) = crate::threads(args.threads)? {
+        opts.threads = n;
+    }
+    opts.csv_dir = Some(args.out.clone());
+    opts.dt = args.dt;
+    opts.csv_every = args.csv_every;
+    opts.progress = true;
+    let mut finished = gimbal::reproduce::run(&setup, &opts)?;
+    let written = finished.write(&args.out, true)?;
+    if let gimbal::reproduce::Finished::Paper(rep) = &finished {
+        crate::reproduce::print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
+        return Ok(());
+    }
+    let study = finished.study();
     let mut so = std::io::stdout().lock();
     let _ = writeln!(
         so,

@@ -217,3 +217,64 @@ fn the_report_renders_in_headless_chromium() {
     assert!(bytes.starts_with(b"\x89PNG"), "not a PNG");
     assert!(bytes.len() > 50_000, "a blank page? {} bytes", bytes.len());
 }
+
+/// A JSON output without what differs from run to run: timings (`timing`, each run's `seconds`,
+/// the solver's `solve_time_s` and the certificate line that quotes it) and the version.
+fn without_timing(mut v: Value) -> Value {
+    fn walk(v: &mut Value) {
+        match v {
+            Value::Object(m) => {
+                for k in ["timing", "seconds", "solve_time_s", "gimbal_version"] {
+                    m.remove(k);
+                }
+                m.values_mut().for_each(walk);
+            }
+            Value::Array(a) => a.iter_mut().for_each(walk),
+            Value::String(s) if s.starts_with("Solver: ") => {
+                // "Solver: Solved in 9 iterations, 1 solve(s), 0.017 s."
+                if let Some(i) = s.rfind(", ") {
+                    s.truncate(i);
+                }
+            }
+            _ => {}
+        }
+    }
+    walk(&mut v);
+    v
+}
+
+/// `gimbal reproduce` is the study examples/paper-study.toml: `gimbal study` of that file writes
+/// the same files, the CSVs byte for byte and the JSON files equal but for timings and version.
+#[test]
+fn the_paper_study_writes_what_reproduce_writes() {
+    let (dir, _) = reproduced();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let out = scratch("paper-study").join("out");
+    let o = gimbal(&[
+        "study",
+        "--config",
+        examples.join("paper-study.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let names = |d: &Path| {
+        let mut v: Vec<String> =
+            fs::read_dir(d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&out), names(dir));
+    let mut csvs = 0;
+    for f in names(dir) {
+        let (a, b) = (fs::read(dir.join(&f)).unwrap(), fs::read(out.join(&f)).unwrap());
+        if f.ends_with(".csv") {
+            assert!(a == b, "{f} differs");
+            csvs += 1;
+        } else if f.ends_with(".json") {
+            let json = |x: &[u8]| without_timing(serde_json::from_slice(x).unwrap());
+            assert_eq!(json(&a), json(&b), "{f} differs");
+        }
+    }
+    assert_eq!(csvs, 12);
+}

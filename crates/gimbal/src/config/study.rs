@@ -26,7 +26,19 @@
 //! to = "ftb"                       # the design controller whose rate gains it takes
 //! [[controller]]
 //! kind = "paper-eq48"              # the paper's published gains: the paper's gimbal only
+//!
+//! [paper]                          # optional: the paper's sec. 4 (what `gimbal reproduce` runs)
+//! pi = "pi"                        # the controller that stands for the paper's PI (eq 55)
+//! ftb = "ftb"                      # this project's FTB design (written as design.json)
+//! eq48 = "ftb-eq48"                # the paper's own FTB, the gains of eq 48
+//! matched = "pi-matched"           # the PI matched to `ftb`
+//! no_coulomb = ["pi", "ftb-eq48"]  # rerun without Coulomb friction (the no-Coulomb check)
 //! ```
+//!
+//! A `[paper]` section switches on the paper-only parts: the paper's values beside this project's,
+//! the errata, the certificate against the runs, the no-Coulomb check. It needs the paper's gimbal
+//! and exactly the experiments `paper-pitch` and `paper-yaw`; every key defaults to the value
+//! shown. Other controllers of such a study are run, written and listed like the named ones.
 //!
 //! The study's gimbal is the plant of every experiment: a scenario file's own `gimbal` is replaced
 //! by it (its friction switches are kept), and a design made for another gimbal is refused.
@@ -103,6 +115,49 @@ pub struct StudyFile {
     /// The controllers.
     #[serde(default)]
     pub controller: Vec<ControllerEntry>,
+    /// The paper-only parts.
+    pub paper: Option<PaperEntry>,
+}
+
+/// The `[paper]` section as written: which controller plays which part of the paper's sec. 4.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperEntry {
+    /// The paper's PI, eq 55 (default `pi`).
+    pub pi: Option<String>,
+    /// This project's FTB design (default `ftb`).
+    pub ftb: Option<String>,
+    /// The paper's eq-48 gains (default `ftb-eq48`).
+    pub eq48: Option<String>,
+    /// The PI matched to the FTB design (default `pi-matched`).
+    pub matched: Option<String>,
+    /// Controllers also run without Coulomb friction (default `["pi", "ftb-eq48"]`).
+    pub no_coulomb: Option<Vec<String>>,
+}
+
+/// The checked `[paper]` section: controller names, each present and of the right kind.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperSetup {
+    /// The paper's PI (kind `pi`).
+    pub pi: String,
+    /// This project's FTB design (kind `design`).
+    pub ftb: String,
+    /// The eq-48 gains (kind `paper-eq48`).
+    pub eq48: String,
+    /// The PI matched to `ftb` (kind `pi-matched`).
+    pub matched: String,
+    /// Controllers also run without Coulomb friction.
+    pub no_coulomb: Vec<String>,
+}
+
+/// Where the files a study names are read from.
+#[derive(Debug, Clone, Copy)]
+pub enum StudyFiles<'a> {
+    /// On disk, relative names taken from this directory (the study file's).
+    Dir(&'a Path),
+    /// Built in: `(name, contents)` pairs, for a study compiled into the program
+    /// (`gimbal reproduce`). Only these names can be referred to.
+    Embedded(&'a [(&'static str, &'static str)]),
 }
 
 /// Where an experiment comes from.
@@ -131,8 +186,10 @@ pub enum ControllerSpec {
     },
     /// A design file: TOML (synthesised) or JSON (loaded and re-verified).
     Design {
-        /// The file.
+        /// The file (for a built-in study, its name).
         path: PathBuf,
+        /// The file's contents, for a built-in study's embedded file (else read from `path`).
+        text: Option<&'static str>,
         /// Weight rule (default: the design's own).
         weights: Option<Scheduling>,
     },
@@ -169,6 +226,15 @@ pub struct StudySetup {
     pub experiments: Vec<ExperimentSource>,
     /// The controllers, in file order.
     pub controllers: Vec<ControllerSetup>,
+    /// The paper-only parts, if the file has a `[paper]` section.
+    pub paper: Option<PaperSetup>,
+}
+
+impl StudySetup {
+    /// The controller of this name, with its index.
+    pub fn controller(&self, name: &str) -> Option<(usize, &ControllerSetup)> {
+        self.controllers.iter().enumerate().find(|(_, c)| c.name == name)
+    }
 }
 
 const KINDS: [&str; 4] = ["pi", "pi-matched", "design", "paper-eq48"];
@@ -183,12 +249,64 @@ pub fn load_study(path: &Path) -> Result<StudySetup> {
     f.resolve(Some(path), &name)
 }
 
+/// Parses and checks a study compiled into the program: `text` is the study file, `label` names
+/// it in errors, and the files it names must be among `files`.
+pub fn parse_embedded_study(
+    text: &str,
+    label: &Path,
+    files: &'static [(&'static str, &'static str)],
+) -> Result<StudySetup> {
+    let f: StudyFile = super::parse_toml(text, Some(label))?;
+    let name = f
+        .name
+        .clone()
+        .unwrap_or_else(|| label.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+    f.resolve_in(Some(label), &name, StudyFiles::Embedded(files))
+}
+
 impl StudyFile {
     /// Checks the file (`file` names it in errors; relative paths are taken from its directory).
     pub fn resolve(&self, file: Option<&Path>, name: &str) -> Result<StudySetup> {
         let base = file.and_then(|p| p.parent()).map(Path::to_path_buf).unwrap_or_default();
+        self.resolve_in(file, name, StudyFiles::Dir(&base))
+    }
+
+    /// Checks the file, reading the files it names from `files`.
+    pub fn resolve_in(&self, file: Option<&Path>, name: &str, files: StudyFiles<'_>) -> Result<StudySetup> {
         let err = |field: String, msg: String| Error::input(file, field, msg);
-        let gimbal_params = super::gimbal::load_gimbal(&self.gimbal, Some(&base))?;
+        // a named file: (the path to read or to name, the embedded text)
+        let locate = |field: String, what: &str, p: &str| -> Result<(PathBuf, Option<&'static str>)> {
+            match files {
+                StudyFiles::Dir(base) => {
+                    let path = base.join(p);
+                    if path.is_file() {
+                        Ok((path, None))
+                    } else {
+                        Err(err(field, format!("the {what} file `{}` does not exist", path.display())))
+                    }
+                }
+                StudyFiles::Embedded(list) => match list.iter().find(|(n, _)| *n == p) {
+                    Some((n, text)) => Ok((PathBuf::from(n), Some(*text))),
+                    None => Err(err(
+                        field,
+                        format!(
+                            "`{p}` is not built in: a built-in study can name only {}",
+                            list.iter().map(|(n, _)| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+                        ),
+                    )),
+                },
+            }
+        };
+        let gimbal_params = match files {
+            StudyFiles::Dir(base) => super::gimbal::load_gimbal(&self.gimbal, Some(base))?,
+            StudyFiles::Embedded(_) if self.gimbal == "paper" => crate::model::GimbalParams::paper(),
+            StudyFiles::Embedded(_) => {
+                return Err(err(
+                    "gimbal".into(),
+                    "a built-in study uses the built-in gimbal \"paper\"".into(),
+                ));
+            }
+        };
         if self.experiment.is_empty() {
             return Err(err("experiment".into(), "a study needs at least one [[experiment]]".into()));
         }
@@ -211,16 +329,15 @@ impl StudyFile {
                     }
                     ExperimentSource::Builtin(b.clone())
                 }
-                (None, Some(p)) => {
-                    let path = base.join(p);
-                    if !path.is_file() {
+                (None, Some(p)) => match locate(format!("{field}.file"), "scenario", p)? {
+                    (path, None) => ExperimentSource::File(path),
+                    (_, Some(_)) => {
                         return Err(err(
                             format!("{field}.file"),
-                            format!("the scenario file `{}` does not exist", path.display()),
+                            "a built-in study runs built-in experiments only".into(),
                         ));
                     }
-                    ExperimentSource::File(path)
-                }
+                },
                 _ => {
                     return Err(err(
                         field,
@@ -297,14 +414,8 @@ impl StudyFile {
                             "give the design file: design = \"FILE.toml|FILE.json\"".into(),
                         )
                     })?;
-                    let path = base.join(p);
-                    if !path.is_file() {
-                        return Err(err(
-                            format!("{field}.design"),
-                            format!("the design file `{}` does not exist", path.display()),
-                        ));
-                    }
-                    ControllerSpec::Design { path, weights: c.weights }
+                    let (path, text) = locate(format!("{field}.design"), "design", p)?;
+                    ControllerSpec::Design { path, text, weights: c.weights }
                 }
                 "paper-eq48" => {
                     unused("kp", c.kp.is_some())?;
@@ -350,10 +461,13 @@ impl StudyFile {
                 ));
             }
         }
-        let gimbal = if self.gimbal == "paper" {
-            "paper".to_string()
-        } else {
-            base.join(&self.gimbal).display().to_string()
+        let gimbal = match files {
+            StudyFiles::Dir(base) if self.gimbal != "paper" => base.join(&self.gimbal).display().to_string(),
+            _ => "paper".to_string(),
+        };
+        let paper = match &self.paper {
+            Some(p) => Some(p.resolve(file, &gimbal_params, &experiments, &controllers)?),
+            None => None,
         };
         Ok(StudySetup {
             name: name.to_string(),
@@ -362,6 +476,164 @@ impl StudyFile {
             gimbal_params,
             experiments,
             controllers,
+            paper,
         })
+    }
+}
+
+impl PaperEntry {
+    fn resolve(
+        &self,
+        file: Option<&Path>,
+        gimbal: &crate::model::GimbalParams,
+        experiments: &[ExperimentSource],
+        controllers: &[ControllerSetup],
+    ) -> Result<PaperSetup> {
+        let err = |field: &str, msg: String| Error::input(file, format!("paper.{field}"), msg);
+        if *gimbal != crate::model::GimbalParams::paper() {
+            return Err(Error::input(
+                file,
+                "paper",
+                format!("[paper] needs the paper's gimbal (gimbal = \"paper\"), not `{}`", gimbal.name),
+            ));
+        }
+        let builtins: Vec<&str> = experiments
+            .iter()
+            .map(|e| match e {
+                ExperimentSource::Builtin(n) => n.as_str(),
+                ExperimentSource::File(_) => "",
+            })
+            .collect();
+        let mut sorted = builtins.clone();
+        sorted.sort_unstable();
+        if sorted != ["paper-pitch", "paper-yaw"] {
+            return Err(Error::input(
+                file,
+                "experiment",
+                "a study with [paper] runs exactly the paper's experiments: builtin = \"paper-pitch\" and \"paper-yaw\"",
+            ));
+        }
+        let pick = |field: &str, given: &Option<String>, default: &str, kind: &str| -> Result<String> {
+            let name = given.clone().unwrap_or_else(|| default.to_string());
+            match controllers.iter().find(|c| c.name == name) {
+                None => Err(err(field, format!("no controller of this study is named `{name}`"))),
+                Some(c) if kind_of(&c.spec) != kind => Err(err(
+                    field,
+                    format!(
+                        "`{name}` is of kind `{}`; the paper's part `{field}` needs kind = \"{kind}\"",
+                        kind_of(&c.spec)
+                    ),
+                )),
+                Some(_) => Ok(name),
+            }
+        };
+        let pi = pick("pi", &self.pi, "pi", "pi")?;
+        let ftb = pick("ftb", &self.ftb, "ftb", "design")?;
+        let eq48 = pick("eq48", &self.eq48, "ftb-eq48", "paper-eq48")?;
+        let matched = pick("matched", &self.matched, "pi-matched", "pi-matched")?;
+        if let Some(c) = controllers.iter().find(|c| c.name == matched)
+            && c.spec != (ControllerSpec::PiMatched { to: ftb.clone() })
+        {
+            return Err(err(
+                "matched",
+                format!("`{matched}` must be matched to the FTB design `{ftb}`: to = \"{ftb}\""),
+            ));
+        }
+        let no_coulomb = self.no_coulomb.clone().unwrap_or_else(|| vec![pi.clone(), eq48.clone()]);
+        for (i, n) in no_coulomb.iter().enumerate() {
+            if !controllers.iter().any(|c| &c.name == n) {
+                return Err(err(
+                    &format!("no_coulomb[{i}]"),
+                    format!("no controller of this study is named `{n}`"),
+                ));
+            }
+        }
+        Ok(PaperSetup { pi, ftb, eq48, matched, no_coulomb })
+    }
+}
+
+/// The `kind` of a controller, as written.
+pub fn kind_of(s: &ControllerSpec) -> &'static str {
+    match s {
+        ControllerSpec::Pi { .. } => "pi",
+        ControllerSpec::PiMatched { .. } => "pi-matched",
+        ControllerSpec::Design { .. } => "design",
+        ControllerSpec::PaperEq48 { .. } => "paper-eq48",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PAPER: &str = "gimbal = \"paper\"\n\
+        [[experiment]]\nbuiltin = \"paper-pitch\"\n[[experiment]]\nbuiltin = \"paper-yaw\"\n\
+        [[controller]]\nname = \"pi\"\nkind = \"pi\"\nkp = 18.0\n\
+        [[controller]]\nname = \"ftb\"\nkind = \"design\"\ndesign = \"design-paper.toml\"\n\
+        [[controller]]\nname = \"pi-matched\"\nkind = \"pi-matched\"\nto = \"ftb\"\n\
+        [[controller]]\nname = \"ftb-eq48\"\nkind = \"paper-eq48\"\n";
+    const FILES: &[(&str, &str)] = &[("design-paper.toml", "")];
+
+    fn parse(text: &str) -> Result<StudySetup> {
+        parse_embedded_study(text, Path::new("study.toml"), FILES)
+    }
+
+    fn refused(text: &str, field: &str, words: &str) {
+        let e = parse(text).err().unwrap_or_else(|| panic!("accepted:\n{text}")).to_string();
+        assert!(e.contains("study.toml") && e.contains(field) && e.contains(words), "{e}");
+    }
+
+    #[test]
+    fn a_paper_section_names_the_parts_with_defaults() {
+        let s = parse(&format!("{PAPER}[paper]\n")).unwrap();
+        let p = s.paper.unwrap();
+        assert_eq!(
+            (p.pi.as_str(), p.ftb.as_str(), p.eq48.as_str(), p.matched.as_str()),
+            ("pi", "ftb", "ftb-eq48", "pi-matched")
+        );
+        assert_eq!(p.no_coulomb, ["pi", "ftb-eq48"]);
+        assert!(parse(PAPER).unwrap().paper.is_none());
+        // another controller beside the paper's parts is fine
+        let extra = format!(
+            "{PAPER}[[controller]]\nname = \"pi-2\"\nkind = \"pi\"\nkp = 9.0\n[paper]\nno_coulomb = [\"pi-2\"]\n"
+        );
+        assert_eq!(parse(&extra).unwrap().paper.unwrap().no_coulomb, ["pi-2"]);
+    }
+
+    #[test]
+    fn a_bad_paper_section_is_refused_naming_the_key() {
+        refused(
+            &format!("{PAPER}[paper]\npi = \"pid\"\n"),
+            "paper.pi",
+            "no controller of this study is named `pid`",
+        );
+        refused(&format!("{PAPER}[paper]\npi = \"ftb\"\n"), "paper.pi", "needs kind = \"pi\"");
+        refused(&format!("{PAPER}[paper]\neq48 = \"ftb\"\n"), "paper.eq48", "paper-eq48");
+        refused(
+            &format!("{PAPER}[paper]\nno_coulomb = [\"pi\", \"nope\"]\n"),
+            "paper.no_coulomb[1]",
+            "`nope`",
+        );
+        refused(&format!("{PAPER}[paper]\nftb_tuned = \"x\"\n"), "ftb_tuned", "unknown field");
+        let one_exp = PAPER.replace("[[experiment]]\nbuiltin = \"paper-yaw\"\n", "");
+        refused(&format!("{one_exp}[paper]\n"), "experiment", "exactly the paper's experiments");
+        let matched_to_eq48 = PAPER.replace("to = \"ftb\"", "to = \"ftb-eq48\"");
+        refused(&format!("{matched_to_eq48}[paper]\n"), "paper.matched", "to = \"ftb\"");
+    }
+
+    #[test]
+    fn a_built_in_study_names_only_built_in_files() {
+        let other = PAPER.replace("design-paper.toml", "design-spec.toml");
+        refused(&other, "controller[1].design", "`design-spec.toml` is not built in");
+        refused(
+            &PAPER.replace("gimbal = \"paper\"", "gimbal = \"gimbal-custom.toml\""),
+            "gimbal",
+            "built-in gimbal",
+        );
+        refused(
+            &PAPER.replace("builtin = \"paper-yaw\"", "file = \"design-paper.toml\""),
+            "experiment[1].file",
+            "built-in experiments only",
+        );
     }
 }

@@ -51,7 +51,7 @@ pub(crate) fn nominal_of(gains: &[[[f64; 4]; 2]]) -> [[f64; 4]; 2] {
 
 /// The range of (this project's max |e|) / (the paper's) over the no-Coulomb runs.
 pub(crate) fn sensitivity_range(rep: &Reproduction) -> Option<(f64, f64)> {
-    if !rep.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
+    if !rep.study.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
         return None;
     }
     let get = rep.errors_of(Variant::NoCoulomb);

@@ -1,7 +1,7 @@
 //! The FTB design the reproduction runs: what the report and `summary.json` say about it.
 
-use crate::control::{Gain, ScheduledStateFeedback};
-use crate::synthesis::FtbDesign;
+use crate::control::Gain;
+use crate::synthesis::{Design, FtbDesign};
 use serde::Serialize;
 
 /// The paper's published gains, eq 48, K_1..K_4 in the printed order.
@@ -62,15 +62,11 @@ impl DesignView {
     }
 }
 
-/// The design the reproduction uses: the synthesis with the built-in paper setting
-/// (`gimbal design` without a file) and its controller. The view carries the design, whose
-/// settings the FTB runs are measured against.
-pub(crate) fn paper_design() -> crate::error::Result<(DesignView, ScheduledStateFeedback)> {
+/// The report's view of the paper study's FTB design `d` (synthesised with the paper's setting,
+/// examples/design-paper.toml), with `design`, its certificate's settings, which the FTB runs are
+/// measured against.
+pub(crate) fn view(d: &Design, design: FtbDesign) -> crate::error::Result<DesignView> {
     use crate::report::sig_trim;
-    let setup = crate::synthesis::spec::DesignSetup::paper();
-    let d = crate::synthesis::design(&setup)?;
-    let design = FtbDesign::from_design(&d)?;
-    let ftb = ScheduledStateFeedback::from_design("ftb", &design)?;
     let st = &d.settings;
     let identity = (0..4).all(|i| (0..4).all(|j| st.r[i][j] == if i == j { 1.0 } else { 0.0 }));
     let theta = if st.theta_min == st.theta_max {
@@ -170,7 +166,7 @@ pub(crate) fn paper_design() -> crate::error::Result<(DesignView, ScheduledState
         warnings,
         json: d.to_json()?,
     };
-    Ok((view, ftb))
+    Ok(view)
 }
 
 fn setting(name: &str, value: &str, source: &str) -> Setting {

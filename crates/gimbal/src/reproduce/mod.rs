@@ -1,17 +1,21 @@
-//! `gimbal reproduce`: the paper's sec. 4 end to end.
+//! `gimbal reproduce`: the paper's sec. 4 end to end, as one study.
 //!
-//! The pipeline: the FTB design synthesised with the built-in paper setting, then both built-in
-//! experiments (`paper-pitch`, `paper-yaw`) with each controller (`pi`: eq 55; `pi-matched`:
-//! eq 55 retuned to the FTB design's rate gains; `ftb`: the design, eq 46; `ftb-eq48`: the
-//! paper's published gains, eq 48), on worker threads. The FTB runs are measured against their
-//! design's certificate (`ftb-eq48` against the paper's settings at theta = 0). [`Reproduction`]
-//! holds the results; it prints Tables 2-3 and the quoted maxima beside the paper's
-//! ([`Reproduction::tables_text`]), and writes `summary.json`, `design.json`, one CSV per run and
-//! a self-contained `report.html` ([`Reproduction::write`]).
+//! `reproduce` runs the study [`PAPER_STUDY`], which is `examples/paper-study.toml` compiled in
+//! (with the design file it names), through the same code as `gimbal study`: the FTB design
+//! synthesised with the paper's setting, then both built-in experiments (`paper-pitch`,
+//! `paper-yaw`) with each controller (`pi`: eq 55; `pi-matched`: eq 55 retuned to the FTB design's
+//! rate gains; `ftb`: the design, eq 46; `ftb-eq48`: the paper's published gains, eq 48), on
+//! worker threads. The FTB runs are measured against their design's certificate (`ftb-eq48`
+//! against the paper's settings at theta = 0).
 //!
-//! A second, smaller set of runs without Coulomb friction (`pi` and `ftb-eq48`, both
-//! experiments) backs the report's discussion of why this project's errors are larger than the
-//! paper's.
+//! The study's `[paper]` section says which controller plays which part; it switches on what is
+//! only the paper's: [`Reproduction`] prints Tables 2-3 and the quoted maxima beside the paper's
+//! ([`Reproduction::tables_text`]), and writes `summary.json`, `design.json`, one CSV per run and a
+//! self-contained `report.html` with the errata and the discussion ([`Reproduction::write`]). A
+//! second, smaller set of runs without Coulomb friction (`no_coulomb`, both experiments) backs the
+//! report's discussion of why this project's errors are larger than the paper's. Any other
+//! controller of the study is run, written (`design-NAME.json` for a design), summarised and
+//! listed with the others.
 
 pub mod analysis;
 pub mod design;
@@ -21,85 +25,32 @@ pub mod report;
 pub mod summary;
 pub mod tables;
 
-use crate::control::{Channel, Controller, Pi, ScheduledStateFeedback};
+pub use crate::study::{RunOptions as Options, Timing, Variant};
+
+use crate::config::study::StudySetup;
 use crate::error::{Error, Result};
-use crate::sim::{ClosedLoopRun, Experiment, paper_experiment, run_experiment};
-use crate::synthesis::FtbDesign;
+use crate::metrics::Metrics;
+use crate::sim::Experiment;
+use crate::study::{Study, StudyRun, run_study};
 use design::DesignView;
 use paper_results::{Ctl, Exp, Role};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tables::Errors;
 
-/// Which plant a run uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Variant {
-    /// The built-in experiment as it is: Table 1 in full (viscous, Coulomb, cable).
-    Paper,
-    /// The same without Coulomb friction (viscous and cable kept): a sensitivity check.
-    NoCoulomb,
-}
+/// The study `gimbal reproduce` runs: `examples/paper-study.toml`, compiled in.
+pub const PAPER_STUDY: &str = include_str!("../../../../examples/paper-study.toml");
 
-impl Variant {
-    /// A suffix for names and files: empty, or `-no-coulomb`.
-    pub(crate) fn suffix(self) -> &'static str {
-        match self {
-            Variant::Paper => "",
-            Variant::NoCoulomb => "-no-coulomb",
-        }
-    }
-}
+/// The files [`PAPER_STUDY`] names, compiled in with it: `(name, contents)`.
+pub const PAPER_STUDY_FILES: &[(&str, &str)] =
+    &[("design-paper.toml", include_str!("../../../../examples/design-paper.toml"))];
 
-/// One closed-loop run of the reproduction.
-#[derive(Clone, Debug)]
-pub struct Run {
-    /// The experiment.
-    pub exp: Exp,
-    /// The controller.
-    pub ctl: Ctl,
-    /// The plant variant.
-    pub variant: Variant,
-    /// What the simulation returned.
-    pub run: ClosedLoopRun,
-    /// Wall time of this run, s.
-    pub seconds: f64,
-}
+/// The name the built-in study goes by in messages.
+pub const PAPER_STUDY_LABEL: &str = "paper-study.toml (built in)";
 
-impl Run {
-    /// The CSV file name, e.g. `paper-pitch-ftb.csv`.
-    pub(crate) fn csv_name(&self) -> String {
-        format!("{}{}-{}.csv", self.exp.name(), self.variant.suffix(), self.ctl.name())
-    }
-
-    /// Tracking or coupling error statistics.
-    pub fn errors(&self, role: Role) -> Errors {
-        let m = &self.run.metrics;
-        let s = match role {
-            Role::Tracking => m.tracking(),
-            Role::Coupling => m.coupling(),
-        }
-        .copied()
-        .unwrap_or_default();
-        Errors { iae: s.iae, ise: s.ise, max_abs: s.max_abs }
-    }
-}
-
-/// Wall times of the pipeline's parts, s.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-pub struct Timing {
-    /// The design step.
-    pub design_s: f64,
-    /// All closed-loop runs, in parallel (with their CSV files when [`Options::csv_dir`] is set).
-    pub simulation_s: f64,
-    /// Sum of the runs' own wall times, CSV files not included (what they would take one after
-    /// another).
-    pub simulation_sequential_s: f64,
-    /// Threads used for the runs.
-    pub threads: usize,
-    /// Building the figures and the report (set by [`Reproduction::write`]).
-    pub report_s: f64,
+/// The built-in paper study, checked.
+pub fn paper_study() -> Result<StudySetup> {
+    crate::config::study::parse_embedded_study(PAPER_STUDY, Path::new(PAPER_STUDY_LABEL), PAPER_STUDY_FILES)
 }
 
 /// The PI gains used, N m s/rad and rad/s.
@@ -111,190 +62,132 @@ pub struct PiGains {
     pub zero: [f64; 2],
 }
 
-/// Everything the reproduction computed.
-#[derive(Clone, Debug)]
+/// Tracking or coupling error statistics of a run.
+pub fn errors(m: &Metrics, role: Role) -> Errors {
+    let s = match role {
+        Role::Tracking => m.tracking(),
+        Role::Coupling => m.coupling(),
+    }
+    .copied()
+    .unwrap_or_default();
+    Errors { iae: s.iae, ise: s.ise, max_abs: s.max_abs }
+}
+
+/// A study with a `[paper]` section, with what the paper's parts need: the FTB design as the
+/// report presents it, the PI gains, and which controller and experiment plays which part.
 pub struct Reproduction {
-    /// The FTB design.
+    /// The study as run.
+    pub study: Study,
+    /// The FTB design (the `[paper]` section's `ftb`).
     pub design: DesignView,
     /// The paper's PI (eq 55).
     pub pi: PiGains,
     /// The matched PI.
     pub pi_matched: PiGains,
-    /// The experiments as run (the built-in ones).
-    pub experiments: Vec<(Exp, Experiment)>,
-    /// All runs: the main ones first, then the sensitivity runs.
-    pub runs: Vec<Run>,
-    /// Wall times.
-    pub timing: Timing,
+    /// The controller index of each part, in [`Ctl::ALL`] order.
+    roles: [usize; 4],
+    /// The experiment index of each of [`Exp::ALL`].
+    exps: [usize; 2],
 }
 
-/// Options of [`reproduce`].
-#[derive(Clone, Debug)]
-pub struct Options {
-    /// Threads for the closed-loop runs (at least 1).
-    pub threads: usize,
-    /// Also run the no-Coulomb sensitivity check.
-    pub sensitivity: bool,
-    /// Write each run's CSV into this directory as soon as the run finishes (on the worker
-    /// thread, overlapping the other runs). The directory must exist.
-    pub csv_dir: Option<PathBuf>,
-    /// The RK4 step, s (`None`: the experiments' 1e-4 s).
-    pub dt: Option<f64>,
-    /// A CSV row every this many steps (`None`: every 1 ms of simulated time, 10 steps at the
-    /// default dt).
-    pub csv_every: Option<u64>,
-    /// A progress bar over the runs on stderr (only when stderr is a terminal).
-    pub progress: bool,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4),
-            sensitivity: true,
-            csv_dir: None,
-            dt: None,
-            csv_every: None,
-            progress: false,
-        }
-    }
-}
-
-impl Options {
-    /// The built-in experiment for `exp` in the given variant, on this time grid.
-    ///
-    /// # Errors
-    /// [`Error::Input`] naming `--dt` or `--csv-every` for a grid [`crate::sim::Timing`] refuses.
-    pub fn experiment(&self, exp: Exp, variant: Variant) -> Result<Experiment> {
-        let mut e = experiment(exp, variant);
-        if self.dt.is_none() && self.csv_every.is_none() {
-            return Ok(e);
-        }
-        let t = e.scenario.timing;
-        let dt = self.dt.unwrap_or(t.dt());
-        let every = self.csv_every.unwrap_or_else(|| ((1e-3 / dt).round() as u64).max(1));
-        crate::config::check::positive(None, "--dt", dt)?;
-        e.scenario.timing = crate::sim::Timing::new(t.duration(), dt, every).map_err(|err| match err {
-            Error::Input { field, reason, .. } => {
-                Error::input(None, if field == "output_every" { "--csv-every" } else { "--dt" }, reason)
-            }
-            other => other,
-        })?;
-        e.check()?;
-        Ok(e)
-    }
-}
-
-/// The built-in experiment for `exp` in the given variant.
-pub fn experiment(exp: Exp, variant: Variant) -> Experiment {
-    let mut e = paper_experiment(match exp {
-        Exp::Pitch => Channel::Pitch,
-        Exp::Yaw => Channel::Yaw,
-    });
-    if variant == Variant::NoCoulomb {
-        e.scenario.gimbal.effects.coulomb = false;
-        e.scenario.name.push_str(Variant::NoCoulomb.suffix());
-    }
-    e
-}
-
-/// Runs the whole pipeline (no files written).
+/// Runs the built-in paper study (no files written unless [`Options::csv_dir`] is set).
 pub fn reproduce(opts: &Options) -> Result<Reproduction> {
-    let started = Instant::now();
-    // the time grid is checked before any work
-    let experiments =
-        Exp::ALL.iter().map(|&e| Ok((e, opts.experiment(e, Variant::Paper)?))).collect::<Result<Vec<_>>>()?;
-    let (design, ftb) = design::paper_design()?;
-    let eq48 = ScheduledStateFeedback::from_design("ftb-eq48", &FtbDesign::paper_eq48())?;
-    let design_s = started.elapsed().as_secs_f64();
+    Reproduction::new(run_study(&paper_study()?, opts)?)
+}
 
-    let pi = Pi::paper();
-    let matched = Pi::matched_to(&ftb)?;
-    let controllers: Vec<(Ctl, &dyn Controller)> =
-        vec![(Ctl::Pi, &pi), (Ctl::PiMatched, &matched), (Ctl::Ftb, &ftb), (Ctl::FtbEq48, &eq48)];
-
-    let mut jobs: Vec<(Exp, Ctl, Variant)> = Vec::new();
-    for exp in Exp::ALL {
-        for ctl in Ctl::ALL {
-            jobs.push((exp, ctl, Variant::Paper));
-        }
-    }
-    if opts.sensitivity {
-        for exp in Exp::ALL {
-            for ctl in [Ctl::Pi, Ctl::FtbEq48] {
-                jobs.push((exp, ctl, Variant::NoCoulomb));
-            }
-        }
-    }
-    let sim_started = Instant::now();
-    let threads = opts.threads.clamp(1, jobs.len().max(1));
-    let bar = crate::shard::progress_bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
-    let run_job = |&(exp, ctl, variant): &(Exp, Ctl, Variant)| -> Result<Run> {
-        // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured in the
-        // FTB runs only, each against its own design: they cost as much as the rest of the run.
-        let mut x = opts.experiment(exp, variant)?;
-        x.certificate = match ctl {
-            Ctl::Ftb => Some(design.ftb.clone()),
-            Ctl::FtbEq48 => Some(FtbDesign::paper_eq48()),
-            Ctl::Pi | Ctl::PiMatched => None,
-        };
-        let c = controllers.iter().find(|(k, _)| *k == ctl).expect("built above").1;
-        let t0 = Instant::now();
-        let r = run_experiment(&x, c)
-            .map(|run| Run { exp, ctl, variant, run, seconds: t0.elapsed().as_secs_f64() })
-            .and_then(|run| {
-                if let Some(dir) = &opts.csv_dir {
-                    run.run.trajectory.write_csv(&dir.join(run.csv_name()))?;
-                }
-                Ok(run)
-            })
-            .map_err(|e| match e {
-                Error::Numerical(m) => {
-                    Error::Numerical(format!("{}{} with `{}`: {m}", exp.name(), variant.suffix(), ctl.name()))
-                }
-                other => other,
-            });
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-        r
-    };
-    // Each run is independent; results come back in job order whatever the thread count.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Numerical(format!("cannot start {threads} worker threads: {e}")))?;
-    let runs: Vec<Run> = pool.install(|| jobs.par_iter().map(run_job).collect::<Result<_>>())?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let simulation_s = sim_started.elapsed().as_secs_f64();
-    let simulation_sequential_s = runs.iter().map(|r| r.seconds).sum();
-
-    Ok(Reproduction {
-        design,
-        pi: PiGains { kp: pi.kp(), zero: pi.zero() },
-        pi_matched: PiGains { kp: matched.kp(), zero: matched.zero() },
-        experiments,
-        runs,
-        timing: Timing { design_s, simulation_s, simulation_sequential_s, threads, report_s: 0.0 },
-    })
+fn role_index(ctl: Ctl) -> usize {
+    Ctl::ALL.iter().position(|c| *c == ctl).expect("in ALL")
 }
 
 impl Reproduction {
-    /// The run of an experiment, controller and variant.
-    pub fn run(&self, exp: Exp, ctl: Ctl, variant: Variant) -> Option<&Run> {
-        self.runs.iter().find(|r| r.exp == exp && r.ctl == ctl && r.variant == variant)
+    /// The paper's parts of a study that has a `[paper]` section (checked by the config).
+    ///
+    /// # Errors
+    /// [`Error::Input`] for a study without `[paper]`.
+    pub fn new(study: Study) -> Result<Self> {
+        let paper = study.setup.paper.clone().ok_or_else(|| {
+            Error::input(study.setup.file.as_deref(), "paper", "the study has no [paper] section")
+        })?;
+        let index = |name: &str| study.setup.controller(name).map(|(i, _)| i).expect("checked by the config");
+        let roles = Ctl::ALL.map(|c| {
+            index(match c {
+                Ctl::Pi => &paper.pi,
+                Ctl::PiMatched => &paper.matched,
+                Ctl::Ftb => &paper.ftb,
+                Ctl::FtbEq48 => &paper.eq48,
+            })
+        });
+        let exps = Exp::ALL.map(|e| {
+            study.experiments.iter().position(|x| x.name == e.name()).expect("checked by the config")
+        });
+        let ftb = &study.controllers[roles[role_index(Ctl::Ftb)]];
+        let (Some(d), Some((_, cert))) = (&ftb.synthesis, &ftb.design) else {
+            unreachable!("a design controller carries its design")
+        };
+        let design = design::view(d, cert.clone())?;
+        let gains = |c: Ctl| {
+            let i = roles[role_index(c)];
+            let pi = study.pi_gains(i).expect("checked by the config: a PI");
+            PiGains { kp: pi.0, zero: pi.1 }
+        };
+        let (pi, pi_matched) = (gains(Ctl::Pi), gains(Ctl::PiMatched));
+        Ok(Reproduction { study, design, pi, pi_matched, roles, exps })
+    }
+
+    /// The study's controller index of a part.
+    pub fn controller(&self, ctl: Ctl) -> usize {
+        self.roles[role_index(ctl)]
+    }
+
+    /// The part a controller plays, if any.
+    pub fn role(&self, controller: usize) -> Option<Ctl> {
+        Ctl::ALL.into_iter().find(|&c| self.controller(c) == controller)
+    }
+
+    /// The name of controller `i` in tables and legends: its part's label, else its name.
+    pub fn label(&self, i: usize) -> String {
+        match self.role(i) {
+            Some(c) => c.label().to_string(),
+            None => self.study.controllers[i].setup.name.clone(),
+        }
+    }
+
+    /// The experiment as run (the built-in one, on the options' time grid).
+    pub fn experiment(&self, exp: Exp) -> &Experiment {
+        &self.study.experiments[self.exps[Exp::ALL.iter().position(|e| *e == exp).expect("in ALL")]]
+            .experiment
+    }
+
+    /// The paper's experiment an index of the study's experiments is.
+    pub fn exp(&self, experiment: usize) -> Exp {
+        Exp::ALL[self.exps.iter().position(|&i| i == experiment).expect("a [paper] study runs only these")]
+    }
+
+    /// The run of an experiment, part and variant.
+    pub fn run(&self, exp: Exp, ctl: Ctl, variant: Variant) -> Option<&StudyRun> {
+        let (e, c) =
+            (self.exps[Exp::ALL.iter().position(|x| *x == exp).expect("in ALL")], self.controller(ctl));
+        self.study.runs.iter().find(|r| r.experiment == e && r.controller == c && r.variant == variant)
+    }
+
+    /// The CSV file name of a run.
+    pub fn csv_name(&self, r: &StudyRun) -> String {
+        r.csv_name(&self.study)
     }
 
     /// The error statistics of the main runs, for the tables.
     pub fn errors(&self, exp: Exp, ctl: Ctl, role: Role) -> Option<Errors> {
-        self.run(exp, ctl, Variant::Paper).map(|r| r.errors(role))
+        self.run(exp, ctl, Variant::Paper).map(|r| errors(&r.run.metrics, role))
     }
 
     /// The error statistics of a variant's runs.
     pub(crate) fn errors_of(&self, variant: Variant) -> impl Fn(Exp, Ctl, Role) -> Option<Errors> + '_ {
-        move |exp, ctl, role| self.run(exp, ctl, variant).map(|r| r.errors(role))
+        move |exp, ctl, role| self.run(exp, ctl, variant).map(|r| errors(&r.run.metrics, role))
+    }
+
+    /// Wall times.
+    pub fn timing(&self) -> &Timing {
+        &self.study.timing
     }
 
     /// Tables 2-3 and the maxima as plain text, for the terminal.
@@ -308,31 +201,56 @@ impl Reproduction {
         )
     }
 
+    /// The design files: `design.json` for the FTB design, `design-NAME.json` for every other
+    /// design controller, with their JSON.
+    pub(crate) fn design_files(&self) -> Vec<(String, &str)> {
+        let ftb = self.controller(Ctl::Ftb);
+        self.study
+            .controllers
+            .iter()
+            .enumerate()
+            .filter_map(|(i, c)| {
+                let json = c.design_json.as_deref()?;
+                Some((
+                    if i == ftb {
+                        "design.json".to_string()
+                    } else {
+                        format!("design-{}.json", c.setup.name)
+                    },
+                    json,
+                ))
+            })
+            .collect()
+    }
+
     /// The output files [`Reproduction::write`] writes into `dir`, in writing order.
     pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
-        let mut v: Vec<PathBuf> = self.runs.iter().map(|r| dir.join(r.csv_name())).collect();
-        v.extend(["design.json", "summary.json", "report.html"].map(|f| dir.join(f)));
+        let mut v: Vec<PathBuf> = self.study.runs.iter().map(|r| dir.join(self.csv_name(r))).collect();
+        v.extend(self.design_files().into_iter().map(|(f, _)| dir.join(f)));
+        v.extend(["summary.json", "report.html"].map(|f| dir.join(f)));
         v
     }
 
-    /// Writes `design.json`, `summary.json` and `report.html` into `dir` (which must exist), each
-    /// atomically, and the runs' CSV files too unless `csv_written` (they were written by
-    /// [`reproduce`] with [`Options::csv_dir`]). Returns every output path.
+    /// Writes the design files, `summary.json` and `report.html` into `dir` (which must exist),
+    /// each atomically, and the runs' CSV files too unless `csv_written` (they were written by
+    /// [`run_study`] with [`Options::csv_dir`]). Returns every output path.
     pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
         let mut written = Vec::new();
-        for r in &self.runs {
-            let p = dir.join(r.csv_name());
+        for r in &self.study.runs {
+            let p = dir.join(self.csv_name(r));
             if !csv_written {
                 r.run.trajectory.write_csv(&p)?;
             }
             written.push(p);
         }
-        let p = dir.join("design.json");
-        crate::io::write_atomic(&p, self.design.json.as_bytes())?;
-        written.push(p);
+        for (f, json) in self.design_files() {
+            let p = dir.join(f);
+            crate::io::write_atomic(&p, json.as_bytes())?;
+            written.push(p);
+        }
         let t0 = Instant::now();
         let report = report::build(self)?;
-        self.timing.report_s = t0.elapsed().as_secs_f64();
+        self.study.timing.report_s = t0.elapsed().as_secs_f64();
         let p = dir.join("summary.json");
         let json = serde_json::to_string_pretty(&summary::summary(self))
             .map_err(|e| Error::Numerical(format!("cannot serialise the summary: {e}")))?;
@@ -345,6 +263,52 @@ impl Reproduction {
     }
 }
 
+/// A study as run, ready to write: with the paper's outputs when its file has a `[paper]`
+/// section (what `gimbal reproduce` writes), else the study's own.
+pub enum Finished {
+    /// A study without `[paper]`.
+    Study(Box<Study>),
+    /// A study with `[paper]`.
+    Paper(Box<Reproduction>),
+}
+
+/// Runs a study (`gimbal study` and `gimbal reproduce` alike): see [`run_study`] and
+/// [`Reproduction::new`].
+pub fn run(setup: &StudySetup, opts: &Options) -> Result<Finished> {
+    let study = run_study(setup, opts)?;
+    Ok(if setup.paper.is_some() {
+        Finished::Paper(Box::new(Reproduction::new(study)?))
+    } else {
+        Finished::Study(Box::new(study))
+    })
+}
+
+impl Finished {
+    /// The study as run.
+    pub fn study(&self) -> &Study {
+        match self {
+            Finished::Study(s) => s,
+            Finished::Paper(r) => &r.study,
+        }
+    }
+
+    /// The files [`Finished::write`] writes into `dir`.
+    pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
+        match self {
+            Finished::Study(s) => s.output_files(dir),
+            Finished::Paper(r) => r.output_files(dir),
+        }
+    }
+
+    /// Writes every output into `dir` (see [`Study::write`], [`Reproduction::write`]).
+    pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
+        match self {
+            Finished::Study(s) => s.write(dir, csv_written),
+            Finished::Paper(r) => r.write(dir, csv_written),
+        }
+    }
+}
+
 /// The step-size study of docs/performance.md: every metric of every run at several dt against a
 /// dt = 1e-5 s reference.
 /// `cargo test --release -p gimbal --lib reproduce::convergence -- --ignored --nocapture`
@@ -354,7 +318,7 @@ mod convergence {
 
     /// The reported metrics of a run, by name (counts of steps and times of maxima left out: they
     /// are grid quantities, not convergent ones).
-    fn metrics(r: &Run) -> Vec<(String, f64)> {
+    fn metrics(r: &StudyRun) -> Vec<(String, f64)> {
         let m = &r.run.metrics;
         let mut v = Vec::new();
         for (axis, e) in [("pitch", &m.pitch), ("yaw", &m.yaw)] {
@@ -394,17 +358,79 @@ mod convergence {
             let rep = at(dt);
             let mut all = Vec::new();
             let mut worst = (0.0f64, String::new());
-            for (r, q) in rep.runs.iter().zip(&reference.runs) {
+            for (r, q) in rep.study.runs.iter().zip(&reference.study.runs) {
                 for ((name, a), (_, b)) in metrics(r).into_iter().zip(metrics(q)) {
                     let rel = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
                     all.push(rel);
                     if rel > worst.0 {
-                        worst = (rel, format!("{} {name}", q.csv_name().trim_end_matches(".csv")));
+                        worst = (rel, format!("{} {name}", reference.csv_name(q).trim_end_matches(".csv")));
                     }
                 }
             }
             all.sort_by(f64::total_cmp);
             println!("| {dt:e} | {:.2e} | {} | {:.2e} |", worst.0, worst.1, all[all.len() / 2]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::study::{ControllerSpec, ExperimentSource, kind_of, load_study};
+
+    fn examples() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+    }
+
+    /// `reproduce` and `study --config examples/paper-study.toml` cannot diverge: the built-in
+    /// study is that file and its design file, and both resolve to the same setup.
+    #[test]
+    fn the_built_in_study_is_the_shipped_paper_study() {
+        assert_eq!(PAPER_STUDY, std::fs::read_to_string(examples().join("paper-study.toml")).unwrap());
+        for (name, text) in PAPER_STUDY_FILES {
+            assert_eq!(*text, std::fs::read_to_string(examples().join(name)).unwrap(), "{name}");
+        }
+        let built_in = paper_study().unwrap();
+        let shipped = load_study(&examples().join("paper-study.toml")).unwrap();
+        assert_eq!(built_in.paper, shipped.paper);
+        assert!(built_in.paper.is_some(), "the paper study has a [paper] section");
+        assert_eq!(
+            (&built_in.name, &built_in.gimbal, &built_in.gimbal_params),
+            (&shipped.name, &shipped.gimbal, &shipped.gimbal_params)
+        );
+        assert_eq!(built_in.experiments, shipped.experiments);
+        assert_eq!(
+            built_in.experiments,
+            ["paper-pitch", "paper-yaw"].map(|n| ExperimentSource::Builtin(n.into())).to_vec()
+        );
+        assert_eq!(built_in.controllers.len(), shipped.controllers.len());
+        for (a, b) in built_in.controllers.iter().zip(&shipped.controllers) {
+            assert_eq!(
+                (&a.name, kind_of(&a.spec), a.sample_rate_hz),
+                (&b.name, kind_of(&b.spec), b.sample_rate_hz)
+            );
+            match (&a.spec, &b.spec) {
+                (
+                    ControllerSpec::Design { path: pa, text: Some(t), weights: wa },
+                    ControllerSpec::Design { path: pb, text: None, weights: wb },
+                ) => {
+                    assert_eq!(wa, wb);
+                    assert_eq!(pb.file_name(), pa.file_name());
+                    assert_eq!(*t, std::fs::read_to_string(pb).unwrap());
+                }
+                (x, y) => assert_eq!(x, y),
+            }
+        }
+    }
+
+    #[test]
+    fn a_study_without_paper_is_not_a_reproduction() {
+        let mut setup = paper_study().unwrap();
+        setup.paper = None;
+        setup.controllers.retain(|c| c.name == "pi");
+        let opts = Options { dt: Some(1e-3), csv_every: Some(1000), ..Options::default() };
+        let study = crate::study::run_study(&setup, &opts).unwrap();
+        let e = Reproduction::new(study).err().expect("refused").to_string();
+        assert!(e.contains("[paper]"), "{e}");
     }
 }

@@ -11,15 +11,16 @@ use super::analysis::{
 use super::figures::{self, Traces};
 use super::paper_results::{Ctl, Exp, Role, published};
 use super::tables;
-use super::{Reproduction, Run, Variant};
+use super::{Reproduction, Variant};
 use crate::error::Result;
 use crate::report::html::{Cell, Mark, NoteKind, Report, Table, Text};
 use crate::report::{sig, sig_trim};
 use crate::sim::Signal;
+use crate::study::StudyRun;
 
-fn traces(r: &Run) -> Traces<'_> {
+fn traces(exp: Exp, r: &StudyRun) -> Traces<'_> {
     let tr = &r.run.trajectory;
-    let (command, joint_angle, tracking, coupling) = match r.exp {
+    let (command, joint_angle, tracking, coupling) = match exp {
         Exp::Pitch => (&tr.cmd_y, &tr.plant.theta, &tr.e_y, &tr.e_z),
         Exp::Yaw => (&tr.cmd_z, &tr.plant.psi, &tr.e_z, &tr.e_y),
     };
@@ -63,7 +64,7 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
     design_section(&mut r, rep);
     results_section(&mut r, rep, &get)?;
     certificate_section(&mut r, rep)?;
-    if rep.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
+    if rep.study.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
         sensitivity_section(&mut r, rep);
     }
     discussion_section(&mut r, rep, &e);
@@ -71,11 +72,11 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
     r.footer(format!(
         "gimbal {}. Design {:.3} s, {} closed-loop runs {:.3} s on {} thread(s) ({:.3} s of run time in all).",
         env!("CARGO_PKG_VERSION"),
-        rep.timing.design_s,
-        rep.runs.len(),
-        rep.timing.simulation_s,
-        rep.timing.threads,
-        rep.timing.simulation_sequential_s
+        rep.timing().design_s,
+        rep.study.runs.len(),
+        rep.timing().simulation_s,
+        rep.timing().threads,
+        rep.timing().simulation_sequential_s
     ));
     Ok(r)
 }
@@ -230,7 +231,7 @@ fn times(q: f64) -> String {
 
 /// The paper's gimbal as the experiments use it.
 fn params(rep: &Reproduction) -> &crate::model::GimbalParams {
-    &rep.experiments[0].1.scenario.gimbal.params
+    &rep.experiment(Exp::Pitch).scenario.gimbal.params
 }
 
 /// The Coulomb level of Table 1 in words: "0.75 N m per joint" (or one value per joint).
@@ -285,7 +286,7 @@ fn gimbal_row(name: &str, inner: f64, outer: f64, unit: &str) -> Vec<Cell> {
 
 fn setup_section(r: &mut Report, rep: &Reproduction) {
     r.section("Setup");
-    let (_, x) = &rep.experiments[0];
+    let x = rep.experiment(Exp::Pitch);
     let g = &x.scenario.gimbal.params;
     r.para(
         "The plant is this project's full nonlinear model of the two-axis gimbal (Newton-Euler in joint \
@@ -571,7 +572,7 @@ fn results_section(
     r.table(tables::maxima(get));
     r.subsection("Figures");
     let ftb_pitch = rep.run(Exp::Pitch, Ctl::Ftb, Variant::Paper).expect("main run");
-    let tr = traces(ftb_pitch);
+    let tr = traces(Exp::Pitch, ftb_pitch);
     let (lag, lag_t) = figures::angle_lag(&tr);
     r.figure(
         &figures::command(Exp::Pitch, &tr),
@@ -588,7 +589,7 @@ fn results_section(
     for (exp, fig) in [(Exp::Pitch, 4), (Exp::Yaw, 5)] {
         let runs: Vec<(Ctl, Traces<'_>)> = Ctl::ALL
             .iter()
-            .filter_map(|&c| rep.run(exp, c, Variant::Paper).map(|x| (c, traces(x))))
+            .filter_map(|&c| rep.run(exp, c, Variant::Paper).map(|x| (c, traces(exp, x))))
             .collect();
         let max_of = |c: Ctl, role: Role| {
             get(exp, c, role).map(|x| sig(x.max_abs.to_degrees(), 3)).unwrap_or_default()
@@ -748,7 +749,7 @@ fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
         .iter()
         .flat_map(|&c| Exp::ALL.iter().map(move |&e| (c, e)))
         .filter_map(|(c, e)| {
-            rep.run(e, c, Variant::Paper).map(|x| (format!("{}, {}", c.label(), e.name()), traces(x)))
+            rep.run(e, c, Variant::Paper).map(|x| (format!("{}, {}", c.label(), e.name()), traces(e, x)))
         })
         .collect();
     let fmax: f64 = ftb.iter().map(|(_, t)| max_abs(t.xrx)).fold(0.0, f64::max);
@@ -852,15 +853,15 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
     let run = |exp, ctl| rep.run(exp, ctl, Variant::Paper).expect("main run");
     let (e48p, e48y) = (run(Exp::Pitch, Ctl::FtbEq48), run(Exp::Yaw, Ctl::FtbEq48));
     let (oursp, oursy) = (run(Exp::Pitch, Ctl::Ftb), run(Exp::Yaw, Ctl::Ftb));
-    let tc = rep.experiments[0].1.scenario.gimbal.params.elevation.coulomb;
-    let tca = rep.experiments[0].1.scenario.gimbal.params.azimuth.coulomb;
-    let (h0, h1) = hold_window(&rep.experiments[0].1);
-    let hold_mean = |r: &Run| {
-        let t = traces(r);
+    let tc = rep.experiment(Exp::Pitch).scenario.gimbal.params.elevation.coulomb;
+    let tca = rep.experiment(Exp::Pitch).scenario.gimbal.params.azimuth.coulomb;
+    let (h0, h1) = hold_window(rep.experiment(Exp::Pitch));
+    let hold_mean = |exp: Exp, r: &StudyRun| {
+        let t = traces(exp, r);
         mean_over(t.t, t.tracking, h0, h1).abs()
     };
-    let (mp, my) = (hold_mean(e48p), hold_mean(e48y));
-    let (op, oy) = (hold_mean(oursp), hold_mean(oursy));
+    let (mp, my) = (hold_mean(Exp::Pitch, e48p), hold_mean(Exp::Yaw, e48y));
+    let (op, oy) = (hold_mean(Exp::Pitch, oursp), hold_mean(Exp::Yaw, oursy));
     let ftb_pitch = oursp;
     let ftb_yaw = oursy;
     let list = vec![
@@ -964,16 +965,21 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
 fn files_section(r: &mut Report, rep: &Reproduction) {
     r.section("Files and how to reproduce");
     r.pre("cargo run --release -p gimbal-cli -- reproduce --out out/");
-    r.list([
+    let mut files = vec![
         Text::new().link("report.html", "report.html").push(": this report (self-contained: open it from anywhere)."),
         Text::new().link("summary.json", "summary.json").push(
             ": every metric of every run (SI units; errors in rad/s), the design, the settings, the paper's values, versions \
              and timing.",
         ),
         Text::new().link("design.json", "design.json").push(": the FTB design."),
-    ]);
-    let row_dt = rep.experiments[0].1.scenario.timing.dt()
-        * rep.experiments[0].1.scenario.timing.output_every() as f64;
+    ];
+    for (f, _) in rep.design_files().into_iter().filter(|(f, _)| f != "design.json") {
+        files.push(Text::new().link(f.clone(), f.clone()).push(": a design of the study."));
+    }
+    r.list(files);
+    let row_dt = rep.experiment(Exp::Pitch).scenario.timing.dt()
+        * rep.experiment(Exp::Pitch).scenario.timing.output_every() as f64;
+    let controllers = &rep.study.controllers;
     let mut t = Table::new(format!(
         "The time series, one CSV file per run, a row every {} s: t, psi, theta, psi_dot, theta_dot, w_ex, w_ey, w_ez, w_ax, \
          w_ay, w_az (s, rad, rad/s), then e_y, e_z, cmd_y, cmd_z (rad/s), u_el, u_az (N m) and xRx.",
@@ -981,12 +987,20 @@ fn files_section(r: &mut Report, rep: &Reproduction) {
     ))
     .header({
         let mut h = vec![Cell::head("experiment"), Cell::head("plant")];
-        h.extend(Ctl::ALL.iter().map(|c| Cell::head(c.label())));
+        h.extend((0..controllers.len()).map(|i| Cell::head(rep.label(i))));
         h
     });
     for variant in [Variant::Paper, Variant::NoCoulomb] {
         for exp in Exp::ALL {
-            if !Ctl::ALL.iter().any(|&c| rep.run(exp, c, variant).is_some()) {
+            let runs: Vec<Option<&StudyRun>> = (0..controllers.len())
+                .map(|i| {
+                    rep.study
+                        .runs
+                        .iter()
+                        .find(|x| x.controller == i && x.variant == variant && rep.exp(x.experiment) == exp)
+                })
+                .collect();
+            if runs.iter().all(Option::is_none) {
                 continue;
             }
             let mut row = vec![
@@ -996,9 +1010,9 @@ fn files_section(r: &mut Report, rep: &Reproduction) {
                     Variant::NoCoulomb => "no Coulomb",
                 }),
             ];
-            for ctl in Ctl::ALL {
-                row.push(match rep.run(exp, ctl, variant) {
-                    Some(run) => Cell::text(Text::new().link(run.csv_name(), run.csv_name())),
+            for run in runs {
+                row.push(match run {
+                    Some(run) => Cell::text(Text::new().link(rep.csv_name(run), rep.csv_name(run))),
                     None => Cell::text("\u{2014}").mark(Mark::Muted),
                 });
             }

@@ -21,7 +21,8 @@
 
 use super::design::DesignView;
 use super::paper_results::{Ctl, Exp, Role, published};
-use super::{Reproduction, Run, Variant};
+use super::{Reproduction, Variant};
+use crate::study::StudyRun;
 use serde_json::{Map, Value, json};
 
 fn stats(s: Option<&crate::metrics::ErrorStats>) -> Value {
@@ -37,7 +38,7 @@ fn stats(s: Option<&crate::metrics::ErrorStats>) -> Value {
     }
 }
 
-fn run_json(r: &Run) -> Value {
+fn run_json(rep: &Reproduction, r: &StudyRun) -> Value {
     let m = &r.run.metrics;
     let mut o = Map::new();
     o.insert("tracking".into(), stats(m.tracking()));
@@ -52,31 +53,32 @@ fn run_json(r: &Run) -> Value {
         o.insert("within_c2".into(), json!(f.state_within_c2()));
         o.insert("hypotheses_hold".into(), json!(f.hypotheses_hold()));
     }
-    o.insert("csv".into(), json!(r.csv_name()));
+    o.insert("csv".into(), json!(rep.csv_name(r)));
     o.insert("seconds".into(), json!(r.seconds));
     o.insert("metrics".into(), serde_json::to_value(m).unwrap_or(Value::Null));
     Value::Object(o)
 }
 
+/// Every run of a variant, by experiment and controller name (every controller of the study, the
+/// paper's parts and any other).
 fn experiments(rep: &Reproduction, variant: Variant) -> Value {
     let mut exps = Map::new();
     for exp in Exp::ALL {
         let mut e = Map::new();
         if variant == Variant::Paper {
-            if let Some((_, x)) = rep.experiments.iter().find(|(k, _)| *k == exp) {
-                e.insert("name".into(), json!(x.scenario.name));
-                e.insert("plant".into(), json!(x.scenario.describe_plant()));
-                e.insert("duration".into(), json!(x.scenario.timing.duration()));
-                e.insert("dt".into(), json!(x.scenario.timing.dt()));
-            }
+            let x = rep.experiment(exp);
+            e.insert("name".into(), json!(x.scenario.name));
+            e.insert("plant".into(), json!(x.scenario.describe_plant()));
+            e.insert("duration".into(), json!(x.scenario.timing.duration()));
+            e.insert("dt".into(), json!(x.scenario.timing.dt()));
             e.insert("commanded".into(), json!(exp.tracking_channel()));
         }
-        for ctl in Ctl::ALL {
-            if let Some(r) = rep.run(exp, ctl, variant) {
-                e.insert(ctl.name().into(), run_json(r));
-            }
+        let mut any = false;
+        for r in rep.study.runs.iter().filter(|r| r.variant == variant && rep.exp(r.experiment) == exp) {
+            e.insert(rep.study.controllers[r.controller].setup.name.clone(), run_json(rep, r));
+            any = true;
         }
-        if e.keys().any(|k| Ctl::ALL.iter().any(|c| c.name() == k)) {
+        if any {
             exps.insert(exp.name().into(), Value::Object(e));
         }
     }
@@ -112,6 +114,17 @@ fn design_json(d: &DesignView) -> Value {
     v
 }
 
+/// The gains of every PI of the study, by name.
+fn pi_gains(rep: &Reproduction) -> Value {
+    let mut o = Map::new();
+    for (i, c) in rep.study.controllers.iter().enumerate() {
+        if let Some((kp, zero)) = rep.study.pi_gains(i) {
+            o.insert(c.setup.name.clone(), json!(super::PiGains { kp, zero }));
+        }
+    }
+    Value::Object(o)
+}
+
 /// The whole summary.
 pub fn summary(rep: &Reproduction) -> Value {
     let d = &rep.design;
@@ -134,13 +147,10 @@ pub fn summary(rep: &Reproduction) -> Value {
             "items": d.settings,
         },
         "design": design_json(d),
-        "controllers": {
-            "pi": rep.pi,
-            "pi-matched": rep.pi_matched,
-        },
+        "controllers": pi_gains(rep),
         "experiments": experiments(rep, Variant::Paper),
         "sensitivity": Value::Object(sens),
         "published": paper(),
-        "timing": rep.timing,
+        "timing": rep.timing(),
     })
 }

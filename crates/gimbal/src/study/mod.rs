@@ -17,9 +17,11 @@ use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
 use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as FrequencyOptions};
 use crate::sim::{ClosedLoopRun, Experiment, builtin_experiment, run_experiment};
-use crate::synthesis::FtbDesign;
+use crate::synthesis::{Design, FtbDesign};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// One controller, built.
 pub struct StudyController {
@@ -31,6 +33,10 @@ pub struct StudyController {
     pub design: Option<(ScheduledStateFeedback, FtbDesign)>,
     /// The design JSON (written as `design-NAME.json`), for designs from files.
     pub design_json: Option<String>,
+    /// The design itself (settings, certificate, spectra, solver report), for designs from files.
+    pub synthesis: Option<Design>,
+    /// A PI's gains (kp, zero), elevation and azimuth, N m s/rad and rad/s.
+    pub pi_gains: Option<([f64; 2], [f64; 2])>,
     /// What it is, in words (kind, gains, source file).
     pub description: String,
 }
@@ -61,6 +67,26 @@ pub struct PointAnalysis {
     pub with_delay: Option<LoopAnalysis>,
 }
 
+/// Which plant a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variant {
+    /// The experiment as it is.
+    Paper,
+    /// The same without Coulomb friction (viscous and cable kept): the `[paper]` check.
+    NoCoulomb,
+}
+
+impl Variant {
+    /// A suffix for names and files: empty, or `-no-coulomb`.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Variant::Paper => "",
+            Variant::NoCoulomb => "-no-coulomb",
+        }
+    }
+}
+
 /// One run.
 #[derive(Debug, Clone)]
 pub struct StudyRun {
@@ -68,14 +94,98 @@ pub struct StudyRun {
     pub experiment: usize,
     /// Index into [`Study::controllers`].
     pub controller: usize,
+    /// The plant variant.
+    pub variant: Variant,
     /// The run.
     pub run: ClosedLoopRun,
+    /// Wall time of this run, s.
+    pub seconds: f64,
 }
 
 impl StudyRun {
-    /// `EXPERIMENT-CONTROLLER.csv`.
+    /// `EXPERIMENT-CONTROLLER.csv` (`EXPERIMENT-no-coulomb-CONTROLLER.csv` for that variant).
     pub fn csv_name(&self, s: &Study) -> String {
-        format!("{}-{}.csv", s.experiments[self.experiment].name, s.controllers[self.controller].setup.name)
+        csv_name(
+            &s.experiments[self.experiment].name,
+            self.variant,
+            &s.controllers[self.controller].setup.name,
+        )
+    }
+}
+
+fn csv_name(experiment: &str, variant: Variant, controller: &str) -> String {
+    format!("{experiment}{}-{controller}.csv", variant.suffix())
+}
+
+/// Wall times of a study's parts, s.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Timing {
+    /// Building the controllers (the design step).
+    pub design_s: f64,
+    /// All closed-loop runs, in parallel (with their CSV files when [`RunOptions::csv_dir`] is set).
+    pub simulation_s: f64,
+    /// Sum of the runs' own wall times, CSV files not included (what they would take one after
+    /// another).
+    pub simulation_sequential_s: f64,
+    /// Threads used for the runs.
+    pub threads: usize,
+    /// Building the figures and the report (set when the report is written).
+    pub report_s: f64,
+}
+
+/// How [`run_study`] runs.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Threads for the closed-loop runs (at least 1).
+    pub threads: usize,
+    /// Run the `[paper]` section's no-Coulomb check (if the study has one).
+    pub sensitivity: bool,
+    /// Write each run's CSV into this directory as soon as the run finishes (on the worker
+    /// thread, overlapping the other runs). The directory must exist.
+    pub csv_dir: Option<PathBuf>,
+    /// The RK4 step, s (`None`: each experiment's own).
+    pub dt: Option<f64>,
+    /// A CSV row every this many steps (`None`: every 1 ms of simulated time when `dt` is given,
+    /// else each experiment's own).
+    pub csv_every: Option<u64>,
+    /// A progress bar over the runs on stderr (only when stderr is a terminal).
+    pub progress: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            threads: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(4),
+            sensitivity: true,
+            csv_dir: None,
+            dt: None,
+            csv_every: None,
+            progress: false,
+        }
+    }
+}
+
+impl RunOptions {
+    /// `e` on this time grid.
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming `--dt` or `--csv-every` for a grid [`crate::sim::Timing`] refuses.
+    pub fn regrid(&self, mut e: Experiment) -> Result<Experiment> {
+        if self.dt.is_none() && self.csv_every.is_none() {
+            return Ok(e);
+        }
+        let t = e.scenario.timing;
+        let dt = self.dt.unwrap_or(t.dt());
+        let every = self.csv_every.unwrap_or_else(|| ((1e-3 / dt).round() as u64).max(1));
+        crate::check::positive(None, "--dt", dt)?;
+        e.scenario.timing = crate::sim::Timing::new(t.duration(), dt, every).map_err(|err| match err {
+            Error::Input { field, reason, .. } => {
+                Error::input(None, if field == "output_every" { "--csv-every" } else { "--dt" }, reason)
+            }
+            other => other,
+        })?;
+        e.check()?;
+        Ok(e)
     }
 }
 
@@ -89,22 +199,29 @@ pub struct Study {
     pub controllers: Vec<StudyController>,
     /// Frequency-domain analysis per controller (same order), per design point.
     pub frequency: Vec<Vec<PointAnalysis>>,
-    /// Every experiment with every controller, experiment-major.
+    /// Every experiment with every controller, experiment-major, then the no-Coulomb runs.
     pub runs: Vec<StudyRun>,
+    /// Wall times.
+    pub timing: Timing,
 }
 
+/// A design controller: the design synthesised from a design TOML (refused unless certified) or
+/// loaded from a design JSON, for the study's gimbal only, with its controller and certificate.
 fn design_controller(
     setup: &StudySetup,
     c: &ControllerSetup,
     path: &Path,
+    text: Option<&str>,
     weights: Option<crate::control::Scheduling>,
-) -> Result<(ScheduledStateFeedback, FtbDesign, String)> {
+) -> Result<(ScheduledStateFeedback, FtbDesign, Design)> {
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let d = if is_json {
-        crate::config::design::read_design_json(path)?
-    } else {
-        let ds = crate::config::design::load_design(path)?;
-        crate::synthesis::design(&ds)?
+    let d = match (is_json, text) {
+        (true, None) => crate::config::design::read_design_json(path)?,
+        (true, Some(t)) => crate::config::design::parse_design_json(t, Some(path))?,
+        (false, None) => crate::synthesis::design(&crate::config::design::load_design(path)?)?,
+        (false, Some(t)) => {
+            crate::synthesis::design(&crate::config::design::parse_design(t, Some(path), None)?)?
+        }
     };
     if d.settings.gimbal_params != setup.gimbal_params {
         return Err(Error::input(
@@ -128,7 +245,7 @@ fn design_controller(
     if let Some(w) = weights {
         k = k.with_rule(w)?;
     }
-    Ok((k, cert, d.to_json()?))
+    Ok((k, cert, d))
 }
 
 fn base_frequencies(e: &Experiment) -> Vec<f64> {
@@ -145,15 +262,36 @@ fn base_frequencies(e: &Experiment) -> Vec<f64> {
     f
 }
 
-/// Builds the controllers and experiments of a study (designs are synthesised here).
-fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperiment>)> {
+/// Loads the experiments of a study, on the study's gimbal and the options' time grid.
+fn build_experiments(setup: &StudySetup, opts: &RunOptions) -> Result<Vec<StudyExperiment>> {
+    let mut experiments = Vec::new();
+    for src in &setup.experiments {
+        let (name, source, mut exp) = match src {
+            ExperimentSource::Builtin(n) => (n.clone(), format!("built-in `{n}`"), builtin_experiment(n)?),
+            ExperimentSource::File(p) => {
+                let (e, _) = crate::config::scenario::load_experiment(p)?;
+                let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                (stem, format!("scenario file {}", p.display()), e)
+            }
+        };
+        exp.scenario.gimbal.params = setup.gimbal_params.clone();
+        exp.check()?;
+        let exp = opts.regrid(exp)?;
+        let base_frequencies_hz = base_frequencies(&exp);
+        experiments.push(StudyExperiment { name, source, experiment: exp, base_frequencies_hz });
+    }
+    Ok(experiments)
+}
+
+/// Builds the controllers of a study (designs are synthesised here).
+fn build_controllers(setup: &StudySetup) -> Result<Vec<StudyController>> {
     let mut controllers: Vec<StudyController> = Vec::new();
     // designs first, so that pi-matched can refer to any of them
     let mut built: Vec<Option<StudyController>> = (0..setup.controllers.len()).map(|_| None).collect();
     for (i, c) in setup.controllers.iter().enumerate() {
         let sc = match &c.spec {
-            ControllerSpec::Design { path, weights } => {
-                let (k, cert, json) = design_controller(setup, c, path, *weights)?;
+            ControllerSpec::Design { path, text, weights } => {
+                let (k, cert, d) = design_controller(setup, c, path, *text, *weights)?;
                 let description = format!(
                     "gain-scheduled state feedback from {} ({} vertices, {:?} weights)",
                     path.display(),
@@ -164,7 +302,9 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
                     setup: c.clone(),
                     controller: Box::new(k.clone()),
                     design: Some((k, cert)),
-                    design_json: Some(json),
+                    design_json: Some(d.to_json()?),
+                    synthesis: Some(d),
+                    pi_gains: None,
                     description,
                 }
             }
@@ -175,6 +315,8 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
                     controller: Box::new(k.clone()),
                     design: Some((k, FtbDesign::paper_eq48())),
                     design_json: None,
+                    synthesis: None,
+                    pi_gains: None,
                     description: format!("the paper's published gains, eq 48 ({weights:?} weights)"),
                 }
             }
@@ -199,6 +341,8 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
                 controller: Box::new(Pi::new(c.name.clone(), *kp, *zero)?),
                 design: None,
                 design_json: None,
+                synthesis: None,
+                pi_gains: Some((*kp, *zero)),
                 description: format!(
                     "PI kp (s + z) / s: kp = {} / {} N m s/rad, z = {} / {} rad/s (elevation / azimuth)",
                     crate::report::num(kp[0]),
@@ -218,9 +362,11 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
                 );
                 StudyController {
                     setup: c.clone(),
+                    pi_gains: Some((pi.kp(), pi.zero())),
                     controller: Box::new(pi),
                     design: None,
                     design_json: None,
+                    synthesis: None,
                     description,
                 }
             }
@@ -228,22 +374,7 @@ fn build(setup: &StudySetup) -> Result<(Vec<StudyController>, Vec<StudyExperimen
         };
         controllers.push(sc);
     }
-    let mut experiments = Vec::new();
-    for src in &setup.experiments {
-        let (name, source, mut exp) = match src {
-            ExperimentSource::Builtin(n) => (n.clone(), format!("built-in `{n}`"), builtin_experiment(n)?),
-            ExperimentSource::File(p) => {
-                let (e, _) = crate::config::scenario::load_experiment(p)?;
-                let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                (stem, format!("scenario file {}", p.display()), e)
-            }
-        };
-        exp.scenario.gimbal.params = setup.gimbal_params.clone();
-        exp.check()?;
-        let base_frequencies_hz = base_frequencies(&exp);
-        experiments.push(StudyExperiment { name, source, experiment: exp, base_frequencies_hz });
-    }
-    Ok((controllers, experiments))
+    Ok(controllers)
 }
 
 /// The design points of a controller: a scheduled design's vertices, else the centre of the first
@@ -257,10 +388,104 @@ fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, S
     }
 }
 
-/// Runs a study: builds the controllers, runs every experiment with every controller (on `threads`
-/// threads), and analyses every controller in the frequency domain.
-pub fn run_study(setup: &StudySetup, threads: usize) -> Result<Study> {
-    let (controllers, experiments) = build(setup)?;
+/// Runs a study: builds the controllers, runs every experiment with every controller (and, for a
+/// `[paper]` study, the no-Coulomb check) on `opts.threads` threads, and analyses every controller
+/// in the frequency domain. The experiments' time grid is checked before any work.
+pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
+    let started = Instant::now();
+    let experiments = build_experiments(setup, opts)?;
+    let controllers = build_controllers(setup)?;
+    let design_s = started.elapsed().as_secs_f64();
+    let frequency = frequency_view(setup, &controllers, &experiments)?;
+
+    let mut jobs: Vec<(usize, usize, Variant)> = Vec::new();
+    for e in 0..experiments.len() {
+        jobs.extend((0..controllers.len()).map(|c| (e, c, Variant::Paper)));
+    }
+    if let Some(p) = setup.paper.as_ref().filter(|_| opts.sensitivity) {
+        for e in 0..experiments.len() {
+            jobs.extend(
+                p.no_coulomb
+                    .iter()
+                    .filter_map(|n| setup.controller(n))
+                    .map(|(c, _)| (e, c, Variant::NoCoulomb)),
+            );
+        }
+    }
+    let sim_started = Instant::now();
+    let threads = opts.threads.clamp(1, jobs.len().max(1));
+    let bar = crate::shard::progress_bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
+    let run_job = |&(e, c, variant): &(usize, usize, Variant)| -> Result<StudyRun> {
+        let ctl = &controllers[c];
+        let mut x = experiments[e].experiment.clone();
+        if variant == Variant::NoCoulomb {
+            x.scenario.gimbal.effects.coulomb = false;
+            x.scenario.name.push_str(Variant::NoCoulomb.suffix());
+        }
+        // The certificate's quantities (x'Rx, the disturbance energy by cause) are measured in the
+        // state-feedback runs only, each against its own design: they cost as much as the rest of
+        // the run.
+        x.certificate = ctl.design.as_ref().map(|(_, cert)| cert.clone());
+        x.sampling = match ctl.setup.sample_rate_hz {
+            Some(rate_hz) => Sampling::Sampled { rate_hz },
+            None => Sampling::Continuous,
+        };
+        let t0 = Instant::now();
+        let r = run_experiment(&x, ctl.controller.as_ref())
+            .map(|run| StudyRun {
+                experiment: e,
+                controller: c,
+                variant,
+                run,
+                seconds: t0.elapsed().as_secs_f64(),
+            })
+            .and_then(|run| {
+                if let Some(dir) = &opts.csv_dir {
+                    let name = csv_name(&experiments[e].name, variant, &ctl.setup.name);
+                    run.run.trajectory.write_csv(&dir.join(name))?;
+                }
+                Ok(run)
+            })
+            .map_err(|err| match err {
+                Error::Numerical(m) => Error::Numerical(format!(
+                    "{}{} with `{}`: {m}",
+                    experiments[e].name,
+                    variant.suffix(),
+                    ctl.setup.name
+                )),
+                other => other,
+            });
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+        r
+    };
+    // Each run is independent; results come back in job order whatever the thread count.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {threads} worker threads: {e}")))?;
+    let runs: Vec<StudyRun> = pool.install(|| jobs.par_iter().map(run_job).collect::<Result<_>>())?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let timing = Timing {
+        design_s,
+        simulation_s: sim_started.elapsed().as_secs_f64(),
+        simulation_sequential_s: runs.iter().map(|r| r.seconds).sum(),
+        threads,
+        report_s: 0.0,
+    };
+    Ok(Study { setup: setup.clone(), experiments, controllers, frequency, runs, timing })
+}
+
+/// The frequency-domain analysis of every controller at each of its design points, with the
+/// sensitivity at every base-motion frequency of the study's experiments.
+fn frequency_view(
+    setup: &StudySetup,
+    controllers: &[StudyController],
+    experiments: &[StudyExperiment],
+) -> Result<Vec<Vec<PointAnalysis>>> {
     let model = LpvModel::new(setup.gimbal_params.clone(), LpvForm::Derived);
     let centre = controllers
         .iter()
@@ -275,7 +500,7 @@ pub fn run_study(setup: &StudySetup, threads: usize) -> Result<Study> {
     disturbance.dedup();
     let opts = FrequencyOptions::default();
     let mut frequency = Vec::new();
-    for c in &controllers {
+    for c in controllers {
         let sampling = match c.setup.sample_rate_hz {
             Some(rate_hz) => Sampling::Sampled { rate_hz },
             None => Sampling::Continuous,
@@ -298,45 +523,15 @@ pub fn run_study(setup: &StudySetup, threads: usize) -> Result<Study> {
         }
         frequency.push(points);
     }
-
-    let jobs: Vec<(usize, usize)> =
-        (0..experiments.len()).flat_map(|e| (0..controllers.len()).map(move |c| (e, c))).collect();
-    let results: std::sync::Mutex<Vec<Option<Result<ClosedLoopRun>>>> =
-        std::sync::Mutex::new((0..jobs.len()).map(|_| None).collect());
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        for _ in 0..threads.clamp(1, jobs.len().max(1)) {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&(e, c)) = jobs.get(i) else { break };
-                    let ctl = &controllers[c];
-                    let mut x = experiments[e].experiment.clone();
-                    x.certificate = ctl.design.as_ref().map(|(_, cert)| cert.clone());
-                    x.sampling = match ctl.setup.sample_rate_hz {
-                        Some(rate_hz) => Sampling::Sampled { rate_hz },
-                        None => Sampling::Continuous,
-                    };
-                    let r = run_experiment(&x, ctl.controller.as_ref()).map_err(|err| match err {
-                        Error::Numerical(m) => Error::Numerical(format!(
-                            "{} with `{}`: {m}",
-                            experiments[e].name, ctl.setup.name
-                        )),
-                        other => other,
-                    });
-                    results.lock().expect("no panic while holding the lock")[i] = Some(r);
-                }
-            });
-        }
-    });
-    let mut runs = Vec::new();
-    for (r, &(e, c)) in results.into_inner().expect("threads joined").into_iter().zip(&jobs) {
-        runs.push(StudyRun { experiment: e, controller: c, run: r.expect("every job ran")? });
-    }
-    Ok(Study { setup: setup.clone(), experiments, controllers, frequency, runs })
+    Ok(frequency)
 }
 
 impl Study {
+    /// The gains (kp, zero) of controller `i`, if it is a PI.
+    pub fn pi_gains(&self, i: usize) -> Option<([f64; 2], [f64; 2])> {
+        self.controllers.get(i).and_then(|c| c.pi_gains)
+    }
+
     /// The files [`Study::write`] writes into `dir`.
     pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = self.runs.iter().map(|r| dir.join(r.csv_name(self))).collect();
@@ -349,12 +544,16 @@ impl Study {
         v
     }
 
-    /// Writes every output into `dir` (which must exist), each atomically. Returns the paths.
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>> {
+    /// Writes every output into `dir` (which must exist), each atomically, the runs' CSV files too
+    /// unless `csv_written` (they were written by [`run_study`] with [`RunOptions::csv_dir`]).
+    /// Returns the paths.
+    pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
         let mut written = Vec::new();
         for r in &self.runs {
             let p = dir.join(r.csv_name(self));
-            r.run.trajectory.write_csv(&p)?;
+            if !csv_written {
+                r.run.trajectory.write_csv(&p)?;
+            }
             written.push(p);
         }
         for c in &self.controllers {
@@ -364,7 +563,9 @@ impl Study {
                 written.push(p);
             }
         }
+        let t0 = Instant::now();
         let html = report::build(self)?;
+        self.timing.report_s = t0.elapsed().as_secs_f64();
         let p = dir.join("summary.json");
         let json = serde_json::to_string_pretty(&report::summary(self))
             .map_err(|e| Error::Numerical(format!("cannot serialise the summary: {e}")))?;

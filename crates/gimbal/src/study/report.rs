@@ -26,16 +26,6 @@ fn opt(v: Option<f64>) -> String {
     v.map(num).unwrap_or_else(|| "inf".to_string())
 }
 
-fn kind(s: &crate::config::study::ControllerSpec) -> &'static str {
-    use crate::config::study::ControllerSpec::*;
-    match s {
-        Pi { .. } => "pi",
-        PiMatched { .. } => "pi-matched",
-        Design { .. } => "design",
-        PaperEq48 { .. } => "paper-eq48",
-    }
-}
-
 /// The summary as JSON.
 pub fn summary(s: &Study) -> Value {
     let mut runs = Map::new();
@@ -83,7 +73,7 @@ pub fn summary(s: &Study) -> Value {
         })).collect::<Vec<_>>(),
         "controllers": s.controllers.iter().map(|c| json!({
             "name": c.setup.name,
-            "kind": kind(&c.setup.spec),
+            "kind": crate::config::study::kind_of(&c.setup.spec),
             "description": c.description,
             "sample_rate_hz": c.setup.sample_rate_hz,
         })).collect::<Vec<_>>(),
@@ -177,7 +167,7 @@ pub fn build(s: &Study) -> Result<Report> {
     for c in &s.controllers {
         t = t.row(vec![
             Cell::text(c.setup.name.as_str()),
-            Cell::text(kind(&c.setup.spec)),
+            Cell::text(crate::config::study::kind_of(&c.setup.spec)),
             Cell::text(c.description.as_str()),
             Cell::text(match c.setup.sample_rate_hz {
                 Some(f) => format!("sampled at {}, ZOH", crate::report::qty(f, "Hz")),
