@@ -414,7 +414,7 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     }
     let sim_started = Instant::now();
     let threads = opts.threads.clamp(1, jobs.len().max(1));
-    let bar = crate::shard::progress_bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
+    let bar = crate::progress::bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
     let run_job = |&(e, c, variant): &(usize, usize, Variant)| -> Result<StudyRun> {
         let ctl = &controllers[c];
         let mut x = experiments[e].experiment.clone();
