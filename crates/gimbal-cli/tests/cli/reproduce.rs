@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
-const CONTROLLERS: [&str; 4] = ["pi", "pi-matched", "ftb", "ftb-eq48"];
+const CONTROLLERS: [&str; 6] = ["pi", "pi-matched", "ftb", "ftb-eq48", "ftb-tuned", "pi-matched-tuned"];
 
 /// One `gimbal reproduce` run shared by the tests of this file: (output dir, stdout).
 fn reproduced() -> &'static (PathBuf, String) {
@@ -33,7 +33,8 @@ fn summary() -> Value {
 #[test]
 fn writes_every_promised_file() {
     let (dir, stdout) = reproduced();
-    let mut expected: Vec<String> = vec!["summary.json".into(), "design.json".into(), "report.html".into()];
+    let mut expected: Vec<String> =
+        vec!["summary.json".into(), "design.json".into(), "design-tuned.json".into(), "report.html".into()];
     for e in EXPERIMENTS {
         for c in CONTROLLERS {
             expected.push(format!("{e}-{c}.csv"));
@@ -76,7 +77,7 @@ fn summary_has_the_required_keys() {
                 }
             }
         }
-        for c in ["ftb", "ftb-eq48"] {
+        for c in ["ftb", "ftb-eq48", "ftb-tuned"] {
             let x = &s["experiments"][e][c]["max_xRx"];
             assert!(
                 x.as_f64().is_some_and(|x| x > 0.0 && x.is_finite()),
@@ -95,6 +96,62 @@ fn summary_has_the_required_keys() {
     // hundredths of a rad.
     let iae = s["experiments"]["paper-pitch"]["pi"]["tracking"]["iae"].as_f64().unwrap();
     assert!(iae > 1e-3 && iae < 1.0, "{iae}");
+}
+
+/// `ftb-tuned` (examples/design-spec.toml, issue #10 item 4) against the paper's PI and the PI
+/// matched to it, on the nonlinear plant with Table 1's friction. The margins, measured
+/// 2026-12-16 (`gimbal reproduce`): tuned / PI IAE 0.359 (pitch tracking), 0.246 (pitch
+/// experiment's yaw coupling), 0.327 (yaw tracking), 0.318 (yaw experiment's pitch coupling),
+/// asserted below 0.45, i.e. the target 0.5 with about 10 % room; tuned / matched PI 1.88-1.92,
+/// asserted within [1.5, 2.3] (the stretch target is not met: see the findings).
+#[test]
+fn the_tuned_design_beats_the_papers_pi_under_its_own_certificate() {
+    let s = summary();
+    for e in EXPERIMENTS {
+        let tuned = &s["experiments"][e]["ftb-tuned"];
+        let pi = &s["experiments"][e]["pi"];
+        let matched = &s["experiments"][e]["pi-matched-tuned"];
+        for ch in ["tracking", "coupling"] {
+            let (t, p, m) = (
+                tuned[ch]["iae"].as_f64().unwrap(),
+                pi[ch]["iae"].as_f64().unwrap(),
+                matched[ch]["iae"].as_f64().unwrap(),
+            );
+            assert!(t < 0.45 * p, "{e} {ch}: tuned IAE {t} against the PI's {p}: more than 0.45 of it");
+            assert!((1.5..2.3).contains(&(t / m)), "{e} {ch}: tuned / matched PI = {}", t / m);
+        }
+        // its own certificate covers the run: its own d^2 and c2
+        assert_eq!(tuned["hypotheses_hold"].as_bool(), Some(true), "{e}: {tuned}");
+        assert_eq!(tuned["within_c2"].as_bool(), Some(true), "{e}");
+        let d2 = tuned["w_energy"]["d2"].as_f64().unwrap();
+        assert!(d2 > 100.0 && d2 < 300.0, "{e}: the budget's d^2 = {d2}");
+        assert!(tuned["w_energy"]["residual"].as_f64().unwrap() < d2);
+    }
+    let t = &s["tuned"];
+    assert_eq!(t["controller"].as_str(), Some("ftb-tuned"));
+    assert_eq!(t["cells"].as_array().map(Vec::len), Some(4));
+    assert!(t["cells"].as_array().unwrap().iter().all(|c| c["target_met"].as_bool() == Some(true)));
+    let g = t["guaranteed_peak_deg_s"][0].as_f64().unwrap();
+    let measured = t["coverage"][0]["peak_deg_s"][0].as_f64().unwrap();
+    assert!(
+        measured < g && g <= 120.0 + 1e-9,
+        "guaranteed {g} deg/s, measured {measured} deg/s, tolerance 120"
+    );
+    let causes: Vec<&str> =
+        t["budget"]["terms"].as_array().unwrap().iter().map(|x| x["cause"].as_str().unwrap()).collect();
+    assert_eq!(causes, ["coulomb", "cable", "base", "command", "model"]);
+    let (dir, stdout) = reproduced();
+    assert!(
+        stdout.contains("Designed to a specification") && stdout.contains("met (4 of 4 cells"),
+        "{stdout}"
+    );
+    let design: Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("design-tuned.json")).unwrap()).unwrap();
+    assert!(design["budget"]["d2"].as_f64().is_some_and(|v| (v - d2_of(&s)).abs() < 1e-9 * v));
+}
+
+fn d2_of(s: &Value) -> f64 {
+    s["experiments"]["paper-pitch"]["ftb-tuned"]["w_energy"]["d2"].as_f64().unwrap()
 }
 
 #[test]

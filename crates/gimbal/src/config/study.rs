@@ -133,6 +133,10 @@ pub struct PaperEntry {
     pub matched: Option<String>,
     /// Controllers also run without Coulomb friction (default `["pi", "ftb-eq48"]`).
     pub no_coulomb: Option<Vec<String>>,
+    /// A design to a specification compared with the PI (optional; written as design-tuned.json).
+    pub tuned: Option<String>,
+    /// The PI matched to `tuned` (optional, needs `tuned`).
+    pub tuned_matched: Option<String>,
 }
 
 /// The checked `[paper]` section: controller names, each present and of the right kind.
@@ -148,6 +152,10 @@ pub struct PaperSetup {
     pub matched: String,
     /// Controllers also run without Coulomb friction.
     pub no_coulomb: Vec<String>,
+    /// A design to a specification (kind `design`), compared with the PI and the matched PI.
+    pub tuned: Option<String>,
+    /// The PI matched to `tuned` (kind `pi-matched`, to = `tuned`).
+    pub tuned_matched: Option<String>,
 }
 
 /// Where the files a study names are read from.
@@ -548,7 +556,29 @@ impl PaperEntry {
                 ));
             }
         }
-        Ok(PaperSetup { pi, ftb, eq48, matched, no_coulomb })
+        let tuned = match &self.tuned {
+            None => None,
+            Some(_) => Some(pick("tuned", &self.tuned, "", "design")?),
+        };
+        let tuned_matched = match (&self.tuned_matched, &tuned) {
+            (None, _) => None,
+            (Some(_), None) => {
+                return Err(err("tuned_matched", "needs `tuned`, the design it is matched to".into()));
+            }
+            (Some(_), Some(t)) => {
+                let m = pick("tuned_matched", &self.tuned_matched, "", "pi-matched")?;
+                if let Some(c) = controllers.iter().find(|c| c.name == m)
+                    && c.spec != (ControllerSpec::PiMatched { to: t.clone() })
+                {
+                    return Err(err(
+                        "tuned_matched",
+                        format!("`{m}` must be matched to `{t}`: to = \"{t}\""),
+                    ));
+                }
+                Some(m)
+            }
+        };
+        Ok(PaperSetup { pi, ftb, eq48, matched, no_coulomb, tuned, tuned_matched })
     }
 }
 

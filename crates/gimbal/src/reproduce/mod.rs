@@ -24,6 +24,7 @@ pub mod paper_results;
 pub mod report;
 pub mod summary;
 pub mod tables;
+pub mod tuned;
 
 pub use crate::study::{RunOptions as Options, Timing, Variant};
 
@@ -42,8 +43,10 @@ use tables::Errors;
 pub const PAPER_STUDY: &str = include_str!("../../../../examples/paper-study.toml");
 
 /// The files [`PAPER_STUDY`] names, compiled in with it: `(name, contents)`.
-pub const PAPER_STUDY_FILES: &[(&str, &str)] =
-    &[("design-paper.toml", include_str!("../../../../examples/design-paper.toml"))];
+pub const PAPER_STUDY_FILES: &[(&str, &str)] = &[
+    ("design-paper.toml", include_str!("../../../../examples/design-paper.toml")),
+    ("design-spec.toml", include_str!("../../../../examples/design-spec.toml")),
+];
 
 /// The name the built-in study goes by in messages.
 pub const PAPER_STUDY_LABEL: &str = "paper-study.toml (built in)";
@@ -134,6 +137,13 @@ impl Reproduction {
         Ok(Reproduction { study, design, pi, pi_matched, roles, exps })
     }
 
+    /// The `[paper]` section's `tuned` and `tuned_matched` controllers (study indices), if any.
+    pub fn tuned(&self) -> Option<(usize, Option<usize>)> {
+        let p = self.study.setup.paper.as_ref()?;
+        let index = |n: &String| self.study.setup.controller(n).map(|(i, _)| i);
+        Some((index(p.tuned.as_ref()?)?, p.tuned_matched.as_ref().and_then(index)))
+    }
+
     /// The study's controller index of a part.
     pub fn controller(&self, ctl: Ctl) -> usize {
         self.roles[role_index(ctl)]
@@ -193,18 +203,23 @@ impl Reproduction {
     /// Tables 2-3 and the maxima as plain text, for the terminal.
     pub fn tables_text(&self) -> String {
         let get = self.errors_of(Variant::Paper);
-        format!(
+        let mut t = format!(
             "{}\n{}\n{}",
             tables::table2(&get).to_text(),
             tables::table3(&get).to_text(),
             tables::maxima(&get).to_text()
-        )
+        );
+        if let Some(tu) = tuned::tuned(self) {
+            t = format!("{t}\n{}", tu.text());
+        }
+        t
     }
 
     /// The design files: `design.json` for the FTB design, `design-NAME.json` for every other
     /// design controller, with their JSON.
     pub(crate) fn design_files(&self) -> Vec<(String, &str)> {
         let ftb = self.controller(Ctl::Ftb);
+        let tuned = self.tuned().map(|t| t.0);
         self.study
             .controllers
             .iter()
@@ -214,6 +229,8 @@ impl Reproduction {
                 Some((
                     if i == ftb {
                         "design.json".to_string()
+                    } else if Some(i) == tuned {
+                        "design-tuned.json".to_string()
                     } else {
                         format!("design-{}.json", c.setup.name)
                     },

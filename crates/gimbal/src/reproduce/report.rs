@@ -67,6 +67,9 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
     if rep.study.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
         sensitivity_section(&mut r, rep);
     }
+    if let Some(t) = super::tuned::tuned(rep) {
+        t.section(&mut r);
+    }
     discussion_section(&mut r, rep, &e);
     files_section(&mut r, rep);
     r.footer(format!(

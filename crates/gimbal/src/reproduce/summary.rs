@@ -17,6 +17,10 @@
 //! sensitivity: { no-coulomb: { paper-pitch | paper-yaw: { pi | ftb: { same as above } } } }
 //! published:   { paper-pitch | paper-yaw: { tracking | coupling: { pi | ftb: {iae, ise, max_deg_s, source} } } }
 //! timing:      { design_s, simulation_s, simulation_sequential_s, threads, report_s }
+//! tuned:       with `[paper] tuned`: { controller, matched, cells: [ {experiment, role, iae, pi_iae,
+//!                matched_iae, of_pi, of_matched, target_met} ], coverage: [ {experiment, residual,
+//!                physical, d2, hypotheses_hold, within_c2, peak_deg_s} ], guaranteed_peak_deg_s, d2, c2,
+//!                budget, integral_zero, matched_zero, rate_gain, peak_torque, findings }
 //! ```
 
 use super::design::DesignView;
@@ -133,7 +137,7 @@ pub fn summary(rep: &Reproduction) -> Value {
     if nc.as_object().is_some_and(|o| !o.is_empty()) {
         sens.insert("no-coulomb".into(), nc);
     }
-    json!({
+    let mut v = json!({
         "format": "gimbal-reproduce-summary",
         "version": 1,
         "gimbal_version": env!("CARGO_PKG_VERSION"),
@@ -152,5 +156,9 @@ pub fn summary(rep: &Reproduction) -> Value {
         "sensitivity": Value::Object(sens),
         "published": paper(),
         "timing": rep.timing(),
-    })
+    });
+    if let Some(t) = super::tuned::tuned(rep) {
+        v["tuned"] = serde_json::to_value(t).unwrap_or(Value::Null);
+    }
+    v
 }
