@@ -426,12 +426,46 @@ pub fn rk4_step<const N: usize, F>(f: &mut F, t: f64, x: &SVector<f64, N>, dt: f
 where
     F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
 {
+    let [y] = rk4_step_lanes(&mut |_, t, x: &SVector<f64, N>| f(t, x), t, &[*x], dt);
+    y
+}
+
+/// [`rk4_step`] of `L` independent systems in lockstep: `f(l, t, x)` is lane `l`'s derivative.
+/// Each stage is evaluated for every lane before the next stage starts, so that the lanes'
+/// independent dependency chains overlap in the processor. Every lane's arithmetic is exactly
+/// [`rk4_step`]'s, so each lane's result is bit-identical to a step of that system alone.
+#[inline]
+pub fn rk4_step_lanes<const N: usize, const L: usize, F>(
+    f: &mut F,
+    t: f64,
+    x: &[SVector<f64, N>; L],
+    dt: f64,
+) -> [SVector<f64, N>; L]
+where
+    F: FnMut(usize, f64, &SVector<f64, N>) -> SVector<f64, N>,
+{
+    let k1: [SVector<f64, N>; L] = std::array::from_fn(|l| f(l, t, &x[l]));
+    rk4_step_lanes_from(f, t, x, &k1, dt)
+}
+
+/// [`rk4_step_lanes`] with the first stage's derivatives `k1 = f(l, t, x[l])` already computed
+/// (by a caller that evaluates more than the derivative at the step start).
+#[inline]
+pub fn rk4_step_lanes_from<const N: usize, const L: usize, F>(
+    f: &mut F,
+    t: f64,
+    x: &[SVector<f64, N>; L],
+    k1: &[SVector<f64, N>; L],
+    dt: f64,
+) -> [SVector<f64, N>; L]
+where
+    F: FnMut(usize, f64, &SVector<f64, N>) -> SVector<f64, N>,
+{
     let h2 = 0.5 * dt;
-    let k1 = f(t, x);
-    let k2 = f(t + h2, &(x + k1 * h2));
-    let k3 = f(t + h2, &(x + k2 * h2));
-    let k4 = f(t + dt, &(x + k3 * dt));
-    x + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0)
+    let k2: [SVector<f64, N>; L] = std::array::from_fn(|l| f(l, t + h2, &(x[l] + k1[l] * h2)));
+    let k3: [SVector<f64, N>; L] = std::array::from_fn(|l| f(l, t + h2, &(x[l] + k2[l] * h2)));
+    let k4: [SVector<f64, N>; L] = std::array::from_fn(|l| f(l, t + dt, &(x[l] + k3[l] * dt)));
+    std::array::from_fn(|l| x[l] + (k1[l] + k2[l] * 2.0 + k3[l] * 2.0 + k4[l]) * (dt / 6.0))
 }
 
 // Validation of what the reduced and LPV equations (paper.rs, lpv.rs) need of the model: they

@@ -24,12 +24,14 @@
 //! a violation when the ratio exceeds 1, divergence (non-finite or rates beyond 1e4 rad/s).
 
 use super::disturbance::{
-    DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop, generate, initial_state,
-    sqrt_and_inv_sqrt,
+    DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop, SampledDisturbance,
+    generate, initial_state, sqrt_and_inv_sqrt,
 };
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
-use crate::model::{BaseSample, Effects, Gimbal, JointState, JointTrig, Torques, rk4_step};
+use crate::model::{
+    BaseSample, Effects, Gimbal, JointLosses, JointState, JointTrig, Torques, rk4_step_lanes_from,
+};
 use crate::rng::{Rng, run_seed};
 use crate::synthesis::FtbDesign;
 use nalgebra::{Matrix2x4, Matrix4, SVector, Vector2, Vector4};
@@ -218,6 +220,39 @@ impl Prepared {
 
     /// Runs the run with global index `g`.
     pub fn run(&self, g: usize) -> Result<RunResult> {
+        let draws = self.draw(g)?;
+        let [state] = self.step_lanes(&[&draws]);
+        Ok(self.result(draws, state))
+    }
+
+    /// Runs the runs with global indices `gs`, [`LANES`] at a time in lockstep
+    /// ([`rk4_step_lanes`]); the results, in the order of `gs`, are bit-identical to
+    /// [`Prepared::run`] of each index (each lane's arithmetic is that of a run alone).
+    pub fn run_batch(&self, gs: &[usize]) -> Vec<Result<RunResult>> {
+        let mut out: Vec<Option<Result<RunResult>>> = (0..gs.len()).map(|_| None).collect();
+        let mut ready: Vec<(usize, RunDraws)> = Vec::with_capacity(gs.len());
+        for (i, &g) in gs.iter().enumerate() {
+            match self.draw(g) {
+                Ok(d) => ready.push((i, d)),
+                Err(e) => out[i] = Some(Err(e)),
+            }
+        }
+        let mut rest = ready.into_iter().peekable();
+        while rest.peek().is_some() {
+            let chunk: Vec<(usize, RunDraws)> = rest.by_ref().take(LANES).collect();
+            // A short last chunk repeats its last run in the spare lanes (their results are dropped).
+            let lanes: [&RunDraws; LANES] = std::array::from_fn(|l| &chunk[l.min(chunk.len() - 1)].1);
+            let states = self.step_lanes(&lanes);
+            for ((i, draws), state) in chunk.into_iter().zip(states) {
+                out[i] = Some(Ok(self.result(draws, state)));
+            }
+        }
+        out.into_iter().map(|r| r.expect("every run has a result")).collect()
+    }
+
+    /// What run `g` draws from its own stream: the kind, the initial state and elevation, the
+    /// disturbance.
+    fn draw(&self, g: usize) -> Result<RunDraws> {
         let s = &self.settings;
         let t = &self.target;
         let mut rng = Rng::for_run(s.seed, g as u64);
@@ -242,98 +277,187 @@ impl Prepared {
             x0: &x0,
         };
         let w = generate(kind, &input, &mut rng)?;
+        Ok(RunDraws { g, kind, x0, theta0, w })
+    }
 
-        // State [psi, theta, psi_dot, theta_dot, int omega_ey, int omega_ez].
-        let c0 = theta0.cos();
-        let mut y = SVector::<f64, 6>::from([0.0, theta0, x0[3] / c0, x0[1], x0[0], x0[2]]);
-        let still = BaseSample::default();
-        let xrx = |y: &SVector<f64, 6>| {
-            let x = Vector4::new(y[4], y[3], y[5], y[1].cos() * y[2]);
-            x.dot(&(t.r * x))
-        };
-        let mut max_xrx = xrx(&y);
-        let mut t_at_max = 0.0;
-        let mut energy_total = 0.0;
-        let mut theta_excursion: f64 = 0.0;
-        let mut diverged = false;
-        let dt = s.dt;
-        for k in 0..self.steps {
-            let wk = w.at_step(k);
-            if s.plant == PlantSet::Full {
-                // Count the plant's own Coulomb and cable torques, in the G channels, at the step start.
-                let joint = JointState::new(y[0], y[1], y[2], y[3]);
-                let x = Vector4::new(y[4], y[3], y[5], y[1].cos() * y[2]);
-                let u = self.gain_at(y[1]) * x;
-                let tau = u + self.injected(&wk, y[1].cos());
-                let (_, losses) = self.gimbal.accelerations(
-                    &joint,
-                    &still,
-                    &Torques { elevation: tau[0], azimuth: tau[1] },
-                );
-                let extra =
-                    Vector2::new(losses.coulomb[0] + losses.cable[0], losses.coulomb[1] + losses.cable[1]);
-                let extra_w = match t.model.form {
-                    LpvForm::Derived => extra,
-                    LpvForm::Paper => Vector2::new(extra[0], extra[1] * y[1].cos()),
-                };
-                energy_total += (wk + extra_w).norm_squared() * dt;
-            } else {
-                energy_total += wk.norm_squared() * dt;
+    /// `x'Rx` of the tracking state of `y`, with `ct = cos theta`.
+    #[inline]
+    fn xrx(&self, y: &SVector<f64, 6>, ct: f64) -> f64 {
+        let x = Vector4::new(y[4], y[3], y[5], ct * y[2]);
+        x.dot(&(self.target.r * x))
+    }
+
+    /// The joint trigonometry the still-base model needs, from `(sin theta, cos theta)`.
+    ///
+    /// With the base still, psi enters the equations of motion only through the base-rate
+    /// projections `p cos psi + q sin psi` and their derivatives, whose rates are all `+0`: while
+    /// `cos psi > 0` those products sum to `+0` whatever `sin psi` is, so `sin psi = 0, cos psi = 1`
+    /// gives the same bits as the true values and saves a sincos per stage. Beyond `|psi| = 1.5`
+    /// rad the true values are used.
+    #[inline]
+    fn still_trig(psi: f64, (sin_theta, cos_theta): (f64, f64)) -> JointTrig {
+        let (sin_psi, cos_psi) = if psi.abs() < 1.5 { (0.0, 1.0) } else { psi.sin_cos() };
+        JointTrig { sin_psi, cos_psi, sin_theta, cos_theta }
+    }
+
+    /// The derivative of the run state `y` under the held disturbance `wk`, with `sc_theta` the
+    /// sine and cosine of `y[1]`, and the plant's friction and restraint torques that acted.
+    #[inline]
+    fn derivative(
+        &self,
+        y: &SVector<f64, 6>,
+        sc_theta: (f64, f64),
+        wk: &Vector2<f64>,
+    ) -> (SVector<f64, 6>, JointLosses) {
+        let joint = JointState::new(y[0], y[1], y[2], y[3]);
+        let trig = Self::still_trig(y[0], sc_theta);
+        let ct = trig.cos_theta;
+        let w_ey = y[3];
+        let w_ez = ct * y[2];
+        let x = Vector4::new(y[4], w_ey, y[5], w_ez);
+        let u = self.gain_at(y[1]) * x;
+        let tau = u + self.injected(wk, ct);
+        let ([psi_ddot, theta_ddot], losses) = self.gimbal.accelerations_with(
+            &joint,
+            &trig,
+            &BaseSample::default(),
+            &Torques { elevation: tau[0], azimuth: tau[1] },
+        );
+        (SVector::<f64, 6>::from([y[2], y[3], psi_ddot, theta_ddot, w_ey, w_ez]), losses)
+    }
+
+    /// Steps the `L` runs of `lanes` together over `[0, T]`; a lane that diverges stops changing.
+    fn step_lanes<const L: usize>(&self, lanes: &[&RunDraws; L]) -> [LaneState; L] {
+        let mut st: [LaneState; L] = std::array::from_fn(|l| {
+            let d = lanes[l];
+            // State [psi, theta, psi_dot, theta_dot, int omega_ey, int omega_ez].
+            let sc_theta = d.theta0.sin_cos();
+            let c0 = sc_theta.1;
+            let y = SVector::<f64, 6>::from([0.0, d.theta0, d.x0[3] / c0, d.x0[1], d.x0[0], d.x0[2]]);
+            LaneState {
+                y,
+                sc_theta,
+                max_xrx: self.xrx(&y, c0),
+                t_at_max: 0.0,
+                energy_total: 0.0,
+                theta_excursion: 0.0,
+                diverged: false,
             }
-            let mut f = |_t: f64, y: &SVector<f64, 6>| -> SVector<f64, 6> {
-                let joint = JointState::new(y[0], y[1], y[2], y[3]);
-                // the joint angles' sines and cosines once per stage, shared with the model
-                let trig = JointTrig::of(&joint);
-                let ct = trig.cos_theta;
-                let w_ey = y[3];
-                let w_ez = ct * y[2];
-                let x = Vector4::new(y[4], w_ey, y[5], w_ez);
-                let u = self.gain_at(y[1]) * x;
-                let tau = u + self.injected(&wk, ct);
-                let d = self.gimbal.derivative_with(
-                    &joint,
-                    &trig,
-                    &still,
-                    &Torques { elevation: tau[0], azimuth: tau[1] },
-                );
-                SVector::<f64, 6>::from([d[0], d[1], d[2], d[3], w_ey, w_ez])
-            };
-            y = rk4_step(&mut f, k as f64 * dt, &y, dt);
-            let v = xrx(&y);
-            if !v.is_finite() || y[2].abs() > DIVERGENCE_RATE || y[3].abs() > DIVERGENCE_RATE {
-                diverged = true;
-                max_xrx = f64::INFINITY;
-                t_at_max = (k + 1) as f64 * dt;
+        });
+        let dt = self.settings.dt;
+        let full = self.settings.plant == PlantSet::Full;
+        let mut running = L;
+        for k in 0..self.steps {
+            let wk: [Vector2<f64>; L] = std::array::from_fn(|l| lanes[l].w.at_step(k));
+            // The first stage, which also gives the plant torques counted in the step's energy.
+            let k1: [SVector<f64, 6>; L] = std::array::from_fn(|l| {
+                let s = &mut st[l];
+                let (d, losses) = self.derivative(&s.y, s.sc_theta, &wk[l]);
+                if !s.diverged {
+                    s.energy_total += self.step_energy(&wk[l], &losses, s.sc_theta.1, full);
+                }
+                d
+            });
+            let mut f = |l: usize, _t: f64, y: &SVector<f64, 6>| self.derivative(y, y[1].sin_cos(), &wk[l]).0;
+            let y0: [SVector<f64, 6>; L] = std::array::from_fn(|l| st[l].y);
+            let ys = rk4_step_lanes_from(&mut f, k as f64 * dt, &y0, &k1, dt);
+            let t_next = (k + 1) as f64 * dt;
+            for ((st, y), d) in st.iter_mut().zip(ys).zip(lanes) {
+                if st.diverged {
+                    continue;
+                }
+                let sc_theta = y[1].sin_cos();
+                let v = self.xrx(&y, sc_theta.1);
+                if !v.is_finite() || y[2].abs() > DIVERGENCE_RATE || y[3].abs() > DIVERGENCE_RATE {
+                    st.diverged = true;
+                    st.max_xrx = f64::INFINITY;
+                    st.t_at_max = t_next;
+                    running -= 1;
+                    continue;
+                }
+                st.y = y;
+                st.sc_theta = sc_theta;
+                if v > st.max_xrx {
+                    st.max_xrx = v;
+                    st.t_at_max = t_next;
+                }
+                st.theta_excursion = st.theta_excursion.max((y[1] - d.theta0).abs());
+            }
+            if running == 0 {
                 break;
             }
-            if v > max_xrx {
-                max_xrx = v;
-                t_at_max = (k + 1) as f64 * dt;
-            }
-            theta_excursion = theta_excursion.max((y[1] - theta0).abs());
         }
-        let energy_injected = w.energy();
-        let peak_w = w.peak();
+        st
+    }
+
+    /// The energy counted over a step with the held disturbance `wk`: `|w|^2 dt`, and on the full
+    /// plant the Coulomb and cable torques at the step start (`losses`, in the G channels: `ct` is
+    /// cos theta there) too.
+    #[inline]
+    fn step_energy(&self, wk: &Vector2<f64>, losses: &JointLosses, ct: f64, full: bool) -> f64 {
+        let dt = self.settings.dt;
+        if !full {
+            return wk.norm_squared() * dt;
+        }
+        let extra = Vector2::new(losses.coulomb[0] + losses.cable[0], losses.coulomb[1] + losses.cable[1]);
+        let extra_w = match self.target.model.form {
+            LpvForm::Derived => extra,
+            LpvForm::Paper => Vector2::new(extra[0], extra[1] * ct),
+        };
+        (wk + extra_w).norm_squared() * dt
+    }
+
+    /// The run table's row of a finished run.
+    fn result(&self, draws: RunDraws, st: LaneState) -> RunResult {
+        let s = &self.settings;
+        let t = &self.target;
+        let RunDraws { g, kind, x0, theta0, w } = draws;
         let budget = t.d * t.d * (1.0 + 1e-9) + 1e-300;
-        let covered = s.plant == PlantSet::Covered || energy_total <= budget;
-        Ok(RunResult {
+        let covered = s.plant == PlantSet::Covered || st.energy_total <= budget;
+        RunResult {
             index: g,
             run_seed: run_seed(s.seed, g as u64),
             kind,
+            energy_injected: w.energy(),
+            peak_w: w.peak(),
             description: w.description,
             theta0,
             x0_rx: x0.dot(&(t.r * x0)),
-            energy_injected,
-            energy_total,
-            peak_w,
-            max_xrx,
-            ratio: max_xrx / (t.c2 * t.c2),
-            t_at_max,
-            theta_excursion,
+            energy_total: st.energy_total,
+            max_xrx: st.max_xrx,
+            ratio: st.max_xrx / (t.c2 * t.c2),
+            t_at_max: st.t_at_max,
+            theta_excursion: st.theta_excursion,
             covered,
-            diverged,
-        })
+            diverged: st.diverged,
+        }
     }
+}
+
+/// Runs stepped together by [`Prepared::run_batch`]: independent runs overlap in the processor
+/// (a run alone is latency-bound); measured in docs/performance.md.
+pub const LANES: usize = 4;
+
+/// What one run drew from its stream.
+struct RunDraws {
+    g: usize,
+    kind: DisturbanceKind,
+    x0: Vector4<f64>,
+    theta0: f64,
+    w: SampledDisturbance,
+}
+
+/// A run's state and running figures.
+#[derive(Clone, Copy)]
+struct LaneState {
+    y: SVector<f64, 6>,
+    /// `(sin, cos)` of `y[1]`.
+    sc_theta: (f64, f64),
+    max_xrx: f64,
+    t_at_max: f64,
+    energy_total: f64,
+    theta_excursion: f64,
+    diverged: bool,
 }
 
 #[cfg(test)]
@@ -358,6 +482,110 @@ mod tests {
             assert!(a.covered && !a.diverged && !a.violation(), "{a:?}");
             assert!(a.max_xrx >= 1.0 - 1e-12, "{a:?}");
         }
+    }
+
+    /// The run as it was written before the lanes: one run, [`rk4_step`], the true sin/cos of
+    /// both joint angles at every stage, the energy from its own model evaluation.
+    fn plain_run(p: &Prepared, g: usize) -> RunResult {
+        use crate::model::rk4_step;
+        let draws = p.draw(g).unwrap();
+        let (s, t) = (&p.settings, &p.target);
+        let mut y = SVector::<f64, 6>::from([
+            0.0,
+            draws.theta0,
+            draws.x0[3] / draws.theta0.cos(),
+            draws.x0[1],
+            draws.x0[0],
+            draws.x0[2],
+        ]);
+        let xrx = |y: &SVector<f64, 6>| {
+            let x = Vector4::new(y[4], y[3], y[5], y[1].cos() * y[2]);
+            x.dot(&(t.r * x))
+        };
+        let mut st = LaneState {
+            y,
+            sc_theta: (0.0, 0.0),
+            max_xrx: xrx(&y),
+            t_at_max: 0.0,
+            energy_total: 0.0,
+            theta_excursion: 0.0,
+            diverged: false,
+        };
+        let still = BaseSample::default();
+        for k in 0..p.steps {
+            let wk = draws.w.at_step(k);
+            let torque = |y: &SVector<f64, 6>| {
+                let x = Vector4::new(y[4], y[3], y[5], y[1].cos() * y[2]);
+                let tau = p.gain_at(y[1]) * x + p.injected(&wk, y[1].cos());
+                Torques { elevation: tau[0], azimuth: tau[1] }
+            };
+            let joint = JointState::new(y[0], y[1], y[2], y[3]);
+            let (_, losses) = p.gimbal.accelerations(&joint, &still, &torque(&y));
+            st.energy_total += p.step_energy(&wk, &losses, y[1].cos(), s.plant == PlantSet::Full);
+            let mut f = |_t: f64, y: &SVector<f64, 6>| {
+                let joint = JointState::new(y[0], y[1], y[2], y[3]);
+                let d = p.gimbal.derivative(&joint, &still, &torque(y));
+                SVector::<f64, 6>::from([d[0], d[1], d[2], d[3], y[3], y[1].cos() * y[2]])
+            };
+            y = rk4_step(&mut f, k as f64 * s.dt, &y, s.dt);
+            let v = xrx(&y);
+            let t_next = (k + 1) as f64 * s.dt;
+            if !v.is_finite() || y[2].abs() > DIVERGENCE_RATE || y[3].abs() > DIVERGENCE_RATE {
+                st.diverged = true;
+                st.max_xrx = f64::INFINITY;
+                st.t_at_max = t_next;
+                break;
+            }
+            if v > st.max_xrx {
+                st.max_xrx = v;
+                st.t_at_max = t_next;
+            }
+            st.theta_excursion = st.theta_excursion.max((y[1] - draws.theta0).abs());
+        }
+        p.result(draws, st)
+    }
+
+    fn assert_lanes_match_plain(t: &FtbDesign, s: &McSettings, runs: usize) -> Vec<RunResult> {
+        let p = Prepared::new(t, s).unwrap();
+        let gs: Vec<usize> = (0..runs).collect();
+        let batch: Vec<RunResult> = p.run_batch(&gs).into_iter().map(|r| r.unwrap()).collect();
+        for (g, b) in gs.iter().zip(&batch) {
+            let plain = plain_run(&p, *g);
+            // bit for bit: PartialEq on f64 would let -0 equal +0
+            assert_eq!(format!("{b:?}"), format!("{plain:?}"), "run {g}");
+            assert_eq!(format!("{:?}", p.run(*g).unwrap()), format!("{plain:?}"), "run {g} alone");
+        }
+        batch
+    }
+
+    #[test]
+    fn lanes_equal_the_plain_loop_bit_for_bit() {
+        // 6 runs: a full batch of LANES and a short one; covered and full plants; paper and
+        // derived forms; a fixed theta and a theta range (gain rescheduled at every stage).
+        let t = paper_gain_target(0.5);
+        assert_lanes_match_plain(&t, &settings(6), 6);
+        assert_lanes_match_plain(&t, &McSettings { plant: PlantSet::Full, ..settings(6) }, 6);
+        let mut ranged = paper_gain_target(0.5);
+        ranged.model = crate::lpv::LpvModel::new(ranged.model.params.clone(), LpvForm::Derived);
+        ranged.polytope = ranged
+            .model
+            .polytope(&crate::lpv::SchedulingBox {
+                omega_ax0: 0.5,
+                omega_ay0: 0.5,
+                theta: crate::lpv::ThetaRange { min: (-10f64).to_radians(), max: 30f64.to_radians() },
+            })
+            .unwrap();
+        ranged.gains = vec![crate::paper::eq48_gains()[0]; ranged.polytope.len()];
+        let r = assert_lanes_match_plain(&ranged, &McSettings { plant: PlantSet::Full, ..settings(5) }, 5);
+        assert!(r.iter().any(|r| r.theta0 != r.theta0.round()), "theta0 drawn in the range");
+    }
+
+    #[test]
+    fn a_diverging_lane_ends_as_alone() {
+        // Positive feedback diverges; its batch mates are the same diverging runs of other seeds.
+        let t = paper_gain_target(1.0).with_gains_scaled(-3.0);
+        let r = assert_lanes_match_plain(&t, &settings(3), 3);
+        assert!(r.iter().all(|r| r.diverged && r.t_at_max < 1.0), "{r:?}");
     }
 
     #[test]

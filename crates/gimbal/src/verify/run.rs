@@ -13,10 +13,10 @@
 //! * for a whole run (or a merge): `summary.json`, `ratio-histogram.svg`, `report.html`.
 
 use super::grid::{GridResult, GridSettings, check_point, fixed_conditions, grid_points};
-use super::monte_carlo::{McSettings, Prepared, RunResult};
+use super::monte_carlo::{LANES, McSettings, Prepared, RunResult};
 use super::summary::{Summary, summarize};
 use crate::error::{Error, Result};
-use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, fmt_f64, par_map_indexed};
+use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, fmt_f64, par_map_indexed, progress_bar};
 use crate::synthesis::FtbDesign;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -166,8 +166,7 @@ pub fn run_verify(
         grid_idx.iter().copied().zip(grid_results).map(|(g, r)| r.map(|s| (g, s))).collect::<Result<_>>()?;
     let run_idx = shard.indices(settings.mc.runs);
     let plant = settings.mc.plant.name();
-    let run_results: Vec<Result<String>> =
-        par_map_indexed(&run_idx, label, |g| prepared.run(g).map(|r| run_row(&r, plant)));
+    let run_results: Vec<Result<String>> = run_rows_batched(&prepared, &run_idx, label, plant);
     let run_rows =
         run_idx.iter().copied().zip(run_results).map(|(g, r)| r.map(|s| (g, s))).collect::<Result<_>>()?;
     let grid = Table { header: GRID_HEADER.into(), rows: grid_rows };
@@ -186,6 +185,33 @@ pub fn run_verify(
     manifest.write_with_tables(out_dir, &[&grid, &runs])?;
     let summary = if shard.is_whole() { Some(finish(out_dir, &manifest, &grid, &runs)?) } else { None };
     Ok(VerifyOutput { manifest, grid, runs, summary })
+}
+
+/// The run rows of `indices`, in their order: batches of [`LANES`] runs in lockstep
+/// ([`Prepared::run_batch`], bit-identical to one run at a time), the batches in parallel.
+fn run_rows_batched(
+    prepared: &Prepared,
+    indices: &[usize],
+    label: Option<&str>,
+    plant: &str,
+) -> Vec<Result<String>> {
+    use rayon::prelude::*;
+    let bar = progress_bar(indices.len() as u64, label);
+    let rows = indices
+        .par_chunks(LANES)
+        .flat_map_iter(|gs| {
+            let rows: Vec<Result<String>> =
+                prepared.run_batch(gs).into_iter().map(|r| r.map(|r| run_row(&r, plant))).collect();
+            if let Some(b) = &bar {
+                b.inc(gs.len() as u64);
+            }
+            rows
+        })
+        .collect();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    rows
 }
 
 fn manifest_settings(t: &FtbDesign, s: &VerifySettings) -> Result<BTreeMap<String, String>> {
