@@ -132,7 +132,7 @@ pub fn run(
 ) -> Result<()> {
     let c = built.controller.as_ref();
     let started = Instant::now();
-    let run = run_experiment(exp, c)?;
+    let run = gimbal::progress::on_this_thread(|| run_experiment(exp, c))?;
     let elapsed = started.elapsed().as_secs_f64();
     run.trajectory.write_csv(out)?;
     let plant = &exp.scenario.gimbal.params;

@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<()> {
         // again, now that the gimbal file the config names is read too
         gimbal::io::check_output_file(out)?;
     }
-    let d = design(&setup)?;
+    let d = gimbal::progress::on_this_thread(|| design(&setup))?;
     // One verdict with `gimbal verify`: over a theta range, its grid check must pass too.
     let grid = gimbal::verify::grid::confirm_certificate(&d)?;
     let json = d.to_json()?;

@@ -86,7 +86,7 @@ pub fn run(args: Args) -> Result<()> {
         gimbal::io::prepare_output_file(p)?;
     }
     let started = Instant::now();
-    let traj = simulate(&scenario)?;
+    let traj = gimbal::progress::on_this_thread(|| simulate(&scenario))?;
     let elapsed = started.elapsed().as_secs_f64();
     traj.write_csv(&args.out)?;
     if let Some(p) = &args.plot {

@@ -65,6 +65,7 @@ pub mod lpv;
 pub mod metrics;
 pub mod model;
 pub mod paper;
+pub mod progress;
 pub mod quicklook;
 pub mod report;
 pub mod reproduce;

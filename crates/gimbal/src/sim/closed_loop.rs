@@ -848,7 +848,8 @@ pub struct ControllerSample {
 }
 
 /// [`run_experiment`], calling `on_sample` at every sample instant of a sampled-data run (never for
-/// a continuous-time one). The run itself is the same, bit for bit.
+/// a continuous-time one). The run itself is the same, bit for bit. Shows a progress bar for a
+/// long run inside [`crate::progress::on_this_thread`].
 pub fn run_experiment_observed(
     exp: &Experiment,
     c: &dyn Controller,
@@ -932,7 +933,13 @@ pub fn run_experiment_observed(
     let s = meter.push(&now, &x, &pt, schedule, &raw, &held);
     record(&mut traj, 0.0, &x, &pt.w, &s);
     let mut countdown = every;
+    let bar = crate::progress::steps(n_steps, "closed loop");
     for k in 0..n_steps {
+        if let Some(b) = &bar
+            && k.is_multiple_of(crate::progress::STEP_CHUNK)
+        {
+            b.set_position(k);
+        }
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
         let mid = Inputs::at(exp, &plan, t0 + 0.5 * dt);
@@ -954,6 +961,9 @@ pub fn run_experiment_observed(
             record(&mut traj, t1, &x, &pt.w, &s);
             countdown = every;
         }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
     Ok(ClosedLoopRun {
         experiment: exp.scenario.name.clone(),

@@ -345,7 +345,8 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
 }
 
 /// Integrates the scenario with fixed-step RK4 and returns the recorded trajectory
-/// (see the module documentation for the time grid).
+/// (see the module documentation for the time grid). Shows a progress bar for a long run inside
+/// [`crate::progress::on_this_thread`].
 ///
 /// # Errors
 /// [`Error::Input`] if [`Scenario::check`] fails; [`Error::Numerical`] if the state becomes
@@ -362,7 +363,13 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
     traj.push(0.0, &x, &start.base.omega);
     let mut countdown = every;
     let mut resync = RESYNC_STEPS;
+    let bar = crate::progress::steps(n as u64, "simulate");
     for k in 0..n {
+        if let Some(b) = &bar
+            && (k as u64).is_multiple_of(crate::progress::STEP_CHUNK)
+        {
+            b.set_position(k as u64);
+        }
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
         inputs.advance();
@@ -386,6 +393,9 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
             traj.push(t1, &x, &end.base.omega);
             countdown = every;
         }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
     Ok(traj)
 }

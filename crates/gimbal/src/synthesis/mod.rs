@@ -323,6 +323,8 @@ fn line_search(
         ));
     }
     let mut solves = 0usize;
+    // the grid, the given alpha and the refinement (a point solved twice is not counted)
+    let bar = crate::progress::here((search.grid + 1 + search.refine) as u64, "alpha search");
     let mut points: Vec<AlphaPoint> = Vec::new();
     let mut best: Option<(f64, LmiSolution, Verification)> = None;
     let mut last_err: Option<Error> = None;
@@ -335,6 +337,9 @@ fn line_search(
             return Ok(p.c2.unwrap_or(f64::INFINITY));
         }
         *solves += 1;
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
         let s = spec.with_alpha(alpha);
         match solve_and_verify(vertices, &s, options, C2::Minimised, false) {
             Ok((sol, ver)) => {
