@@ -16,7 +16,8 @@ use super::grid::{GridResult, GridSettings, check_point, fixed_conditions, grid_
 use super::monte_carlo::{LANES, McSettings, Prepared, RunResult};
 use super::summary::{Summary, summarize};
 use crate::error::{Error, Result};
-use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, fmt_f64, par_map_indexed, progress_bar};
+use crate::float::fmt_f64;
+use crate::shard::{Manifest, Shard, Table, TableInfo, config_hash, par_map_indexed};
 use crate::synthesis::FtbDesign;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -196,7 +197,7 @@ fn run_rows_batched(
     plant: &str,
 ) -> Vec<Result<String>> {
     use rayon::prelude::*;
-    let bar = progress_bar(indices.len() as u64, label);
+    let bar = crate::progress::bar(indices.len() as u64, label);
     let rows = indices
         .par_chunks(LANES)
         .flat_map_iter(|gs| {
