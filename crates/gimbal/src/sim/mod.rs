@@ -363,12 +363,12 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
     traj.push(0.0, &x, &start.base.omega);
     let mut countdown = every;
     let mut resync = RESYNC_STEPS;
-    let bar = crate::progress::steps(n as u64, "simulate");
+    let bar = crate::progress::steps(n, "simulate");
     for k in 0..n {
         if let Some(b) = &bar
-            && (k as u64).is_multiple_of(crate::progress::STEP_CHUNK)
+            && k.is_multiple_of(crate::progress::STEP_CHUNK)
         {
-            b.set_position(k as u64);
+            b.set_position(k);
         }
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
