@@ -562,10 +562,10 @@ mod tests {
     fn lanes_equal_the_plain_loop_bit_for_bit() {
         // 6 runs: a full batch of LANES and a short one; covered and full plants; paper and
         // derived forms; a fixed theta and a theta range (gain rescheduled at every stage).
-        let t = paper_gain_target(0.5);
+        let t = eq48_plain_target(0.5);
         assert_lanes_match_plain(&t, &settings(6), 6);
         assert_lanes_match_plain(&t, &McSettings { plant: PlantSet::Full, ..settings(6) }, 6);
-        let mut ranged = paper_gain_target(0.5);
+        let mut ranged = eq48_plain_target(0.5);
         ranged.model = crate::lpv::LpvModel::new(ranged.model.params.clone(), LpvForm::Derived);
         ranged.polytope = ranged
             .model
@@ -583,7 +583,7 @@ mod tests {
     #[test]
     fn a_diverging_lane_ends_as_alone() {
         // Positive feedback diverges; its batch mates are the same diverging runs of other seeds.
-        let t = paper_gain_target(1.0).with_gains_scaled(-3.0);
+        let t = eq48_plain_target(1.0).with_gains_scaled(-3.0);
         let r = assert_lanes_match_plain(&t, &settings(3), 3);
         assert!(r.iter().all(|r| r.diverged && r.t_at_max < 1.0), "{r:?}");
     }
