@@ -2,10 +2,10 @@
 //! promises, the tables it prints, the report's self-containment, clean failure on a bad `--out`,
 //! and (when Chromium is installed) that the report renders.
 
-use super::{chromium, gimbal, headless, scratch, text};
+use super::{chromium, gimbal, headless, scratch, text, workspace};
 use serde_json::Value;
 use std::fs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
@@ -214,7 +214,7 @@ fn without_timing(mut v: Value) -> Value {
 #[test]
 fn the_paper_study_writes_what_reproduce_writes() {
     let (dir, _) = reproduced();
-    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let examples = workspace().join("examples");
     let out = scratch("paper-study").join("out");
     let o = gimbal(&[
         "study",
