@@ -299,5 +299,5 @@ fn the_paper_study_writes_what_reproduce_writes() {
             assert_eq!(json(&a), json(&b), "{f} differs");
         }
     }
-    assert_eq!(csvs, 12);
+    assert_eq!(csvs, 16, "12 of the paper's parts, 4 of ftb-tuned and its matched PI");
 }
