@@ -46,6 +46,61 @@ pub fn eq48_gains() -> Vec<Matrix2x4<f64>> {
     EQ48_GAINS.iter().map(|k| Matrix2x4::from_fn(|i, j| k[i][j])).collect()
 }
 
+/// One result the paper publishes in sec. 4: an experiment's error on one channel with one of its
+/// controllers (units as printed: IAE of the error in rad/s, so rad; ISE in rad^2/s; the maximum
+/// quoted in the text in deg/s).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Published {
+    /// IAE, rad (error in rad/s); `None` where the paper prints none.
+    pub iae: Option<f64>,
+    /// ISE, rad^2/s; `None` where the paper prints none.
+    pub ise: Option<f64>,
+    /// The maximum |error| quoted in the text, deg/s.
+    pub max_deg_s: f64,
+    /// Where it comes from.
+    pub source: &'static str,
+}
+
+const fn published(iae: Option<f64>, ise: Option<f64>, max_deg_s: f64, source: &'static str) -> Published {
+    Published { iae, ise, max_deg_s, source }
+}
+
+/// The results of sec. 4 by (experiment, error, controller): Table 2 (tracking), Table 3 as read
+/// (coupling; see `reproduce::paper_results` for the reading) and the maxima quoted in the text.
+/// Experiments `paper-pitch`, `paper-yaw`; errors `tracking` (the commanded channel), `coupling`
+/// (the other); controllers `pi` (eq 55) and `ftb` (the paper's FTB, i.e. its eq-48 gains).
+pub const PUBLISHED: [(&str, &str, &str, Published); 8] = [
+    ("paper-pitch", "tracking", "pi", published(Some(0.01881), Some(3.507e-5), 0.2, "Table 2; sec. 4 text")),
+    ("paper-pitch", "tracking", "ftb", published(Some(0.01417), Some(2.304e-5), 0.2, "Table 2; sec. 4 text")),
+    ("paper-yaw", "tracking", "pi", published(Some(0.02393), Some(5.9e-5), 0.3, "Table 2; sec. 4 text")),
+    ("paper-yaw", "tracking", "ftb", published(Some(0.01086), Some(1.321e-5), 0.14, "Table 2; sec. 4 text")),
+    (
+        "paper-pitch",
+        "coupling",
+        "pi",
+        published(Some(0.05914), Some(4.3e-4), 0.8, "Table 3 (as read); sec. 4 text"),
+    ),
+    (
+        "paper-pitch",
+        "coupling",
+        "ftb",
+        published(Some(0.0143), Some(2.524e-5), 0.2, "Table 3 (as read); sec. 4 text"),
+    ),
+    (
+        "paper-yaw",
+        "coupling",
+        "pi",
+        published(Some(0.01882), Some(3.371e-5), 0.14, "Table 3 (as read); sec. 4 text"),
+    ),
+    ("paper-yaw", "coupling", "ftb", published(None, None, 0.06, "sec. 4 text (Table 3 prints no value)")),
+];
+
+/// Length of the paper's evaluation window (eq 56), s.
+pub const EVALUATION_WINDOW_S: f64 = 13.0;
+
+/// The base motion of sec. 4 as printed (without time variable or units).
+pub const BASE_MOTION_AS_PRINTED: &str = "p = q = r = 3 sin(6\u{3c0})";
+
 /// The state of the reduced equations: joint angles and the two LOS rates.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ReducedState {

@@ -143,11 +143,12 @@ fn the_report_is_self_contained_and_complete() {
         "Outside the design&#39;s assumptions",
         "Without Coulomb friction",
         "Discussion",
+        "Frequency domain",
         "paper-errata.md",
     ] {
         assert!(html.contains(s), "missing {s:?}");
     }
-    assert_eq!(html.matches("<svg").count(), 4, "command, two error figures, x'Rx");
+    assert_eq!(html.matches("<svg").count(), 6, "command, two error figures, x'Rx, two Bode figures");
     assert!(!html.contains("Plot note"), "a figure dropped data");
 }
 

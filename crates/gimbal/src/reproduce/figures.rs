@@ -95,10 +95,11 @@ pub fn command(exp: Exp, ftb: &Traces<'_>) -> Figure {
     Figure::stacked("", vec![rate, angle]).share_x().size(960, 300)
 }
 
-/// Figs. 4-5: the tracking and coupling errors of one experiment, every controller, in deg/s.
+/// Figs. 4-5: the tracking and coupling errors of one experiment, every controller (the paper's
+/// parts, then `others`, the study's other controllers, dotted), in deg/s.
 /// Panel order as in the paper: Fig. 4 has (a) pitch tracking, (b) yaw coupling; Fig. 5 has (a)
 /// pitch coupling, (b) yaw tracking.
-pub fn errors(exp: Exp, runs: &[(Ctl, Traces<'_>)]) -> Figure {
+pub fn errors(exp: Exp, runs: &[(Ctl, Traces<'_>)], others: &[(String, Traces<'_>)]) -> Figure {
     let panel = |title: String, pick: &dyn Fn(&Traces<'_>) -> Vec<f64>| {
         let mut p = Panel::new(title, "time (s)", "error (deg/s)").y_range(Range::Symmetric);
         // Draw the largest first so the smaller errors stay visible on top.
@@ -106,6 +107,10 @@ pub fn errors(exp: Exp, runs: &[(Ctl, Traces<'_>)]) -> Figure {
             if let Some((_, tr)) = runs.iter().find(|(k, _)| *k == c) {
                 p = p.series(Series::new(c.label(), tr.t.to_vec(), pick(tr)).color(color(c)).dash(dash(c)));
             }
+        }
+        for (k, (name, tr)) in others.iter().enumerate() {
+            let c = PALETTE[(4 + k) % PALETTE.len()];
+            p = p.series(Series::new(name.as_str(), tr.t.to_vec(), pick(tr)).color(c).dash(Dash::Dotted));
         }
         p
     };

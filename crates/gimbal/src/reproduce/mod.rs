@@ -190,14 +190,36 @@ impl Reproduction {
         &self.study.timing
     }
 
+    /// The study's controllers beyond the paper's parts, with their errors (the tables' extra
+    /// columns).
+    pub(crate) fn others(
+        &self,
+        variant: Variant,
+    ) -> Vec<(String, Box<dyn Fn(Exp, Role) -> Option<Errors> + '_>)> {
+        (0..self.study.controllers.len())
+            .filter(|&i| self.role(i).is_none())
+            .map(|i| {
+                let get = move |exp: Exp, role: Role| {
+                    self.study
+                        .runs
+                        .iter()
+                        .find(|r| r.controller == i && r.variant == variant && self.exp(r.experiment) == exp)
+                        .map(|r| errors(&r.run.metrics, role))
+                };
+                (self.label(i), Box::new(get) as Box<dyn Fn(Exp, Role) -> Option<Errors> + '_>)
+            })
+            .collect()
+    }
+
     /// Tables 2-3 and the maxima as plain text, for the terminal.
     pub fn tables_text(&self) -> String {
         let get = self.errors_of(Variant::Paper);
+        let others = self.others(Variant::Paper);
         format!(
             "{}\n{}\n{}",
-            tables::table2(&get).to_text(),
-            tables::table3(&get).to_text(),
-            tables::maxima(&get).to_text()
+            tables::table2(&get, &others).to_text(),
+            tables::table3(&get, &others).to_text(),
+            tables::maxima(&get, &others).to_text()
         )
     }
 
@@ -432,5 +454,29 @@ mod tests {
         let study = crate::study::run_study(&setup, &opts).unwrap();
         let e = Reproduction::new(study).err().expect("refused").to_string();
         assert!(e.contains("[paper]"), "{e}");
+    }
+
+    /// Another controller in the paper study is one `[[controller]]` entry: it is run, summarised
+    /// under its name, gets a column in every table and a line in the error figures.
+    #[test]
+    fn another_controller_joins_the_comparison() {
+        let text = PAPER_STUDY
+            .replace("[paper]", "[[controller]]\nname = \"pi-fast\"\nkind = \"pi\"\nkp = 40.0\n\n[paper]");
+        let setup = crate::config::study::parse_embedded_study(&text, Path::new("x.toml"), PAPER_STUDY_FILES)
+            .unwrap();
+        let opts =
+            Options { dt: Some(1e-3), csv_every: Some(1000), sensitivity: false, ..Options::default() };
+        let rep = Reproduction::new(run_study(&setup, &opts).unwrap()).unwrap();
+        let s = summary::summary(&rep);
+        for exp in Exp::ALL {
+            assert!(s["experiments"][exp.name()]["pi-fast"]["tracking"]["iae"].is_f64(), "{exp:?}");
+        }
+        assert_eq!(s["controllers"]["pi-fast"]["kp"][1].as_f64(), Some(40.0));
+        let tables = rep.tables_text();
+        assert_eq!(tables.matches("pi-fast").count(), 3, "{tables}");
+        assert_eq!(rep.role(rep.study.setup.controller("pi-fast").unwrap().0), None);
+        let html = report::build(&rep).unwrap().to_html();
+        assert!(html.contains("pi-fast"));
+        assert!(rep.output_files(Path::new("d")).iter().any(|p| p.ends_with("paper-yaw-pi-fast.csv")));
     }
 }

@@ -113,54 +113,25 @@ impl Role {
     }
 }
 
-/// One published result: an experiment's error on one channel with one controller.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Published {
-    /// IAE, rad (error in rad/s); `None` where the paper prints none.
-    pub iae: Option<f64>,
-    /// ISE, rad^2/s; `None` where the paper prints none.
-    pub ise: Option<f64>,
-    /// The maximum |error| quoted in the text, deg/s.
-    pub max_deg_s: f64,
-    /// Where it comes from.
-    pub source: &'static str,
-}
+pub use crate::paper::Published;
 
 /// The paper's value for an experiment, role and controller (`None` for `pi-matched`, which the
-/// paper does not have). The paper's FTB values are those of its eq-48 gains: `Ftb` and
-/// `FtbEq48` get the same.
+/// paper does not have), from [`crate::paper::PUBLISHED`]. The paper's FTB values are those of its
+/// eq-48 gains: `Ftb` and `FtbEq48` get the same.
 pub fn published(exp: Exp, role: Role, ctl: Ctl) -> Option<Published> {
-    let ctl = if ctl == Ctl::FtbEq48 { Ctl::Ftb } else { ctl };
-    let p = |iae: Option<f64>, ise: Option<f64>, max_deg_s: f64, source: &'static str| {
-        Some(Published { iae, ise, max_deg_s, source })
+    let ctl = match ctl {
+        Ctl::Pi => "pi",
+        Ctl::Ftb | Ctl::FtbEq48 => "ftb",
+        Ctl::PiMatched => return None,
     };
-    match (exp, role, ctl) {
-        (_, _, Ctl::PiMatched | Ctl::FtbEq48) => None,
-        (Exp::Pitch, Role::Tracking, Ctl::Pi) => {
-            p(Some(0.01881), Some(3.507e-5), 0.2, "Table 2; sec. 4 text")
-        }
-        (Exp::Pitch, Role::Tracking, Ctl::Ftb) => {
-            p(Some(0.01417), Some(2.304e-5), 0.2, "Table 2; sec. 4 text")
-        }
-        (Exp::Yaw, Role::Tracking, Ctl::Pi) => p(Some(0.02393), Some(5.9e-5), 0.3, "Table 2; sec. 4 text"),
-        (Exp::Yaw, Role::Tracking, Ctl::Ftb) => {
-            p(Some(0.01086), Some(1.321e-5), 0.14, "Table 2; sec. 4 text")
-        }
-        (Exp::Pitch, Role::Coupling, Ctl::Pi) => {
-            p(Some(0.05914), Some(4.3e-4), 0.8, "Table 3 (as read); sec. 4 text")
-        }
-        (Exp::Pitch, Role::Coupling, Ctl::Ftb) => {
-            p(Some(0.0143), Some(2.524e-5), 0.2, "Table 3 (as read); sec. 4 text")
-        }
-        (Exp::Yaw, Role::Coupling, Ctl::Pi) => {
-            p(Some(0.01882), Some(3.371e-5), 0.14, "Table 3 (as read); sec. 4 text")
-        }
-        (Exp::Yaw, Role::Coupling, Ctl::Ftb) => p(None, None, 0.06, "sec. 4 text (Table 3 prints no value)"),
-    }
+    crate::paper::PUBLISHED
+        .iter()
+        .find(|(e, r, c, _)| *e == exp.name() && *r == role.name() && *c == ctl)
+        .map(|(_, _, _, p)| *p)
 }
 
 /// Length of the paper's evaluation window, s.
-pub const T_EVAL: f64 = 13.0;
+pub const T_EVAL: f64 = crate::paper::EVALUATION_WINDOW_S;
 
 #[cfg(test)]
 mod tests {

@@ -5,9 +5,7 @@
 //! Every number in the text is computed from the runs; statements that depend on the numbers
 //! (a claim confirmed or not, assumptions met or not) are chosen by them.
 
-use super::analysis::{
-    coulomb_energy_bound, hold_window, max_abs, mean_over, nominal, nominal_of, ratio, sensitivity_range,
-};
+use super::analysis::{Findings, max_abs, nominal, nominal_of, ratio, sensitivity_range};
 use super::figures::{self, Traces};
 use super::paper_results::{Ctl, Exp, Role, published};
 use super::tables;
@@ -50,24 +48,27 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
         "Reproduction of Chen et al., sec. 4: FTB gain-scheduled state feedback against a PI compensator",
     );
     r.subtitle(format!(
-        "Two-axis gimbal line-of-sight stabilization. Produced by gimbal {} (`gimbal reproduce`): the FTB design, \
-         both experiments of the paper's sec. 4 with four controllers, T = {} s.",
+        "Two-axis gimbal line-of-sight stabilization. Produced by gimbal {} (`gimbal reproduce`, the study {}): the FTB \
+         design, both experiments of the paper's sec. 4 with {} controllers, T = {} s.",
         env!("CARGO_PKG_VERSION"),
+        rep.study.setup.file.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| rep.study.setup.name.clone()),
+        rep.study.controllers.len(),
         sig_trim(rep.design.ftb.t, 4)
     ));
     let get = rep.errors_of(Variant::Paper);
-    let e = |exp, ctl, role| get(exp, ctl, role).expect("every main run is present");
+    let findings = Findings::of(rep);
 
     // ------------------------------------------------------------------------------------------
-    summary_section(&mut r, rep, &e);
+    summary_section(&mut r, rep, &findings);
     setup_section(&mut r, rep);
     design_section(&mut r, rep);
-    results_section(&mut r, rep, &get)?;
-    certificate_section(&mut r, rep)?;
+    results_section(&mut r, rep, &get, &findings)?;
+    certificate_section(&mut r, rep, &findings)?;
     if rep.study.runs.iter().any(|x| x.variant == Variant::NoCoulomb) {
         sensitivity_section(&mut r, rep);
     }
-    discussion_section(&mut r, rep, &e);
+    crate::study::report::frequency_section(&mut r, &rep.study)?;
+    discussion_section(&mut r, rep, &findings);
     files_section(&mut r, rep);
     r.footer(format!(
         "gimbal {}. Design {:.3} s, {} closed-loop runs {:.3} s on {} thread(s) ({:.3} s of run time in all).",
@@ -81,16 +82,8 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
     Ok(r)
 }
 
-type Get<'a> = dyn Fn(Exp, Ctl, Role) -> tables::Errors + 'a;
-
 fn ftb_metrics(rep: &Reproduction, exp: Exp, ctl: Ctl) -> Option<crate::metrics::FtbMetrics> {
     rep.run(exp, ctl, Variant::Paper).and_then(|r| r.run.metrics.ftb)
-}
-
-/// The FTB/PI ratios of an error's IAE for both experiments: (pitch experiment, yaw experiment).
-fn ratios(e: &Get<'_>, ctl: Ctl, role: Role) -> (f64, f64) {
-    let q = |x: Exp| ratio(e(x, ctl, role).iae, e(x, Ctl::Pi, role).iae);
-    (q(Exp::Pitch), q(Exp::Yaw))
 }
 
 fn verdict(a: f64, b: f64) -> &'static str {
@@ -101,17 +94,23 @@ fn verdict(a: f64, b: f64) -> &'static str {
     }
 }
 
-fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
+fn summary_section(r: &mut Report, rep: &Reproduction, f: &Findings) {
     r.section("Summary");
     let mut items: Vec<Text> = Vec::new();
-    items.push(Text::new().strong("Controllers: ").push(
+    items.push(Text::new().strong("Controllers: ").push(&format!(
         "the paper's PI (eq 55); FTB, this project's design, synthesised from the paper's LMIs with its settings and \
-         certified; FTB (eq 48), the gains the paper publishes; and a PI matched to the FTB design's rate gains. The \
+         {}; FTB (eq 48), the gains the paper publishes; and a PI matched to the FTB design's rate gains{}. The \
          paper's FTB results are those of eq 48.",
-    ));
+        match rep.design.certified {
+            Some(true) => "certified",
+            Some(false) => "NOT certified",
+            None => "not checked",
+        },
+        others_phrase(rep)
+    )));
 
-    let (cp, cy) = ratios(e, Ctl::Ftb, Role::Coupling);
-    let (qp, qy) = ratios(e, Ctl::FtbEq48, Role::Coupling);
+    let (cp, cy) = f.ftb_coupling;
+    let (qp, qy) = f.eq48_coupling;
     items.push(Text::new().strong("Coupling (Table 3): ").push(&format!(
         "the claim that FTB suppresses the coupling better than the PI is {} for this project's design (FTB/PI coupling IAE \
          {} in the pitch experiment, {} in the yaw experiment) and {} for the eq-48 gains ({} and {}). The paper has {} \
@@ -122,12 +121,12 @@ fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
         verdict(qp, qy),
         sig(qp, 3),
         sig(qy, 3),
-        sig(0.0143 / 0.05914, 3),
-        sig(0.06 / 0.14, 3)
+        sig(f.paper_coupling.0, 3),
+        sig(f.paper_coupling.1, 3)
     )));
 
-    let (tp, ty) = ratios(e, Ctl::Ftb, Role::Tracking);
-    let (sp, sy) = ratios(e, Ctl::FtbEq48, Role::Tracking);
+    let (tp, ty) = f.ftb_tracking;
+    let (sp, sy) = f.eq48_tracking;
     items.push(Text::new().strong("Tracking (Table 2): ").push(&format!(
         "the claim that FTB tracks better is {} for this project's design (FTB/PI tracking IAE {} pitch, {} yaw) and {} \
          for the eq-48 gains ({} and {}); the paper has {} and {}.",
@@ -137,54 +136,37 @@ fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
         verdict(sp, sy),
         sig(sp, 3),
         sig(sy, 3),
-        sig(0.01417 / 0.01881, 3),
-        sig(0.01086 / 0.02393, 3)
+        sig(f.paper_tracking.0, 3),
+        sig(f.paper_tracking.1, 3)
     )));
 
-    let k48 = nominal_of(&super::design::paper_gains().iter().map(super::design::rows).collect::<Vec<_>>());
-    let k = nominal(rep);
-    let mp =
-        ratio(e(Exp::Pitch, Ctl::PiMatched, Role::Coupling).iae, e(Exp::Pitch, Ctl::Ftb, Role::Coupling).iae);
-    let my =
-        ratio(e(Exp::Yaw, Ctl::PiMatched, Role::Coupling).iae, e(Exp::Yaw, Ctl::Ftb, Role::Coupling).iae);
+    let (k48, k) = (&f.k48, &f.k);
     items.push(Text::new().strong("Gains: ").push(&format!(
         "the paper's PI has kp = {} N m s/rad on both axes. The eq-48 rate gains are {} (pitch) and {} (yaw) at the centre \
-         of the box, {} and {} times the PI's: the paper compares its FTB with a PI of far lower bandwidth. This project's \
+         of the box, {} and {} times the PI's: the paper compares its FTB with a PI of {} bandwidth. This project's \
          design has rate gains of {} and {} and integral gains of {} and {}. The PI matched to it has {} the FTB's coupling \
          IAE in the pitch experiment and {} in the yaw experiment.",
-        sig_trim(rep.pi.kp[0], 3),
+        pi_kp(rep),
         sig(k48[0][1].abs(), 4),
         sig(k48[1][3].abs(), 4),
-        sig(k48[0][1].abs() / rep.pi.kp[0], 2),
-        sig(k48[1][3].abs() / rep.pi.kp[1], 2),
+        sig(f.eq48_over_pi.0, 2),
+        sig(f.eq48_over_pi.1, 2),
+        if f.eq48_over_pi.0 > 2.0 && f.eq48_over_pi.1 > 2.0 { "far lower" } else { "comparable" },
         sig(k[0][1].abs(), 4),
         sig(k[1][3].abs(), 4),
         sig(k[0][0].abs(), 3),
         sig(k[1][2].abs(), 3),
-        times(mp),
-        times(my)
+        times(f.matched_over_ftb_coupling.0),
+        times(f.matched_over_ftb_coupling.1)
     )));
 
-    let mut worst: f64 = 0.0;
-    let mut best = f64::INFINITY;
-    for exp in Exp::ALL {
-        for role in Role::ALL {
-            for ctl in [Ctl::Pi, Ctl::FtbEq48] {
-                if let Some(p) = published(exp, role, ctl) {
-                    let q = e(exp, ctl, role).max_abs.to_degrees() / p.max_deg_s;
-                    worst = worst.max(q);
-                    best = best.min(q);
-                }
-            }
-        }
-    }
     items.push(Text::new().strong("Magnitudes: ").push(&format!(
         "with the Coulomb friction of Table 1 ({}) the maximum errors of the paper's two controllers (PI, \
          eq 48) are {} to {} times the ones the paper quotes{}.",
-        coulomb_level(rep),
-        sig(best, 2),
-        sig(worst, 2),
-        sensitivity_phrase(rep)
+        coulomb_level(f),
+        sig(f.magnitude_range.0, 2),
+        sig(f.magnitude_range.1, 2),
+        sensitivity_phrase(f)
     )));
 
     let mut cert = Text::new().strong("Certificate: ");
@@ -192,9 +174,19 @@ fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
         (Some(a), Some(b)) => {
             let within = a.state_within_c2() && b.state_within_c2();
             let hyp = a.hypotheses_hold() && b.hypotheses_hold();
+            let eq48_hyp: Vec<bool> = Exp::ALL
+                .iter()
+                .filter_map(|&x| ftb_metrics(rep, x, Ctl::FtbEq48))
+                .map(|m| m.hypotheses_hold())
+                .collect();
+            let eq48 = if eq48_hyp.iter().all(|h| *h == hyp) {
+                " The same holds for the eq-48 runs."
+            } else {
+                " The eq-48 runs differ: see \u{201c}The certificate against the runs\u{201d}."
+            };
             cert = cert.push(&format!(
                 "this project's design is {}. Its runs keep max x'Rx at {} and {}, {} c2\u{b2} = {}; but the disturbance energy \
-                 \u{222b}w'w is {} and {} against d\u{b2} = {}: {}",
+                 \u{222b}w'w is {} and {} against d\u{b2} = {}: {}{eq48}",
                 match rep.design.certified {
                     Some(true) => "certified (checked independently)",
                     Some(false) => "NOT certified",
@@ -211,7 +203,7 @@ fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
                     "within the budget, so the certificate applies."
                 } else {
                     "over the budget, so these runs lie outside the design's assumptions and the certificate promises \
-                     nothing for them. The same holds for the eq-48 runs."
+                     nothing for them."
                 }
             ));
         }
@@ -219,6 +211,25 @@ fn summary_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
     }
     items.push(cert);
     r.list(items);
+}
+
+/// The study's controllers beyond the paper's four, in words (empty when there are none).
+fn others_phrase(rep: &Reproduction) -> String {
+    let others: Vec<String> = (0..rep.study.controllers.len())
+        .filter(|&i| rep.role(i).is_none())
+        .map(|i| format!("`{}`", rep.study.controllers[i].setup.name))
+        .collect();
+    if others.is_empty() { String::new() } else { format!("; and, from the study, {}", others.join(", ")) }
+}
+
+/// The paper's PI gain in words: one value on both axes, or one per axis.
+fn pi_kp(rep: &Reproduction) -> String {
+    let kp = rep.pi.kp;
+    if kp[0] == kp[1] {
+        sig_trim(kp[0], 3)
+    } else {
+        format!("{} / {}", sig_trim(kp[0], 3), sig_trim(kp[1], 3))
+    }
 }
 
 fn less_or_more(less: bool) -> &'static str {
@@ -229,15 +240,9 @@ fn times(q: f64) -> String {
     if q < 1.0 { format!("{} times", sig(q, 2)) } else { format!("{} times", sig(q, 3)) }
 }
 
-/// The paper's gimbal as the experiments use it.
-fn params(rep: &Reproduction) -> &crate::model::GimbalParams {
-    &rep.experiment(Exp::Pitch).scenario.gimbal.params
-}
-
 /// The Coulomb level of Table 1 in words: "0.75 N m per joint" (or one value per joint).
-fn coulomb_level(rep: &Reproduction) -> String {
-    let p = params(rep);
-    let (el, az) = (p.elevation.coulomb, p.azimuth.coulomb);
+fn coulomb_level(f: &Findings) -> String {
+    let [el, az] = f.coulomb;
     if el == az {
         format!("{} N m per joint", sig_trim(el, 3))
     } else {
@@ -246,10 +251,9 @@ fn coulomb_level(rep: &Reproduction) -> String {
 }
 
 /// What the Coulomb friction alone can put into the disturbance budget over the horizon.
-fn coulomb_phrase(rep: &Reproduction) -> String {
-    let p = params(rep);
+fn coulomb_phrase(rep: &Reproduction, f: &Findings) -> String {
     let t = rep.design.ftb.t;
-    let (el, az) = (p.elevation.coulomb, p.azimuth.coulomb);
+    let [el, az] = f.coulomb;
     let sum = if el == az {
         format!("2 \u{b7} {}\u{b2} \u{b7} {}", sig_trim(el, 3), sig_trim(t, 3))
     } else {
@@ -257,15 +261,15 @@ fn coulomb_phrase(rep: &Reproduction) -> String {
     };
     format!(
         "{} of Coulomb friction over T = {} s alone can reach {sum} = {} against d\u{b2} = {}.",
-        coulomb_level(rep),
+        coulomb_level(f),
         sig_trim(t, 3),
-        sig(coulomb_energy_bound(p, t), 3),
+        sig(f.coulomb_energy, 3),
         sig_trim(rep.design.ftb.d * rep.design.ftb.d, 4)
     )
 }
 
-fn sensitivity_phrase(rep: &Reproduction) -> String {
-    match sensitivity_range(rep) {
+fn sensitivity_phrase(f: &Findings) -> String {
+    match f.no_coulomb_range {
         Some((lo, hi)) => format!(
             "; without it (viscous friction and cable kept) they are {} to {} times the paper's (see \u{201c}Without Coulomb friction\u{201d})",
             sig(lo, 2),
@@ -330,10 +334,12 @@ fn setup_section(r: &mut Report, rep: &Reproduction) {
         (
             Text::from("Base motion"),
             Text::from(format!(
-                "p = {}, q = {}, r = {} (deg/s), in base coordinates. The paper prints \u{201c}p = q = r = 3 sin(6\u{3c0})\u{201d}: read as 3 deg/s at 3 Hz.",
+                "p = {}, q = {}, r = {} (deg/s), in base coordinates. The paper prints \u{201c}{}\u{201d}: read as {}.",
                 describe_signal(&base.p),
                 describe_signal(&base.q),
-                describe_signal(&base.r)
+                describe_signal(&base.r),
+                crate::paper::BASE_MOTION_AS_PRINTED,
+                base_reading(rep),
             )),
         ),
         (
@@ -344,7 +350,16 @@ fn setup_section(r: &mut Report, rep: &Reproduction) {
                 cmd_pts.join(", ")
             )),
         ),
-        (Text::from("Initial state"), Text::from("at rest, psi = theta = 0, all controller states zero.")),
+        (
+            Text::from("Initial state"),
+            Text::from(format!(
+                "psi = {} deg, theta = {} deg, joint rates {} and {} rad/s, all controller states zero.",
+                sig_trim(x.scenario.initial[crate::model::PSI].to_degrees(), 3),
+                sig_trim(x.scenario.initial[crate::model::THETA].to_degrees(), 3),
+                sig_trim(x.scenario.initial[crate::model::PSI_DOT], 3),
+                sig_trim(x.scenario.initial[crate::model::THETA_DOT], 3)
+            )),
+        ),
         (
             Text::from("Plant effects"),
             Text::from(format!(
@@ -371,18 +386,21 @@ fn setup_section(r: &mut Report, rep: &Reproduction) {
         ),
         (
             Text::from("Errors"),
-            Text::from(
+            Text::from(format!(
                 "e = commanded rate \u{2212} true line-of-sight rate (omega_ey for pitch, omega_ez for yaw), in rad/s; the tracking \
                  error is the commanded channel's, the coupling error the other channel's. IAE = \u{222b}|e| dt, ISE = \u{222b}e\u{b2} dt \
-                 over [0, 13 s] (eq 56).",
-            ),
+                 over [0, {} s] (eq 56).",
+                sig_trim(timing.duration(), 4)
+            )),
         ),
         (
             Text::from("Controllers"),
             Text::from(format!(
-                "PI: eq 55, 18 (s + 25)/s on each axis. PI matched: kp = {} (pitch) and {} N m s/rad (yaw), zero {} rad/s: the \
+                "PI: eq 55, {} (s + {})/s on each axis. PI matched: kp = {} (pitch) and {} N m s/rad (yaw), zero {} rad/s: the \
                  FTB design's rate gains at the centre of its box. FTB: u = K(p) x, eq 46, with this project's design below; FTB (eq \
                  48): the same law with the paper's published gains.",
+                pi_kp(rep),
+                sig_trim(rep.pi.zero[0], 3),
                 sig(rep.pi_matched.kp[0], 4),
                 sig(rep.pi_matched.kp[1], 4),
                 sig_trim(rep.pi_matched.zero[0], 3)
@@ -393,11 +411,14 @@ fn setup_section(r: &mut Report, rep: &Reproduction) {
         NoteKind::Info,
         "Choices the paper leaves open, made explicit",
         vec![
-            Text::from(
-                "Fig. 3 is not available as numbers: the trapezoid above (peak 6 deg/s, as the text says) is this project's \
-                 choice. So are the design elevation theta = 0, R = I, the reading of the base motion, the smoothing of the \
-                 Coulomb friction (tanh, 1e-3 rad/s), and the exact scheduling weights in place of eqs 49-52.",
-            ),
+            Text::from(format!(
+                "Fig. 3 is not available as numbers: the trapezoid above (peak {} deg/s, as the text says) is this project's \
+                 choice. So are the design elevation ({}), R ({}), the reading of the base motion, the smoothing of the \
+                 Coulomb friction (under Plant effects), and the exact scheduling weights in place of eqs 49-52.",
+                sig_trim(max_abs(&x.command.pitch.points().iter().map(|p| p.1).collect::<Vec<_>>()).to_degrees(), 3),
+                design_theta(rep),
+                if rep.design.ftb.r == nalgebra::Matrix4::identity() { "= I" } else { "see design.json" }
+            )),
             Text::from(
                 "The paper does not say what its Coulomb friction was in simulation, nor its integration method or step. \
                  Table 1 is used in full here; \u{201c}Without Coulomb friction\u{201d} shows what removing the Coulomb friction changes.",
@@ -560,16 +581,23 @@ fn results_section(
     r: &mut Report,
     rep: &Reproduction,
     get: &dyn Fn(Exp, Ctl, Role) -> Option<tables::Errors>,
+    f: &Findings,
 ) -> Result<()> {
     r.section("Results: Tables 2 and 3, the quoted maxima");
-    r.para(
+    let (mean, peak) = f.paper_mean_error;
+    r.para(format!(
         "Each table lays the numbers out as the paper does, with this project's values under the paper's. IAE and ISE are of \
-         the error in rad/s, as the paper's values are (a mean |e| of 0.083 deg/s for Table 2's PI pitch IAE, consistent \
-         with its 0.2 deg/s peak; in deg/s it would be 0.0014 deg/s).",
-    );
-    r.table(tables::table2(get));
-    r.table(tables::table3(get));
-    r.table(tables::maxima(get));
+         the error in rad/s, as the paper's values are (a mean |e| of {} deg/s for Table 2's PI pitch IAE, {} \
+         with its {} deg/s peak; in deg/s it would be {} deg/s).",
+        sig(mean, 2),
+        if mean <= peak { "consistent" } else { "inconsistent" },
+        sig_trim(peak, 3),
+        sig(mean.to_radians(), 2)
+    ));
+    let others = rep.others(Variant::Paper);
+    r.table(tables::table2(get, &others));
+    r.table(tables::table3(get, &others));
+    r.table(tables::maxima(get, &others));
     r.subsection("Figures");
     let ftb_pitch = rep.run(Exp::Pitch, Ctl::Ftb, Variant::Paper).expect("main run");
     let tr = traces(Exp::Pitch, ftb_pitch);
@@ -616,12 +644,23 @@ fn results_section(
             pp(Ctl::Pi, Role::Coupling),
             pp(Ctl::Ftb, Role::Coupling),
         );
-        r.figure(&figures::errors(exp, &runs), caption, Some(&format!("fig-{}", exp.name())))?;
+        let more: Vec<(String, Traces<'_>)> = rep
+            .study
+            .runs
+            .iter()
+            .filter(|x| {
+                x.variant == Variant::Paper
+                    && rep.exp(x.experiment) == exp
+                    && rep.role(x.controller).is_none()
+            })
+            .map(|x| (rep.label(x.controller), traces(exp, x)))
+            .collect();
+        r.figure(&figures::errors(exp, &runs, &more), caption, Some(&format!("fig-{}", exp.name())))?;
     }
     Ok(())
 }
 
-fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
+fn certificate_section(r: &mut Report, rep: &Reproduction, findings: &Findings) -> Result<()> {
     r.section("The certificate against the runs");
     r.para(
         "The FTB certificate (eq 37) promises x'Rx \u{2264} c2\u{b2} on [0, T] for every run that starts with x(0)'Rx(0) \u{2264} c1\u{b2} \
@@ -631,10 +670,12 @@ fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
          has), and the residual that makes the design model exact along the run (which also holds the command's own \
          dynamics, the neglected D(x) and the linearisation error).",
     );
-    let mut t = Table::new(
+    let eq48_theta = crate::synthesis::FtbDesign::paper_eq48().polytope.bounds.theta;
+    let mut t = Table::new(format!(
         "The certificate's quantities in the FTB runs: this project's design (FTB) against its own settings, the eq-48 \
-         gains against the paper's (theta = 0), with Table 1 in full and without Coulomb friction.",
-    )
+         gains against the paper's (theta = {} deg), with Table 1 in full and without Coulomb friction.",
+        sig_trim(eq48_theta.max.to_degrees(), 3)
+    ))
     .header(vec![
         Cell::head("experiment").rows(2),
         Cell::head("controller").rows(2),
@@ -724,7 +765,7 @@ fn certificate_section(r: &mut Report, rep: &Reproduction) -> Result<()> {
             .chain(std::iter::once(Text::from(format!(
                 "These runs lie outside the design's assumptions: the certificate promises nothing for them, whatever max x'Rx \
                  turned out to be. {}",
-                coulomb_phrase(rep)
+                coulomb_phrase(rep, findings)
             ))))
             .collect();
         r.note(NoteKind::Danger, "Outside the design's assumptions", body);
@@ -846,24 +887,12 @@ fn sensitivity_section(r: &mut Report, rep: &Reproduction) {
     }
 }
 
-fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
+fn discussion_section(r: &mut Report, rep: &Reproduction, f: &Findings) {
     r.section("Discussion");
     r.subsection("Why this project's numbers differ from the paper's");
-    let k = nominal_of(&super::design::paper_gains().iter().map(super::design::rows).collect::<Vec<_>>());
-    let run = |exp, ctl| rep.run(exp, ctl, Variant::Paper).expect("main run");
-    let (e48p, e48y) = (run(Exp::Pitch, Ctl::FtbEq48), run(Exp::Yaw, Ctl::FtbEq48));
-    let (oursp, oursy) = (run(Exp::Pitch, Ctl::Ftb), run(Exp::Yaw, Ctl::Ftb));
-    let tc = rep.experiment(Exp::Pitch).scenario.gimbal.params.elevation.coulomb;
-    let tca = rep.experiment(Exp::Pitch).scenario.gimbal.params.azimuth.coulomb;
-    let (h0, h1) = hold_window(rep.experiment(Exp::Pitch));
-    let hold_mean = |exp: Exp, r: &StudyRun| {
-        let t = traces(exp, r);
-        mean_over(t.t, t.tracking, h0, h1).abs()
-    };
-    let (mp, my) = (hold_mean(Exp::Pitch, e48p), hold_mean(Exp::Yaw, e48y));
-    let (op, oy) = (hold_mean(Exp::Pitch, oursp), hold_mean(Exp::Yaw, oursy));
-    let ftb_pitch = oursp;
-    let ftb_yaw = oursy;
+    let k = &f.k48;
+    let [tc, tca] = f.coulomb;
+    let (h0, h1) = f.hold;
     let list = vec![
         Text::new().strong("Coulomb friction and the missing integral action of eq 48. ").push(&format!(
             "Table 1's Coulomb level, {}, dominates. The eq-48 gains are in effect proportional rate feedback \
@@ -872,52 +901,56 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
              t = {}-{} s: {} and {} rad/s. The PI's integrator removes it, which is why the eq-48 tracking IAE {} the PI's. \
              This project's design has integral action within T but lower rate gains: its mean error over the same \
              hold is {} and {} rad/s.",
-            coulomb_level(rep),
+            coulomb_level(f),
             sig_trim(tc, 3),
             sig(k[0][1].abs(), 4),
-            sig(tc / k[0][1].abs(), 3),
+            sig(f.eq48_friction_error.0, 3),
             sig_trim(tca, 3),
             sig(k[1][3].abs(), 4),
-            sig(tca / k[1][3].abs(), 3),
+            sig(f.eq48_friction_error.1, 3),
             sig_trim(h0, 3),
             sig_trim(h1, 3),
-            sig(mp, 3),
-            sig(my, 3),
-            if e(Exp::Pitch, Ctl::FtbEq48, Role::Tracking).iae > e(Exp::Pitch, Ctl::Pi, Role::Tracking).iae {
-                "exceeds"
-            } else {
-                "does not exceed"
-            },
-            sig(op, 3),
-            sig(oy, 3)
+            sig(f.eq48_hold_error.0, 3),
+            sig(f.eq48_hold_error.1, 3),
+            if f.eq48_tracks_worse { "exceeds" } else { "does not exceed" },
+            sig(f.ftb_hold_error.0, 3),
+            sig(f.ftb_hold_error.1, 3)
         )),
-        Text::new().strong("The paper's simulation cannot have had this friction. ").push(
-            "With Table 1 in full, every maximum is several times the paper's; without the Coulomb friction they come close \
-             (see \u{201c}Without Coulomb friction\u{201d}). Table 1 prints the Coulomb level in \u{201c}kg m/rad/s\u{201d}, the unit of neither a torque nor a viscous \
-             coefficient: the paper's simulation probably used another value or model. This is a finding, not a setting: the \
-             main runs keep Table 1.",
-        ),
+        Text::new().strong("The paper's simulation cannot have had this friction. ").push(&format!(
+            "With Table 1 in full, every maximum is {} to {} times the paper's{}. Table 1 prints the Coulomb level in \
+             \u{201c}kg m/rad/s\u{201d}, the unit of neither a torque nor a viscous coefficient: the paper's simulation probably \
+             used another value or model. This is a finding, not a setting: the main runs keep Table 1.",
+            sig(f.magnitude_range.0, 2),
+            sig(f.magnitude_range.1, 2),
+            match f.no_coulomb_range {
+                Some((lo, hi)) => format!(
+                    "; without the Coulomb friction {} to {} times (see \u{201c}Without Coulomb friction\u{201d})",
+                    sig(lo, 2),
+                    sig(hi, 2)
+                ),
+                None => String::new(),
+            }
+        )),
         Text::new().strong("Bandwidth, not the design method. ").push(&format!(
-            "The eq-48 rate gains are {}x (pitch) and {}x (yaw) the PI's 18 N m s/rad, and the eq-48 controller couples {} \
-             than the PI in both experiments (coupling IAE ratios {} and {}). The coupling a rate loop leaves is set mostly by \
+            "The eq-48 rate gains are {}x (pitch) and {}x (yaw) the PI's {} N m s/rad, and the eq-48 controller couples {} \
+             than the PI in {} (coupling IAE ratios {} and {}). The coupling a rate loop leaves is set mostly by \
              its gain: this project's design, with rate gains of {} and {} N m s/rad, couples {} than the PI (ratios {} and \
-             {}), and the PI matched to it couples {} than it in {} of the two experiments. The paper compares its design with a PI \
-             of far lower bandwidth.",
-            sig(k[0][1].abs() / rep.pi.kp[0], 2),
-            sig(k[1][3].abs() / rep.pi.kp[1], 2),
-            less_or_more(e(Exp::Pitch, Ctl::FtbEq48, Role::Coupling).iae < e(Exp::Pitch, Ctl::Pi, Role::Coupling).iae),
-            sig(ratios(e, Ctl::FtbEq48, Role::Coupling).0, 3),
-            sig(ratios(e, Ctl::FtbEq48, Role::Coupling).1, 3),
-            sig(nominal(rep)[0][1].abs(), 3),
-            sig(nominal(rep)[1][3].abs(), 3),
-            less_or_more(ratios(e, Ctl::Ftb, Role::Coupling).0 < 1.0),
-            sig(ratios(e, Ctl::Ftb, Role::Coupling).0, 3),
-            sig(ratios(e, Ctl::Ftb, Role::Coupling).1, 3),
-            "less",
-            [Exp::Pitch, Exp::Yaw]
-                .iter()
-                .filter(|&&x| e(x, Ctl::PiMatched, Role::Coupling).iae < e(x, Ctl::Ftb, Role::Coupling).iae)
-                .count()
+             {}), and the PI matched to it couples less than it in {} of the two experiments. The paper compares its design \
+             with a PI of {} bandwidth.",
+            sig(f.eq48_over_pi.0, 2),
+            sig(f.eq48_over_pi.1, 2),
+            pi_kp(rep),
+            less_or_more(f.eq48_coupling.0 < 1.0),
+            if (f.eq48_coupling.0 < 1.0) == (f.eq48_coupling.1 < 1.0) { "both experiments" } else { "the pitch experiment" },
+            sig(f.eq48_coupling.0, 3),
+            sig(f.eq48_coupling.1, 3),
+            sig(f.k[0][1].abs(), 3),
+            sig(f.k[1][3].abs(), 3),
+            less_or_more(f.ftb_coupling.0 < 1.0),
+            sig(f.ftb_coupling.0, 3),
+            sig(f.ftb_coupling.1, 3),
+            f.matched_couples_less,
+            if f.eq48_over_pi.0 > 2.0 && f.eq48_over_pi.1 > 2.0 { "far lower" } else { "comparable" },
         )),
         Text::new().strong("Settings the paper does not state. ").push(
             "The command's shape (Fig. 3 is not given as numbers), the design elevation, R, the reading of the base motion \
@@ -928,38 +961,87 @@ fn discussion_section(r: &mut Report, rep: &Reproduction, e: &Get<'_>) {
         Text::new().strong("Scheduling is immaterial here. ").push(&format!(
             "The base rates keep |omega_ax| \u{2264} {} and |omega_ay| \u{2264} {} rad/s, inside the box of {} and {} rad/s, where the \
              scheduled gain stays near its centre value; {} of {} scheduling evaluations were clamped onto the box.",
-            sig(max_abs(&ftb_pitch.run.trajectory.plant.w_ax).max(max_abs(&ftb_yaw.run.trajectory.plant.w_ax)), 2),
-            sig(max_abs(&ftb_pitch.run.trajectory.plant.w_ay).max(max_abs(&ftb_yaw.run.trajectory.plant.w_ay)), 2),
+            sig(f.max_base_rates.0, 2),
+            sig(f.max_base_rates.1, 2),
             sig_trim(rep.design.ftb.polytope.bounds.omega_ax0, 3),
             sig_trim(rep.design.ftb.polytope.bounds.omega_ay0, 3),
-            ftb_pitch.run.metrics.schedule_clamped + ftb_yaw.run.metrics.schedule_clamped,
-            ftb_pitch.run.metrics.schedule_checked + ftb_yaw.run.metrics.schedule_checked
+            f.schedule.0,
+            f.schedule.1
         )),
-        Text::new().strong("Table 3 is garbled. ").push(
+        Text::new().strong("Table 3 is garbled. ").push(&format!(
             "It prints three values per row under four headings. The reading used here follows from the maxima quoted in the \
-             text (IAE \u{2264} max|e| T); the FTB pitch coupling has no printed value. The PI pitch coupling, 0.01882, is within 0.1 % \
-             of Table 2's PI pitch tracking IAE, 0.01881, and may be a copying error.",
-        ),
+             text (IAE \u{2264} max|e| T); the FTB pitch coupling has no printed value. The PI pitch coupling, {}, is within {} % \
+             of Table 2's PI pitch tracking IAE, {}, and may be a copying error.",
+            sig_trim(published(Exp::Yaw, Role::Coupling, Ctl::Pi).and_then(|p| p.iae).unwrap_or(f64::NAN), 4),
+            sig(f.table3_copy.abs() * 100.0, 1),
+            sig_trim(published(Exp::Pitch, Role::Tracking, Ctl::Pi).and_then(|p| p.iae).unwrap_or(f64::NAN), 4)
+        )),
     ];
     r.list(list);
     r.subsection("The paper's errata and what they do here");
     r.para(
-        "`docs/paper-errata.md` lists sixteen errata in sections 2-3 and Table 1, each with a test. They matter to this \
+        "`docs/paper-errata.md` lists the errata of sections 2-3 and Table 1, each with a test. They matter to this \
          reproduction as follows:",
     );
+    let st = &rep.design.ftb.polytope.bounds.theta;
+    let design_theta = design_theta(rep);
+    let agree = if st.min == 0.0 && st.max == 0.0 {
+        "where both agree".to_string()
+    } else {
+        format!(
+            "where the paper's model already overstates the azimuth authority by {} %",
+            sig((1.0 / st.max.abs().max(st.min.abs()).cos() - 1.0) * 100.0, 2)
+        )
+    };
     r.list([
-        "Eq 25 (E10): the azimuth input matrix lacks cos(theta). The paper's design model overstates the azimuth authority by \
-         1/cos(theta). The design here is on the paper's model at theta = 0, where both agree; the experiments sweep theta \
-         to 30 deg (pitch), where the azimuth loop has cos(30 deg) = 0.87 of the gain the design assumed.",
+        format!(
+            "Eq 25 (E10): the azimuth input matrix lacks cos(theta). The paper's design model overstates the azimuth authority by \
+             1/cos(theta). The design here is on the {:?} model at {design_theta}, {agree}; the pitch experiment moves theta \
+             up to {} deg, where the azimuth loop has cos({} deg) = {} of the gain at theta = 0.",
+            rep.design.ftb.polytope.form,
+            sig(f.max_theta.to_degrees(), 3),
+            sig(f.max_theta.to_degrees(), 3),
+            sig(f.max_theta.cos(), 2)
+        ),
         "Eqs 49-52 (E13): the printed scheduling weights reproduce a swapped, halved point; the runs use the exact weights \
-         (the printed ones change the metrics by under 2 % in these experiments, `docs/experiments.md`).",
-        "Eq 34 (E12): g_z2 is defined twice; the vertex order used is the one the gains of eq 48 fit.",
+         (the printed ones change the metrics by under 2 % in these experiments, `docs/experiments.md`)."
+            .to_string(),
+        "Eq 34 (E12): g_z2 is defined twice; the vertex order used is the one the gains of eq 48 fit.".to_string(),
         "Eqs 10, 13, 16, 17, 27, 28 (E3-E9, E11): sign, index and argument typos in the reduced equations and the disturbance \
-         terms. They do not reach the simulation, which uses the full model, nor the design, which uses A of eq 23 (confirmed).",
+         terms. They do not reach the simulation, which uses the full model, nor the design, which uses A of eq 23 (confirmed)."
+            .to_string(),
         "Table 1 (E14-E16): units read as SI torque units; the inertias violate the triangle inequality (harmless here); the \
-         cable restraint appears in no equation (it is in the plant and counted in w here).",
-        "Sec. 4: the base rates \u{201c}3 sin(6\u{3c0})\u{201d} lack the time variable and units (read as 3 deg/s at 3 Hz).",
+         cable restraint appears in no equation (it is in the plant and counted in w here)."
+            .to_string(),
+        format!(
+            "Sec. 4: the base rates \u{201c}{}\u{201d} lack the time variable and units (read as {}).",
+            crate::paper::BASE_MOTION_AS_PRINTED,
+            base_reading(rep)
+        ),
     ]);
+}
+
+/// The design's elevation in words: "theta = 20 deg" or a range.
+fn design_theta(rep: &Reproduction) -> String {
+    let st = &rep.design.ftb.polytope.bounds.theta;
+    if st.min == st.max {
+        format!("theta = {} deg", sig_trim(st.min.to_degrees(), 3))
+    } else {
+        format!("theta in [{}, {}] deg", sig_trim(st.min.to_degrees(), 3), sig_trim(st.max.to_degrees(), 3))
+    }
+}
+
+/// The reading of the paper's base motion, from the experiment: "3 deg/s at 3 Hz".
+fn base_reading(rep: &Reproduction) -> String {
+    let p = &rep.experiment(Exp::Pitch).scenario.base.p;
+    match p.sines.first() {
+        Some(w) => format!(
+            "{} deg/s at {} Hz on each of p, q, r",
+            sig_trim(w.amplitude.to_degrees(), 3),
+            sig_trim(w.frequency_hz, 3)
+        ),
+        None => "no base motion".to_string(),
+    }
 }
 
 fn files_section(r: &mut Report, rep: &Reproduction) {

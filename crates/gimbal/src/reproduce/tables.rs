@@ -16,6 +16,10 @@ pub struct Errors {
     pub max_abs: f64,
 }
 
+/// The controllers of a study beyond the paper's four: each with its label and its errors by
+/// experiment and role (extra columns of every table).
+pub type Others<'a> = [(String, Box<dyn Fn(Exp, Role) -> Option<Errors> + 'a>)];
+
 /// Which integral a row shows.
 #[derive(Clone, Copy)]
 enum Quantity {
@@ -75,17 +79,19 @@ fn integral_table(
     caption: Text,
     groups: [(Exp, Role, &str); 2],
     get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>,
+    others: &Others<'_>,
 ) -> Table {
     let mut head = vec![Cell::head("").span(2)];
     head.extend(["PI", "FTB", "FTB/PI", "FTB (eq 48)", "PI matched"].map(Cell::head_num));
+    head.extend(others.iter().map(|(label, _)| Cell::head_num(label.as_str())));
     let mut t = Table::new(caption).header(head);
     for (exp, role, title) in groups {
-        t = t.row(vec![Cell::head(title).span(7).mark(Mark::Strong)]);
+        t = t.row(vec![Cell::head(title).span(7 + others.len() as u32).mark(Mark::Strong)]);
         for q in [Quantity::Iae, Quantity::Ise] {
             let pp = published(exp, role, Ctl::Pi).and_then(|p| q.of_published(&p));
             let pf = published(exp, role, Ctl::Ftb).and_then(|p| q.of_published(&p));
             let dash = || Cell::num_str("\u{2014}").mark(Mark::Muted);
-            let paper = vec![
+            let mut paper = vec![
                 Cell::head(q.label()).rows(2),
                 Cell::head("paper").mark(Mark::Muted),
                 value_cell(pp, true),
@@ -94,9 +100,10 @@ fn integral_table(
                 dash(),
                 dash(),
             ];
+            paper.extend(others.iter().map(|_| dash()));
             let v = |c: Ctl| get(exp, c, role).map(|e| q.of(&e));
             let (op, of, oe, om) = (v(Ctl::Pi), v(Ctl::Ftb), v(Ctl::FtbEq48), v(Ctl::PiMatched));
-            let ours = vec![
+            let mut ours = vec![
                 Cell::head("this project"),
                 value_cell(op, false),
                 value_cell(of, false),
@@ -104,6 +111,7 @@ fn integral_table(
                 value_cell(oe, false),
                 value_cell(om, false),
             ];
+            ours.extend(others.iter().map(|(_, g)| value_cell(g(exp, role).map(|e| q.of(&e)), false)));
             t = t.row(paper).row(ours);
         }
     }
@@ -111,17 +119,19 @@ fn integral_table(
 }
 
 /// Table 2 of the paper: the tracking errors' IAE and ISE.
-pub(crate) fn table2(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
+pub(crate) fn table2(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>, others: &Others<'_>) -> Table {
     integral_table(
-        Text::from(
+        Text::from(format!(
             "Tracking error integrals (\u{201c}error analysis results of elevation and azimuth \
-             channels\u{201d}): IAE in rad and ISE in rad\u{b2}/s of the error in rad/s (eq 56), T = 13 s.",
-        ),
+             channels\u{201d}): IAE in rad and ISE in rad\u{b2}/s of the error in rad/s (eq 56), T = {} s.",
+            crate::report::sig_trim(super::paper_results::T_EVAL, 3)
+        )),
         [
             (Exp::Pitch, Role::Tracking, "Pitch channel error (paper-pitch)"),
             (Exp::Yaw, Role::Tracking, "Yaw channel error (paper-yaw)"),
         ],
         get,
+        others,
     )
     .label("Paper's Table 2.")
     .note(
@@ -132,41 +142,65 @@ pub(crate) fn table2(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
 }
 
 /// Table 3 of the paper: the coupling errors' IAE and ISE.
-pub(crate) fn table3(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
+pub(crate) fn table3(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>, others: &Others<'_>) -> Table {
     integral_table(
-        Text::from(
+        Text::from(format!(
             "Coupling error integrals (\u{201c}coupling interference analysis results\u{201d}): \
-             the channel commanded to zero, IAE in rad and ISE in rad\u{b2}/s, T = 13 s.",
-        ),
+             the channel commanded to zero, IAE in rad and ISE in rad\u{b2}/s, T = {} s.",
+            crate::report::sig_trim(super::paper_results::T_EVAL, 3)
+        )),
         [
             (Exp::Pitch, Role::Coupling, "Yaw channel coupling (paper-pitch)"),
             (Exp::Yaw, Role::Coupling, "Pitch channel coupling (paper-yaw)"),
         ],
         get,
+        others,
     )
     .label("Paper's Table 3.")
-    .note(
-        "The paper prints three values per row under four headings; read as: yaw coupling PI 0.05914 / 4.3e-4, \
-         FTB 0.0143 / 2.524e-5; pitch coupling PI 0.01882 / 3.371e-5; pitch coupling FTB not printed (the \
-         maxima quoted in the paper's sec. 4 rule out the other assignments, since IAE <= max|e| T).",
+    .note(table3_reading())
+}
+
+/// The reading of Table 3, with the paper's values.
+fn table3_reading() -> String {
+    let v = |exp: Exp, ctl: Ctl| {
+        let p = published(exp, Role::Coupling, ctl);
+        match p.and_then(|p| p.iae.zip(p.ise)) {
+            Some((iae, ise)) => {
+                format!("{} / {}", crate::report::sig_trim(iae, 4), crate::report::sig_trim(ise, 4))
+            }
+            None => "not printed".to_string(),
+        }
+    };
+    format!(
+        "The paper prints three values per row under four headings; read as: yaw coupling PI {}, FTB {}; pitch coupling PI \
+         {}; pitch coupling FTB {} (the maxima quoted in the paper's sec. 4 rule out the other assignments, since \
+         IAE <= max|e| T).",
+        v(Exp::Pitch, Ctl::Pi),
+        v(Exp::Pitch, Ctl::Ftb),
+        v(Exp::Yaw, Ctl::Pi),
+        v(Exp::Yaw, Ctl::Ftb)
     )
 }
 
 /// The maximum errors quoted in sec. 4, in deg/s, against this project's.
-pub fn maxima(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
+pub fn maxima(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>, others: &Others<'_>) -> Table {
     let mut t = Table::new(
         "Maximum errors |e| in deg/s, as quoted in the text of the paper's sec. 4, and this project's.",
     )
     .label("Paper's sec. 4 maxima.")
-    .header(vec![
-        Cell::head("Experiment").rows(2),
-        Cell::head("Error").rows(2),
-        Cell::head("PI").span(2),
-        Cell::head("FTB").span(2),
-        Cell::head("FTB/PI").span(2),
-        Cell::head("FTB (eq 48)").rows(2),
-        Cell::head("PI matched").rows(2),
-    ])
+    .header({
+        let mut h = vec![
+            Cell::head("Experiment").rows(2),
+            Cell::head("Error").rows(2),
+            Cell::head("PI").span(2),
+            Cell::head("FTB").span(2),
+            Cell::head("FTB/PI").span(2),
+            Cell::head("FTB (eq 48)").rows(2),
+            Cell::head("PI matched").rows(2),
+        ];
+        h.extend(others.iter().map(|(label, _)| Cell::head(label.as_str()).rows(2)));
+        h
+    })
     .header(vec![
         Cell::head_num("paper"),
         Cell::head_num("ours"),
@@ -200,6 +234,9 @@ pub fn maxima(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>) -> Table {
                 deg_cell(oe, false),
                 deg_cell(om, false),
             ]);
+            row.extend(
+                others.iter().map(|(_, g)| deg_cell(g(exp, role).map(|e| e.max_abs.to_degrees()), false)),
+            );
             t = t.row(row);
         }
     }
@@ -241,11 +278,15 @@ mod tests {
 
     #[test]
     fn tables_show_paper_and_project_side_by_side() {
-        let t2 = table2(&fake).to_text();
+        let others: Vec<(String, Box<dyn Fn(Exp, Role) -> Option<Errors>>)> =
+            vec![("ftb-tuned".to_string(), Box::new(|e, r| fake(e, Ctl::PiMatched, r)))];
+        let t2 = table2(&fake, &others).to_text();
+        assert!(t2.contains("ftb-tuned"), "{t2}");
         assert!(t2.contains("0.01881") && t2.contains("3.507e-5") && t2.contains("this project"), "{t2}");
-        let t3 = table3(&fake).to_text();
+        let t3 = table3(&fake, &[]).to_text();
         assert!(t3.contains("0.05914") && t3.contains("not printed"), "{t3}");
-        let m = maxima(&fake).to_text();
+        let m = maxima(&fake, &others).to_text();
+        assert!(m.contains("ftb-tuned"), "{m}");
         assert!(m.contains("0.14") && m.contains("0.06") && m.contains("yaw coupling"), "{m}");
         eprintln!("{t2}\n{t3}\n{m}");
     }

@@ -86,6 +86,128 @@ fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_degrees()).collect()
 }
 
+/// The frequency-domain section: the margins table and one Bode figure per axis, every controller
+/// at every design point (also in `reproduce`'s report).
+pub(crate) fn frequency_section(r: &mut Report, s: &Study) -> Result<()> {
+    r.section("Frequency domain");
+    r.para(
+        "The loop gain L of each axis, broken at that axis' motor torque with the other loop closed, from the \
+         linear design model (derived form) at each design point of each controller: the vertices of a scheduled \
+         design, the centre of the study's design box for a fixed-gain controller. Crossover where |L| = 1, phase \
+         margin 180 deg + arg L there, gain margin where arg L = -180 deg (inf: never), bandwidth where the \
+         closed loop |L/(1+L)| falls below -3 dB. |S| = |1/(1+L)| is the fraction of a torque disturbance \
+         (base-motion friction drag, cable, Coulomb) the loop leaves on that axis; negative dB is rejection. \
+         A sampled controller is analysed exactly as simulated (sampler, forward-Euler controller, zero-order \
+         hold); its row `+1 sample` adds one sample of computation delay.",
+    );
+    let freqs: Vec<f64> = {
+        let mut f: Vec<f64> = s.experiments.iter().flat_map(|e| e.base_frequencies_hz.clone()).collect();
+        f.sort_by(f64::total_cmp);
+        f.dedup();
+        f
+    };
+    let mut labels: Vec<String> = [
+        "controller",
+        "point",
+        "axis",
+        "stable",
+        "crossover (Hz)",
+        "phase margin (deg)",
+        "gain margin (dB)",
+        "bandwidth (Hz)",
+        "peak |S| (dB)",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    labels.extend(freqs.iter().map(|f| format!("|S| at {} Hz (dB)", num(*f))));
+    let label_refs: Vec<&str> = labels.iter().map(String::as_str).collect();
+    let mut t = Table::new("Loop margins, bandwidth and disturbance rejection per design point")
+        .num_columns(&label_refs)
+        .id("tab-frequency");
+    for (c, pts) in s.controllers.iter().zip(&s.frequency) {
+        for p in pts {
+            let mut cases = vec![(p.label.clone(), &p.analysis)];
+            if let Some(d) = &p.with_delay {
+                cases.push((format!("{} +1 sample", p.label), d));
+            }
+            for (label, a) in cases {
+                for ax in &a.axes {
+                    let mut row = vec![
+                        Cell::text(c.setup.name.as_str()),
+                        Cell::text(label.as_str()),
+                        Cell::text(ax.axis.as_str()),
+                        Cell::text(if a.stable { "yes" } else { "NO" }),
+                        Cell::num_str(opt(ax.crossover_hz)),
+                        Cell::num_str(opt(ax.phase_margin_deg)),
+                        Cell::num_str(opt(ax.gain_margin_db)),
+                        Cell::num_str(opt(ax.bandwidth_hz)),
+                        Cell::num(ax.peak_sensitivity_db),
+                    ];
+                    row.extend(ax.sensitivity.iter().map(|x| Cell::num(x.sensitivity_db)));
+                    t = t.row(row);
+                }
+            }
+        }
+    }
+    r.table(t);
+    for ch in [Channel::Pitch, Channel::Yaw] {
+        let i = ch as usize;
+        let mut mag = Panel::new(
+            format!("|L| of the {} loop", ch.as_str()),
+            "log10 frequency (Hz): 0 = 1 Hz, 2 = 100 Hz",
+            "magnitude (dB)",
+        );
+        let mut ph = Panel::new(
+            format!("arg L of the {} loop", ch.as_str()),
+            "log10 frequency (Hz): 0 = 1 Hz, 2 = 100 Hz",
+            "phase (deg)",
+        );
+        let mut sens = Panel::new(
+            format!("sensitivity |S| of the {} loop", ch.as_str()),
+            "log10 frequency (Hz): 0 = 1 Hz, 2 = 100 Hz",
+            "|S| (dB)",
+        );
+        for (k, (c, pts)) in s.controllers.iter().zip(&s.frequency).enumerate() {
+            for (j, p) in pts.iter().enumerate() {
+                let b = &p.analysis.axes[i].bode;
+                let x: Vec<f64> = b.frequency_hz.iter().map(|f| f.log10()).collect();
+                let name = if pts.len() > 1 {
+                    format!("{} {}", c.setup.name, p.label)
+                } else {
+                    c.setup.name.clone()
+                };
+                let dash = if j == 0 { Dash::Solid } else { Dash::Dashed };
+                let col = PALETTE[k % 8];
+                mag = mag.series(
+                    Series::new(name.as_str(), x.clone(), b.magnitude_db.clone()).color(col).dash(dash),
+                );
+                ph = ph
+                    .series(Series::new(name.as_str(), x.clone(), b.phase_deg.clone()).color(col).dash(dash));
+                sens = sens
+                    .series(Series::new(name.as_str(), x, b.sensitivity_db.clone()).color(col).dash(dash));
+            }
+        }
+        mag = mag.hline(0.0, "0 dB", crate::report::plot::GREY);
+        ph = ph.hline(-180.0, "-180 deg", crate::report::plot::GREY);
+        for f in &freqs {
+            sens = sens.vline(f.log10(), format!("{} Hz", num(*f)), crate::report::plot::GREY);
+        }
+        let fig = Figure::stacked("", vec![mag, ph, sens]).share_x().size(960, 280);
+        r.figure(
+            &fig,
+            format!(
+                "Bode plot of the {} loop gain and its sensitivity, every controller at every design point \
+                 (vertices dashed after the first); vertical lines: the base-motion frequencies",
+                ch.as_str()
+            ),
+            Some(&format!("fig-bode-{}", ch.as_str())),
+        )?;
+    }
+
+    Ok(())
+}
+
 /// The report.
 pub fn build(s: &Study) -> Result<Report> {
     let g = &s.setup.gimbal_params;
@@ -225,121 +347,7 @@ pub fn build(s: &Study) -> Result<Report> {
         )?;
     }
 
-    r.section("Frequency domain");
-    r.para(
-        "The loop gain L of each axis, broken at that axis' motor torque with the other loop closed, from the \
-         linear design model (derived form) at each design point of each controller: the vertices of a scheduled \
-         design, the centre of the study's design box for a fixed-gain controller. Crossover where |L| = 1, phase \
-         margin 180 deg + arg L there, gain margin where arg L = -180 deg (inf: never), bandwidth where the \
-         closed loop |L/(1+L)| falls below -3 dB. |S| = |1/(1+L)| is the fraction of a torque disturbance \
-         (base-motion friction drag, cable, Coulomb) the loop leaves on that axis; negative dB is rejection. \
-         A sampled controller is analysed exactly as simulated (sampler, forward-Euler controller, zero-order \
-         hold); its row `+1 sample` adds one sample of computation delay.",
-    );
-    let freqs: Vec<f64> = {
-        let mut f: Vec<f64> = s.experiments.iter().flat_map(|e| e.base_frequencies_hz.clone()).collect();
-        f.sort_by(f64::total_cmp);
-        f.dedup();
-        f
-    };
-    let mut labels: Vec<String> = [
-        "controller",
-        "point",
-        "axis",
-        "stable",
-        "crossover (Hz)",
-        "phase margin (deg)",
-        "gain margin (dB)",
-        "bandwidth (Hz)",
-        "peak |S| (dB)",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    labels.extend(freqs.iter().map(|f| format!("|S| at {} Hz (dB)", num(*f))));
-    let label_refs: Vec<&str> = labels.iter().map(String::as_str).collect();
-    let mut t = Table::new("Loop margins, bandwidth and disturbance rejection per design point")
-        .num_columns(&label_refs)
-        .id("tab-frequency");
-    for (c, pts) in s.controllers.iter().zip(&s.frequency) {
-        for p in pts {
-            let mut cases = vec![(p.label.clone(), &p.analysis)];
-            if let Some(d) = &p.with_delay {
-                cases.push((format!("{} +1 sample", p.label), d));
-            }
-            for (label, a) in cases {
-                for ax in &a.axes {
-                    let mut row = vec![
-                        Cell::text(c.setup.name.as_str()),
-                        Cell::text(label.as_str()),
-                        Cell::text(ax.axis.as_str()),
-                        Cell::text(if a.stable { "yes" } else { "NO" }),
-                        Cell::num_str(opt(ax.crossover_hz)),
-                        Cell::num_str(opt(ax.phase_margin_deg)),
-                        Cell::num_str(opt(ax.gain_margin_db)),
-                        Cell::num_str(opt(ax.bandwidth_hz)),
-                        Cell::num(ax.peak_sensitivity_db),
-                    ];
-                    row.extend(ax.sensitivity.iter().map(|x| Cell::num(x.sensitivity_db)));
-                    t = t.row(row);
-                }
-            }
-        }
-    }
-    r.table(t);
-    for ch in [Channel::Pitch, Channel::Yaw] {
-        let i = ch as usize;
-        let mut mag = Panel::new(
-            format!("|L| of the {} loop", ch.as_str()),
-            "log10 frequency (Hz): 0 = 1 Hz, 2 = 100 Hz",
-            "magnitude (dB)",
-        );
-        let mut ph = Panel::new(
-            format!("arg L of the {} loop", ch.as_str()),
-            "log10 frequency (Hz): 0 = 1 Hz, 2 = 100 Hz",
-            "phase (deg)",
-        );
-        let mut sens = Panel::new(
-            format!("sensitivity |S| of the {} loop", ch.as_str()),
-            "log10 frequency (Hz): 0 = 1 Hz, 2 = 100 Hz",
-            "|S| (dB)",
-        );
-        for (k, (c, pts)) in s.controllers.iter().zip(&s.frequency).enumerate() {
-            for (j, p) in pts.iter().enumerate() {
-                let b = &p.analysis.axes[i].bode;
-                let x: Vec<f64> = b.frequency_hz.iter().map(|f| f.log10()).collect();
-                let name = if pts.len() > 1 {
-                    format!("{} {}", c.setup.name, p.label)
-                } else {
-                    c.setup.name.clone()
-                };
-                let dash = if j == 0 { Dash::Solid } else { Dash::Dashed };
-                let col = PALETTE[k % 8];
-                mag = mag.series(
-                    Series::new(name.as_str(), x.clone(), b.magnitude_db.clone()).color(col).dash(dash),
-                );
-                ph = ph
-                    .series(Series::new(name.as_str(), x.clone(), b.phase_deg.clone()).color(col).dash(dash));
-                sens = sens
-                    .series(Series::new(name.as_str(), x, b.sensitivity_db.clone()).color(col).dash(dash));
-            }
-        }
-        mag = mag.hline(0.0, "0 dB", crate::report::plot::GREY);
-        ph = ph.hline(-180.0, "-180 deg", crate::report::plot::GREY);
-        for f in &freqs {
-            sens = sens.vline(f.log10(), format!("{} Hz", num(*f)), crate::report::plot::GREY);
-        }
-        let fig = Figure::stacked("", vec![mag, ph, sens]).share_x().size(960, 280);
-        r.figure(
-            &fig,
-            format!(
-                "Bode plot of the {} loop gain and its sensitivity, every controller at every design point \
-                 (vertices dashed after the first); vertical lines: the base-motion frequencies",
-                ch.as_str()
-            ),
-            Some(&format!("fig-bode-{}", ch.as_str())),
-        )?;
-    }
+    frequency_section(&mut r, s)?;
 
     r.section("Provenance");
     r.para(format!(
