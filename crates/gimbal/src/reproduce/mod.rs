@@ -192,10 +192,7 @@ impl Reproduction {
 
     /// The study's controllers beyond the paper's parts, with their errors (the tables' extra
     /// columns).
-    pub(crate) fn others(
-        &self,
-        variant: Variant,
-    ) -> Vec<(String, Box<dyn Fn(Exp, Role) -> Option<Errors> + '_>)> {
+    pub(crate) fn others(&self, variant: Variant) -> Vec<tables::Other<'_>> {
         (0..self.study.controllers.len())
             .filter(|&i| self.role(i).is_none())
             .map(|i| {

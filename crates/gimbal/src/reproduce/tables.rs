@@ -18,7 +18,10 @@ pub struct Errors {
 
 /// The controllers of a study beyond the paper's four: each with its label and its errors by
 /// experiment and role (extra columns of every table).
-pub type Others<'a> = [(String, Box<dyn Fn(Exp, Role) -> Option<Errors> + 'a>)];
+pub type Others<'a> = [Other<'a>];
+
+/// One of [`Others`]: a label and the controller's errors by experiment and role.
+pub type Other<'a> = (String, Box<dyn Fn(Exp, Role) -> Option<Errors> + 'a>);
 
 /// Which integral a row shows.
 #[derive(Clone, Copy)]
@@ -278,7 +281,7 @@ mod tests {
 
     #[test]
     fn tables_show_paper_and_project_side_by_side() {
-        let others: Vec<(String, Box<dyn Fn(Exp, Role) -> Option<Errors>>)> =
+        let others: Vec<Other<'_>> =
             vec![("ftb-tuned".to_string(), Box::new(|e, r| fake(e, Ctl::PiMatched, r)))];
         let t2 = table2(&fake, &others).to_text();
         assert!(t2.contains("ftb-tuned"), "{t2}");
