@@ -130,6 +130,12 @@ fn bad_study_files_are_refused_with_nothing_written() {
         "experiment[0].file",
     );
     refused(
+        "paper-on-another-gimbal",
+        "gimbal = \"EXAMPLES/gimbal-custom.toml\"\n[[experiment]]\nbuiltin = \"paper-yaw\"\n[[controller]]\n\
+         kind = \"pi\"\nkp = 0.3\n[paper]\n",
+        "paper",
+    );
+    refused(
         "eq48-on-another-gimbal",
         "gimbal = \"EXAMPLES/gimbal-custom.toml\"\n[[experiment]]\nbuiltin = \"paper-yaw\"\n[[controller]]\n\
          kind = \"paper-eq48\"\n",
