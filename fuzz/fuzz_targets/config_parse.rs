@@ -1,5 +1,5 @@
-//! Feeds arbitrary bytes to every input parser and its validation: the gimbal, scenario, design
-//! and sweep TOML files, the design JSON and the shard manifest JSON. None may panic; each gives a
+//! Feeds arbitrary bytes to every input parser and its validation: the gimbal, scenario, design,
+//! sweep and study TOML files, the design JSON and the shard manifest JSON. None may panic; each gives a
 //! one-line input error or a value that passed validation, whose invariants are checked here
 //! (among them the limits of issue #13: inertias in their physical range, names bounded, no
 //! message longer than the cut, initial angles within one turn).
@@ -86,6 +86,40 @@ fn sweep_file(text: &str) {
     }
 }
 
+/// The files a fuzzed study may name: compiled in (`StudyFiles::Embedded`), so the fuzzer never
+/// reads the machine's files but still reaches the checks behind a name that exists.
+const STUDY_FILES: &[(&str, &str)] = &[
+    ("gimbal-custom.toml", include_str!("../../examples/gimbal-custom.toml")),
+    ("custom-gimbal.toml", include_str!("../../examples/custom-gimbal.toml")),
+    ("design-small-seeker.toml", include_str!("../../examples/design-small-seeker.toml")),
+    ("design-paper.toml", include_str!("../../examples/design-paper.toml")),
+    ("design-paper.json", include_str!("../seeds/design-paper.json")),
+];
+
+fn study_file(text: &str) {
+    // Parse and check only (no design is solved, no experiment run).
+    let label = Path::new("fuzz-study.toml");
+    match gimbal::config::study::parse_embedded_study(text, label, STUDY_FILES) {
+        Ok(s) => {
+            assert!(!s.experiments.is_empty() && !s.controllers.is_empty());
+            for (i, c) in s.controllers.iter().enumerate() {
+                assert!(s.controllers[..i].iter().all(|o| o.name != c.name), "two controllers named {}", c.name);
+                if let Some(r) = c.sample_rate_hz {
+                    assert!(r.is_finite() && r > 0.0);
+                }
+                if let gimbal::config::study::ControllerSpec::Pi { kp, zero } = c.spec {
+                    assert!(kp.iter().chain(&zero).all(|v| v.is_finite()));
+                }
+            }
+            let p = &s.gimbal_params;
+            for v in [p.inner.xx, p.inner.yy, p.inner.zz, p.outer.xx, p.outer.yy, p.outer.zz] {
+                assert!((gimbal::sim::MIN_INERTIA..=gimbal::sim::MAX_INERTIA).contains(&v));
+            }
+        }
+        Err(e) => input_error(&e),
+    }
+}
+
 fn manifest(text: &str) {
     // A shard manifest as `gimbal merge` reads it: checksums are plain strings, compared, never
     // trusted as anything else.
@@ -104,4 +138,5 @@ fuzz_target!(|data: &[u8]| {
     design_json(text);
     sweep_file(text);
     manifest(text);
+    study_file(text);
 });

@@ -781,7 +781,11 @@ impl Experiment {
                     return Err(Error::input(
                         None,
                         "controller.sample_rate_hz",
-                        format!("a sample period of {ts} s is longer than the run ({} s)", t.duration()),
+                        format!(
+                            "a sample period of {} s is longer than the run ({} s)",
+                            crate::float::fmt_f64(ts),
+                            crate::float::fmt_f64(t.duration())
+                        ),
                     ));
                 }
                 let n = (ts / t.dt() - 1e-9).ceil().max(1.0);
@@ -793,7 +797,10 @@ impl Experiment {
                     Error::input(
                         None,
                         "controller.sample_rate_hz",
-                        format!("{rate} Hz cannot be integrated on this run's time grid: {why}"),
+                        format!(
+                            "{} Hz cannot be integrated on this run's time grid: {why}",
+                            crate::float::fmt_f64(rate)
+                        ),
                     )
                 })
             }

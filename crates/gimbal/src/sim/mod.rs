@@ -83,8 +83,10 @@ impl Timing {
             return bad(
                 "dt",
                 format!(
-                    "duration / dt = {duration} s / {dt} s = {ratio:.3e} steps, more than the limit of \
-                     {MAX_STEPS:.0e} steps; use a larger dt or a shorter duration"
+                    "duration / dt = {} s / {} s = {ratio:.3e} steps, more than the limit of \
+                     {MAX_STEPS:.0e} steps; use a larger dt or a shorter duration",
+                    crate::float::fmt_f64(duration),
+                    crate::float::fmt_f64(dt)
                 ),
             );
         }

@@ -7,8 +7,11 @@
 //!
 //! * the resolved settings: `index, c1, c2, alpha, T, d, omega_ax0, omega_ay0, theta_min_deg,
 //!   theta_max_deg, mode, form, scheduling`;
-//! * `status`: `feasible`, `infeasible` (the LMIs have no solution), `numerical` (solver or
-//!   certificate failure), `error` (anything else), and `message` for the latter three;
+//! * `status`: `feasible` (certified: the vertex LMIs and their independent check hold, and over
+//!   a theta range also the grid check of `gimbal verify`, as `gimbal design` requires),
+//!   `infeasible` (the LMIs have no solution), `numerical` (solver or certificate failure, or a
+//!   grid check that fails: `not certified: ... the grid check of gimbal verify fails at N of M
+//!   points`), `error` (anything else), and `message` for the latter three;
 //! * the design: `c2_certified` (the c2 the certificate holds with: the configured one, or the
 //!   optimised one in `min-c2` mode), `c2_lmi` (the smallest c2 that (41) admits with the
 //!   certificate's lambdas), `c2_lyapunov` (the bound the Lyapunov certificate proves directly), `alpha_used`, `min_margin`, `gain_norm_max` (largest
@@ -188,7 +191,11 @@ pub(crate) fn point_row(g: usize, setup: &DesignSetup, sweep: &Sweep) -> String 
             row.push(',');
         }
     };
-    match crate::synthesis::design(setup) {
+    // One verdict with `gimbal design` and `gimbal verify`: over a theta range a design is
+    // certified only if the grid check of `gimbal verify` passes too (else `numerical`, saying so).
+    let designed =
+        crate::synthesis::design(setup).and_then(|d| crate::verify::grid::confirm_certificate(&d).map(|_| d));
+    match designed {
         Ok(d) => {
             row.push_str(",feasible,");
             let c = &d.certificate;

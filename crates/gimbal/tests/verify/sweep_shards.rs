@@ -47,3 +47,22 @@ fn merged_shards_equal_the_single_run() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// One verdict for each swept design: over +-89.94 deg the vertex LMIs hold but the grid check of
+/// `gimbal verify` fails, so the point is `numerical` ("not certified"), as `gimbal design` says;
+/// over +-20 deg both pass and the point is `feasible`.
+#[test]
+fn a_swept_design_that_fails_the_grid_check_is_not_certified() {
+    let text = "[[points]]\ntheta_range_deg = [-89.94, 89.94]\n[[points]]\ntheta_range_deg = [-20.0, 20.0]\n";
+    let sweep = parse_sweep(text, Some(Path::new("s.toml")), Path::new(".")).unwrap();
+    let dir = tmp("theta-range");
+    let out = run_sweep(&sweep, Shard::WHOLE, &dir, None).unwrap();
+    let status = out.points.column("status").unwrap();
+    let message = out.points.column("message").unwrap();
+    let rows: Vec<(String, String)> =
+        out.points.records().map(|(_, r)| (r[status].to_string(), r[message].to_string())).collect();
+    assert_eq!(rows[0].0, "numerical", "{rows:?}");
+    assert!(rows[0].1.contains("not certified") && rows[0].1.contains("grid check"), "{rows:?}");
+    assert_eq!(rows[1].0, "feasible", "{rows:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
