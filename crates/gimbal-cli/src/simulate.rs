@@ -133,7 +133,8 @@ fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
 
 fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerRequest)) -> Result<()> {
     if let Some(rate) = args.sample_rate_hz {
-        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, 1e-3, 1e7)?;
+        let (lo, hi) = gimbal::limits::SAMPLE_RATE_HZ;
+        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, lo, hi)?;
         exp.sampling = Sampling::Sampled { rate_hz: rate };
     }
     let flags = ControllerFlags {

@@ -3,7 +3,7 @@
 //! Sizes an input file can ask for are bounded where they are read, each with its limit named in
 //! the error: [`crate::config::MAX_INPUT_BYTES`] (file size), [`crate::config::sweep::MAX_POINTS`]
 //! (sweep points), [`crate::sim::MAX_SINES`] (sinusoids of a signal), [`crate::sim::MAX_STEPS`] and
-//! [`crate::sim::MAX_ROWS`] (integration steps and CSV rows of one run), [`MAX_NAME_CHARS`] (names), [`MAX_MATRIX_DIM`] (matrix rows and columns).
+//! [`crate::sim::MAX_ROWS`] (integration steps and CSV rows of one run), [`MAX_NAME_CHARS`] (names), [`MAX_MATRIX_DIM`] (matrix rows and columns), [`SAMPLE_RATE_HZ`] (controller sample rates).
 //! Threads are capped here, at the available parallelism.
 
 use crate::error::{Error, Result};
@@ -13,6 +13,10 @@ pub const MAX_NAME_CHARS: usize = 200;
 
 /// The largest matrix dimension an input may give (the design model has 4 states).
 pub const MAX_MATRIX_DIM: usize = 16;
+
+/// The controller sample rates accepted, in Hz (a flag's or a file's): from one sample in
+/// 1000 s to 10 MHz, beyond which the integration step would shrink below what any run can afford.
+pub const SAMPLE_RATE_HZ: (f64, f64) = (1e-3, 1e7);
 
 /// The threads this machine can run at once (1 if the system does not say).
 pub fn available_threads() -> usize {

@@ -253,7 +253,10 @@ impl ControllerFile {
     pub(crate) fn validate(&self, file: Option<&Path>) -> Result<(Sampling, ControllerRequest)> {
         let sampling = match self.sample_rate_hz {
             None => Sampling::Continuous,
-            Some(r) => Sampling::Sampled { rate_hz: check::positive(file, "controller.sample_rate_hz", r)? },
+            Some(r) => {
+                let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
+                Sampling::Sampled { rate_hz: check::in_range(file, "controller.sample_rate_hz", r, lo, hi)? }
+            }
         };
         let kp = self.kp.map(|v| check::positive(file, "controller.kp", v)).transpose()?;
         let zero = self.zero.map(|v| check::non_negative(file, "controller.zero", v)).transpose()?;
@@ -321,6 +324,10 @@ mod tests {
         assert!(e.to_string().contains("lqr"), "{e}");
         let e = parse(&FILE.replace("[controller]", "[controller]\nsample_rate_hz = 0.0")).unwrap_err();
         assert!(e.to_string().contains("controller.sample_rate_hz"), "{e}");
+        // A file's rate has the same bounds as --sample-rate-hz, said in short numbers.
+        let e = parse(&FILE.replace("[controller]", "[controller]\nsample_rate_hz = 1e300")).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("controller.sample_rate_hz") && msg.contains("must be in") && msg.len() < 300, "{msg}");
         let e =
             parse(&FILE.replace("[sensors]", "[sensors]\npayload_gyro_bandwidth_hz = 1.0e5")).unwrap_err();
         assert!(e.to_string().contains("payload_gyro") && e.to_string().contains("dt <="), "{e}");

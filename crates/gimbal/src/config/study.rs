@@ -452,7 +452,8 @@ impl StudyFile {
                 }
             };
             if let Some(r) = c.sample_rate_hz {
-                check::positive(file, &format!("{field}.sample_rate_hz"), r)?;
+                let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
+                check::in_range(file, &format!("{field}.sample_rate_hz"), r, lo, hi)?;
             }
             controllers.push(ControllerSetup { name, spec, sample_rate_hz: c.sample_rate_hz });
         }
