@@ -93,6 +93,8 @@ fn run<M: Measurement>(c: &mut Criterion<M>, group: &str) {
         max_margin: false,
         solver: setup.options.solver,
         scaling: None,
+        pole_region: None,
+        hinf: None,
     };
     let mut g = c.benchmark_group(group);
     g.bench_function("feasibility_solve_4_vertices", |b| {

@@ -17,13 +17,28 @@
 //! d = 1.0                   # int_0^T w'w dt <= d^2
 //! alpha = 0.2               # 1/s
 //! R = "identity"            # or a 4 x 4 list of lists, symmetric positive definite
-//! mode = "feasibility"      # "feasibility" | "max-margin" | "min-c2" | "analysis"
+//! mode = "feasibility"      # "feasibility" | "max-margin" | "min-c2" | "analysis" | "min-gamma" | "max-decay"
 //! scheduling = "exact"      # "exact" (polytope weights) | "paper" (eqs 49-52)
 //! gain_bound = 200.0        # optional: ||K_j||_2 <= gain_bound (N m s/rad)
 //! gains = "paper"           # analysis mode only: "paper" (eq 48) or a list of 2 x 4 matrices
 //!
 //! [stability]               # optional: also certify a decay rate
 //! decay_rate = 0.0          # 1/s
+//!
+//! [pole_region]             # optional (Chilali-Gahinet LMI regions, docs/synthesis.md sec. 13)
+//! min_damping = 0.5         # every frozen closed-loop pole with damping >= 0.5
+//! max_frequency = 300.0     # and |lambda| <= 300 rad/s
+//! sample_rate_hz = 1000.0   # the controller's: max_frequency defaults to 2 pi f_s / 20
+//!
+//! [hinf]                    # optional: L2 gain from w (N m) to z (rad/s), bounded real lemma
+//! gamma = 2.0               # the bound; mode = "min-gamma": absent, minimised
+//! backoff = 1.1             # min-gamma: deploy at backoff * gamma_min
+//! outputs = [1, 3]          # states in z (0-based): omega_ey, omega_ez
+//!
+//! [decay_search]            # mode = "max-decay": bisection on [stability] decay_rate (the floor)
+//! max = 100.0               # 1/s; default: the disk radius, else 1000
+//! backoff = 0.9             # deploy at backoff * sigma_max
+//! rel_tol = 0.01
 //!
 //! [alpha_search]            # min-c2 and analysis modes
 //! min = 0.0
@@ -37,6 +52,7 @@
 //! tol = 1e-8
 //! time_limit_s = 10.0       # optional
 //! radius = 1e4              # max-margin mode: ||unknowns||_2 <= radius
+//! bandwidth = 20.0          # optional: also scale time by it, rad/s (docs/synthesis.md sec. 12)
 //! verbose = false
 //! ```
 
@@ -46,8 +62,8 @@ use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingBox, ThetaRange};
 use crate::synthesis::Design;
 use crate::synthesis::spec::{
-    AlphaSearch, FtbSpec, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T, Scheduling,
-    SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
+    AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T,
+    PoleRegion, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
 };
 use nalgebra::DMatrix;
 use serde::Deserialize;
@@ -73,6 +89,18 @@ pub struct AlphaSearchFile {
     pub grid: Option<usize>,
     /// Golden-section steps.
     pub refine: Option<usize>,
+}
+
+/// The `[decay_search]` table (`max-decay` mode).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DecaySearchFile {
+    /// Upper end of the bisection, 1/s.
+    pub max: Option<f64>,
+    /// Deploy at this fraction of the largest certified decay rate.
+    pub backoff: Option<f64>,
+    /// Relative width at which the bisection stops.
+    pub rel_tol: Option<f64>,
 }
 
 /// The `[solver]` table.
@@ -141,6 +169,24 @@ pub struct DesignFile {
     pub solver: Option<SolverFile>,
     /// Analysis gains: `"paper"` or a list of 2 x 4 matrices.
     pub gains: Option<toml::Value>,
+    /// Pole region (damping, disk).
+    pub pole_region: Option<PoleRegion>,
+    /// H-infinity condition.
+    pub hinf: Option<HinfFile>,
+    /// The bisection of `max-decay` mode.
+    pub decay_search: Option<DecaySearchFile>,
+}
+
+/// The `[hinf]` table.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HinfFile {
+    /// The bound; absent: minimised.
+    pub gamma: Option<f64>,
+    /// Back-off factor from the minimum.
+    pub backoff: Option<f64>,
+    /// The states that make up z (0-based); default `[1, 3]`, omega_ey and omega_ez.
+    pub outputs: Option<Vec<usize>>,
 }
 
 pub use crate::synthesis::spec::DesignSetup;
@@ -355,6 +401,20 @@ impl DesignFile {
             alpha_search,
             gains,
             solver,
+            pole_region: self.pole_region,
+            hinf: self.hinf.as_ref().map(|h| Hinf {
+                gamma: h.gamma,
+                backoff: h.backoff.unwrap_or(Hinf::BACKOFF),
+                outputs: h.outputs.clone().unwrap_or(Hinf::RATE_ERRORS.to_vec()),
+            }),
+            decay_search: {
+                let (d, f) = (DecaySearch::default(), self.decay_search.clone().unwrap_or_default());
+                DecaySearch {
+                    max: f.max,
+                    backoff: f.backoff.unwrap_or(d.backoff),
+                    rel_tol: f.rel_tol.unwrap_or(d.rel_tol),
+                }
+            },
         };
         options.validate().map_err(|e| in_file(e, file))?;
         let setup = DesignSetup {

@@ -110,6 +110,17 @@ pub struct Synthesis {
     pub solves: usize,
     /// Wall time of all solves, s.
     pub solve_time_s: f64,
+    /// The options the certificate holds for: the given ones, except that in `min-gamma` mode
+    /// `hinf.gamma` is the deployed bound and in `max-decay` mode `stability.decay_rate` the
+    /// deployed decay rate.
+    pub options: SynthesisOptions,
+    /// `min-gamma`: the smallest gamma found (the design is certified at `hinf.backoff` times it).
+    pub gamma_min: Option<f64>,
+    /// `max-decay`: the largest decay rate the bisection certified (the design is certified at
+    /// `decay_search.backoff` times it).
+    pub decay_rate_max: Option<f64>,
+    /// `max-decay`: every point of the bisection.
+    pub decay_search: Option<Vec<result::DecayPoint>>,
 }
 
 /// The largest `||K_j||_2`.
@@ -166,6 +177,8 @@ fn solve_and_verify(
         max_margin,
         solver: options.solver,
         scaling: options.scaling_bandwidth().map(|w0| scaling::Scaling::new(vertices, w0)),
+        pole_region: options.pole_region,
+        hinf: options.hinf.clone(),
     };
     let sol = solve::solve(&st)?;
     let cert = CertificateValues {
@@ -184,6 +197,8 @@ fn solve_and_verify(
         cert: &cert,
         gain_bound: if options.mode == Mode::Analysis { None } else { options.gain_bound },
         stability: options.stability,
+        pole_region: options.pole_region,
+        hinf: options.hinf.as_ref().zip(sol.gamma),
     });
     if !v.passed {
         let failing: Vec<String> = v
@@ -273,6 +288,15 @@ pub fn synthesize(vertices: &[PlantVertex], spec: &FtbSpec, options: &SynthesisO
             return Err(Error::input(None, format!("gains[{j}]"), format!("must be {m} x {n}")));
         }
     }
+    if let Some(h) = &options.hinf
+        && let Some(&i) = h.outputs.iter().find(|&&i| i >= vertices[0].a.nrows())
+    {
+        return Err(Error::input(
+            None,
+            "hinf.outputs",
+            format!("state {i} does not exist: the state has {} components (0-based)", vertices[0].a.nrows()),
+        ));
+    }
     if options.scheduling == Scheduling::Paper && vertices.len() != 4 {
         return Err(Error::input(None, "scheduling", "\"paper\" (eqs 49-52) needs exactly 4 vertices"));
     }
@@ -280,16 +304,7 @@ pub fn synthesize(vertices: &[PlantVertex], spec: &FtbSpec, options: &SynthesisO
     match options.mode {
         Mode::Feasibility | Mode::MaxMargin => {
             let (c2, mm) = lmi_mode(options.mode, spec.c2);
-            let (solution, verification) = match solve_and_verify(vertices, spec, options, c2, mm) {
-                Err(Error::Infeasible(msg)) => {
-                    let hint = infeasible_hint(vertices, spec, options);
-                    return Err(Error::Infeasible(format!(
-                        "no FTB state feedback with (c1, c2, T, d, alpha) = ({}, {}, {}, {}, {}): {msg}. {hint}",
-                        spec.c1, spec.c2, spec.t, spec.d, spec.alpha
-                    )));
-                }
-                other => other?,
-            };
+            let (solution, verification) = solve_or_explain(vertices, spec, options, c2, mm, "")?;
             Ok(Synthesis {
                 solution,
                 verification,
@@ -297,10 +312,173 @@ pub fn synthesize(vertices: &[PlantVertex], spec: &FtbSpec, options: &SynthesisO
                 alpha_search: None,
                 solves: 1,
                 solve_time_s: start.elapsed().as_secs_f64(),
+                options: options.clone(),
+                gamma_min: None,
+                decay_rate_max: None,
+                decay_search: None,
             })
         }
+        Mode::MinGamma => min_gamma(vertices, spec, options, start),
+        Mode::MaxDecay => max_decay(vertices, spec, options, start),
         Mode::MinC2 | Mode::Analysis => line_search(vertices, spec, options, start),
     }
+}
+
+/// One solve and check; an infeasible verdict gets the hint of [`infeasible_hint`]. `what` names
+/// the extra requirement in the message (empty for none).
+fn solve_or_explain(
+    vertices: &[PlantVertex],
+    spec: &FtbSpec,
+    options: &SynthesisOptions,
+    c2: C2,
+    mm: bool,
+    what: &str,
+) -> Result<(LmiSolution, Verification)> {
+    match solve_and_verify(vertices, spec, options, c2, mm) {
+        Err(Error::Infeasible(msg)) => {
+            let probe = SynthesisOptions { mode: Mode::Feasibility, ..options.clone() };
+            let hint = infeasible_hint(vertices, spec, &probe);
+            Err(Error::Infeasible(format!(
+                "no FTB state feedback{what} with (c1, c2, T, d, alpha) = ({}, {}, {}, {}, {}): {msg}. {hint}",
+                spec.c1, spec.c2, spec.t, spec.d, spec.alpha
+            )))
+        }
+        other => other,
+    }
+}
+
+/// `min-gamma`: minimise gamma, then re-solve at `backoff * gamma_min` (a feasibility solve:
+/// its central point keeps margin in every condition and has smaller gains than the optimum).
+fn min_gamma(
+    vertices: &[PlantVertex],
+    spec: &FtbSpec,
+    options: &SynthesisOptions,
+    start: Instant,
+) -> Result<Synthesis> {
+    let h = options.hinf.clone().unwrap_or_default();
+    let c2 = C2::Fixed(spec.c2);
+    let minimise = SynthesisOptions { hinf: Some(spec::Hinf { gamma: None, ..h.clone() }), ..options.clone() };
+    let (sol_min, ver_min) = solve_or_explain(vertices, spec, &minimise, c2, false, " with an L2-gain bound")?;
+    let gamma_min = sol_min.gamma.ok_or_else(|| Error::Numerical("min-gamma: the solve returned no gamma".into()))?;
+    let deployed = SynthesisOptions { hinf: Some(spec::Hinf { gamma: Some(gamma_min * h.backoff), ..h.clone() }), ..options.clone() };
+    let mut solves = 1;
+    // At backoff = 1 the re-solve sits on the boundary: keep the minimiser's (checked) point.
+    let (solution, verification, options) = if h.backoff > 1.0 {
+        solves += 1;
+        match solve_and_verify(vertices, spec, &deployed, c2, false) {
+            Ok((s, v)) => (s, v, deployed),
+            Err(Error::Infeasible(_) | Error::Numerical(_)) => (sol_min, ver_min, minimise_as_certified(&minimise, gamma_min)),
+            Err(e) => return Err(e),
+        }
+    } else {
+        (sol_min, ver_min, minimise_as_certified(&minimise, gamma_min))
+    };
+    Ok(Synthesis {
+        solution,
+        verification,
+        spec: spec.clone(),
+        alpha_search: None,
+        solves,
+        solve_time_s: start.elapsed().as_secs_f64(),
+        options,
+        gamma_min: Some(gamma_min),
+        decay_rate_max: None,
+        decay_search: None,
+    })
+}
+
+fn minimise_as_certified(o: &SynthesisOptions, gamma: f64) -> SynthesisOptions {
+    let h = o.hinf.clone().unwrap_or_default();
+    SynthesisOptions { hinf: Some(spec::Hinf { gamma: Some(gamma), ..h }), ..o.clone() }
+}
+
+/// `max-decay`: bisection on the decay rate sigma between the floor `stability.decay_rate` (0 by
+/// default) and the ceiling (`decay_search.max`, else the disk radius, else 1000 1/s), each point
+/// one feasibility solve with every other condition; then the design is re-solved at
+/// `backoff * sigma_max`. The feasible set shrinks as sigma grows (`He(Phi) + 2 sigma X < 0` with
+/// `X > 0`), so the bisection is exact up to `rel_tol`; a point the solver fails on counts as not
+/// certified (the search can only end lower, never with an unchecked design).
+fn max_decay(
+    vertices: &[PlantVertex],
+    spec: &FtbSpec,
+    options: &SynthesisOptions,
+    start: Instant,
+) -> Result<Synthesis> {
+    let ds = options.decay_search;
+    let floor = options.stability.map_or(0.0, |s| s.decay_rate);
+    let ceiling = ds.max.or(options.pole_region.and_then(|p| p.radius())).unwrap_or(spec::DecaySearch::DEFAULT_MAX);
+    let at = |sigma: f64| SynthesisOptions {
+        mode: Mode::Feasibility,
+        stability: Some(spec::Stability { decay_rate: sigma }),
+        ..options.clone()
+    };
+    let c2 = C2::Fixed(spec.c2);
+    let mut points: Vec<result::DecayPoint> = Vec::new();
+    let mut solves = 0usize;
+    let mut eval = |sigma: f64, points: &mut Vec<result::DecayPoint>| -> Result<Option<(LmiSolution, Verification)>> {
+        solves += 1;
+        let (res, verdict) = match solve_and_verify(vertices, spec, &at(sigma), c2, false) {
+            Ok(x) => (Some(x), "certified"),
+            Err(Error::Infeasible(_)) => (None, "infeasible"),
+            Err(Error::Numerical(_)) => (None, "numerical failure"),
+            Err(e) => return Err(e),
+        };
+        points.push(result::DecayPoint { decay_rate: sigma, verdict: verdict.into() });
+        Ok(res)
+    };
+    let Some(mut best) = eval(floor, &mut points)? else {
+        // The floor itself: the full verdict with its hint.
+        let (c2, mm) = (C2::Fixed(spec.c2), false);
+        solve_or_explain(vertices, spec, &at(floor), c2, mm, &format!(" with decay rate >= {floor} 1/s"))?;
+        return Err(Error::Numerical(format!(
+            "max-decay: the floor decay rate {floor} 1/s failed once and passed on a second solve"
+        )));
+    };
+    let (mut lo, mut hi) = (floor, ceiling);
+    if let Some(top) = eval(ceiling, &mut points)? {
+        best = top;
+        lo = ceiling;
+    } else {
+        while (hi - lo) > ds.rel_tol * hi {
+            let mid = if lo <= 0.0 {
+                hi / 4.0
+            } else if hi / lo > 2.0 {
+                (lo * hi).sqrt()
+            } else {
+                0.5 * (lo + hi)
+            };
+            match eval(mid, &mut points)? {
+                Some(x) => {
+                    best = x;
+                    lo = mid;
+                }
+                None => hi = mid,
+            }
+        }
+    }
+    let sigma_max = lo;
+    let deploy = (ds.backoff * sigma_max).max(floor);
+    let (solution, verification, sigma) = if deploy < sigma_max {
+        match eval(deploy, &mut points)? {
+            Some((s, v)) => (s, v, deploy),
+            None => (best.0, best.1, sigma_max),
+        }
+    } else {
+        (best.0, best.1, sigma_max)
+    };
+    points.sort_by(|p, q| p.decay_rate.total_cmp(&q.decay_rate));
+    Ok(Synthesis {
+        solution,
+        verification,
+        spec: spec.clone(),
+        alpha_search: None,
+        solves,
+        solve_time_s: start.elapsed().as_secs_f64(),
+        options: SynthesisOptions { stability: Some(spec::Stability { decay_rate: sigma }), ..options.clone() },
+        gamma_min: None,
+        decay_rate_max: Some(sigma_max),
+        decay_search: Some(points),
+    })
 }
 
 fn line_search(
@@ -410,6 +588,10 @@ fn line_search(
         alpha_search: Some(points),
         solves,
         solve_time_s: start.elapsed().as_secs_f64(),
+        options: options.clone(),
+        gamma_min: None,
+        decay_rate_max: None,
+        decay_search: None,
     })
 }
 
@@ -543,6 +725,9 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
         stability: opts.stability,
         alpha_search: matches!(opts.mode, Mode::MinC2 | Mode::Analysis).then_some(opts.alpha_search),
         solver: opts.solver,
+        pole_region: opts.pole_region,
+        hinf: opts.hinf.clone(),
+        decay_search: (opts.mode == Mode::MaxDecay).then_some(opts.decay_search),
         notes,
     };
     let vertices_json = poly
@@ -581,6 +766,10 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
             conditions: ver.checks.clone(),
             lmi_layer_certified: sol.layer_certified,
             certified: ver.passed,
+            gamma: sol.gamma,
+            gamma_min: syn.gamma_min,
+            decay_rate_max: syn.decay_rate_max,
+            pole_region: result::PoleRegionClaim::of(syn.options.stability, syn.options.pole_region),
         },
         tmin: ver.tmin,
         solver: SolverReport {
@@ -591,6 +780,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
         },
         spectra,
         alpha_search: syn.alpha_search,
+        decay_search: syn.decay_search,
         paper_comparison,
         warnings,
     })

@@ -7,7 +7,9 @@
 //! re-runs the independent check ([`super::verify`]) of every condition. A tampered file is refused
 //! with an error naming what does not hold.
 
-use super::spec::{AlphaSearch, FtbSpec, Mode, Scheduling, SolverOptions, Stability};
+use super::spec::{
+    AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PoleRegion, Scheduling, SolverOptions, Stability,
+};
 use super::spectrum::Spectra;
 use super::verify::{CertificateValues, CheckInput, ConditionCheck, PlantVertex, verify, x_from_q1};
 use crate::error::{Error, Result};
@@ -101,6 +103,16 @@ pub struct DesignSettings {
     pub alpha_search: Option<AlphaSearch>,
     /// Solver settings (the margin of the strict inequalities among them).
     pub solver: SolverOptions,
+    /// The pole region asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pole_region: Option<PoleRegion>,
+    /// The H-infinity condition asked for (`gamma` null: minimised; the certified bound is
+    /// `certificate.gamma`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hinf: Option<Hinf>,
+    /// The bisection of `max-decay` mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decay_search: Option<DecaySearch>,
     /// Which settings are this project's choices rather than the paper's.
     pub notes: Vec<String>,
 }
@@ -179,6 +191,55 @@ pub struct CertificateJson {
     pub lmi_layer_certified: bool,
     /// Whether the independent check passed (a design is only written when it did).
     pub certified: bool,
+    /// The certified L2-gain bound from w to z (`settings.hinf`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// `min-gamma` mode: the minimum gamma (`gamma` is `hinf.backoff` times it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gamma_min: Option<f64>,
+    /// `max-decay` mode: the largest decay rate the bisection certified, 1/s (the certified
+    /// `pole_region.decay_rate` is `decay_search.backoff` times it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decay_rate_max: Option<f64>,
+    /// The pole region as certified (absent fields null): frozen poles with `Re <= -decay_rate`,
+    /// damping `>= min_damping`, `|lambda| <= max_frequency`, for every point of the polytope.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pole_region: Option<PoleRegionClaim>,
+}
+
+/// The pole region a certificate proves for every frozen closed-loop pole `lambda` of the
+/// polytope (absent parts null): `Re lambda <= -decay_rate`, damping `>= min_damping`,
+/// `|lambda| <= max_frequency`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoleRegionClaim {
+    /// 1/s.
+    pub decay_rate: Option<f64>,
+    /// Damping ratio.
+    pub min_damping: Option<f64>,
+    /// rad/s.
+    pub max_frequency: Option<f64>,
+}
+
+impl PoleRegionClaim {
+    /// The claim of these options (`None` when they ask for no region).
+    pub(crate) fn of(stability: Option<Stability>, region: Option<PoleRegion>) -> Option<Self> {
+        (stability.is_some() || region.is_some()).then(|| PoleRegionClaim {
+            decay_rate: stability.map(|s| s.decay_rate),
+            min_damping: region.and_then(|p| p.min_damping),
+            max_frequency: region.and_then(|p| p.radius()),
+        })
+    }
+}
+
+/// One point of the `max-decay` bisection.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DecayPoint {
+    /// The decay rate tried, 1/s.
+    pub decay_rate: f64,
+    /// `certified`, `infeasible` or `numerical failure`.
+    pub verdict: String,
 }
 
 /// The solver's report.
@@ -241,6 +302,9 @@ pub struct Design {
     pub spectra: Spectra,
     /// The alpha line search, if one was run.
     pub alpha_search: Option<Vec<AlphaPoint>>,
+    /// The `max-decay` bisection, if one was run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub decay_search: Option<Vec<DecayPoint>>,
     /// The comparison with eq 48 (for the paper's 4-vertex box).
     pub paper_comparison: Option<PaperComparison>,
     /// Warnings for a person (unstable poles, no gain bound in `min-c2`, ...).
@@ -359,6 +423,45 @@ impl Design {
         if c.c2.is_nan() || c.c2 <= s.c1 || (fixed_c2 && c.c2 != s.c2) {
             return Err(bad("certificate.c2", format!("{} is not a valid c2 for these settings", c.c2)));
         }
+        // The claims of the certificate, checked against what the settings asked for, are what
+        // is re-verified: in max-decay mode the decay rate is the result, in min-gamma mode gamma.
+        let asked = PoleRegionClaim::of(s.stability, s.pole_region);
+        let claim = c.pole_region;
+        let claim_ok = match (s.mode, asked, claim) {
+            (Mode::MaxDecay, _, Some(cl)) => {
+                let floor = s.stability.map_or(0.0, |st| st.decay_rate);
+                let region = asked.map(|a| (a.min_damping, a.max_frequency)).unwrap_or((None, None));
+                cl.decay_rate.is_some_and(|r| r.is_finite() && r >= floor)
+                    && (cl.min_damping, cl.max_frequency) == region
+            }
+            (Mode::MaxDecay, _, None) => false,
+            (_, a, cl) => a == cl,
+        };
+        if !claim_ok {
+            return Err(bad(
+                "certificate.pole_region",
+                format!(
+                    "{claim:?} is not what the settings ask for (stability {:?}, pole_region {:?}, mode {})",
+                    s.stability,
+                    s.pole_region,
+                    s.mode.name()
+                ),
+            ));
+        }
+        let hinf = match (s.mode, &s.hinf) {
+            (Mode::MinGamma, h) => Some(h.clone().unwrap_or_default()),
+            (_, h) => h.clone(),
+        };
+        let gamma = match (&hinf, c.gamma) {
+            (Some(h), Some(g)) if g.is_finite() && g > 0.0 && h.gamma.is_none_or(|hg| hg == g) => Some(g),
+            (None, None) => None,
+            _ => {
+                return Err(bad(
+                    "certificate.gamma",
+                    format!("{:?} does not match settings.hinf {:?} in {} mode", c.gamma, s.hinf, s.mode.name()),
+                ));
+            }
+        };
         let v = verify(&CheckInput {
             vertices: &plant,
             spec: &spec,
@@ -367,7 +470,11 @@ impl Design {
             gains: &gains,
             cert: &cert,
             gain_bound: if s.mode == Mode::Analysis { None } else { s.gain_bound },
-            stability: s.stability,
+            stability: claim.and_then(|cl| cl.decay_rate).map(|decay_rate| Stability { decay_rate }),
+            pole_region: claim.filter(|cl| cl.min_damping.is_some() || cl.max_frequency.is_some()).map(|cl| {
+                PoleRegion { min_damping: cl.min_damping, max_frequency: cl.max_frequency, sample_rate_hz: None }
+            }),
+            hinf: hinf.as_ref().zip(gamma),
         });
         if !v.passed {
             let failing: Vec<String> = v

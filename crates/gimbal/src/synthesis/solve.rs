@@ -6,7 +6,7 @@
 //! which enters (41) linearly. `X = R^{-1/2} Q1 R^{-1/2}` is a congruence of `Q1`.
 
 use super::scaling::{Scaling, sqrt_spd};
-use super::spec::{FtbSpec, Mode, Scheduling, SolverOptions, Stability};
+use super::spec::{FtbSpec, Hinf, Mode, PoleRegion, Scheduling, SolverOptions, Stability};
 use super::verify::{PlantVertex, inv_sqrt, pair_group, pair_name, relaxation_pairs};
 use crate::error::{Error, Result};
 use gimbal_lmi::{Expr, LmiError, Problem, Solution, SolverSettings, Var};
@@ -48,6 +48,10 @@ pub struct LmiSetup<'a> {
     /// Solve in these scaled coordinates (`None`: as written). The vertices, spec, stability and
     /// gains above are always in the original units; [`solve`] scales them and maps back.
     pub scaling: Option<Scaling>,
+    /// Pole region (damping cone, disk).
+    pub pole_region: Option<PoleRegion>,
+    /// Bounded real lemma (gamma an unknown, minimised, when `gamma` is `None`).
+    pub hinf: Option<Hinf>,
 }
 
 /// A solved LMI problem (certified by the LMI layer's own eigenvalue check).
@@ -73,6 +77,8 @@ pub struct LmiSolution {
     pub c2: f64,
     /// Max-margin mode: LMI Lab's `tmin = -t*` of the solve (absolute units).
     pub layer_tmin: Option<f64>,
+    /// The H-infinity bound gamma of the solve (given or minimised).
+    pub gamma: Option<f64>,
     /// Whether the LMI layer's certificate passed.
     pub layer_certified: bool,
     /// Solver status.
@@ -105,6 +111,7 @@ struct Built {
     lambda: [Var; 3],
     s: Option<Var>,
     t: Option<Var>,
+    gamma: Option<Var>,
 }
 
 fn lmi_err(e: LmiError) -> Error {
@@ -250,6 +257,89 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
             add_lt(&mut p, ps, eps, t, format!("(stability) {}", pair_name("Psi", i, j, sum)))?;
         }
     }
+    // Pole regions (Chilali-Gahinet) and the bounded real lemma, on Phi_ij = A_i X + B_i L_j,
+    // relaxed like Theta (each block is affine in Phi and X).
+    let pairs = relaxation_pairs(v.len(), st.scheduling);
+    let relaxed = |f: &dyn Fn(usize, usize) -> std::result::Result<Expr, LmiError>,
+                   i: usize,
+                   j: usize,
+                   sum: bool|
+     -> std::result::Result<Expr, LmiError> {
+        if sum { f(i, j)?.try_add(&f(j, i)?) } else { f(i, j) }
+    };
+    if let Some(r) = st.pole_region.and_then(|pr| pr.radius()) {
+        let disk = |i: usize, j: usize| -> std::result::Result<Expr, LmiError> {
+            let ph = ax_bl(i, j)?;
+            let rx = x.clone().scale(-r);
+            Expr::sym_block(&[&[Some(&rx), Some(&ph)], &[None, Some(&rx)]])
+        };
+        for &(i, j, sum) in &pairs {
+            add_lt(
+                &mut p,
+                relaxed(&disk, i, j, sum)?,
+                eps,
+                t,
+                format!("(pole region) {}", pair_name("D", i, j, sum)),
+            )?;
+        }
+    }
+    if let Some(z) = st.pole_region.and_then(|pr| pr.min_damping) {
+        let (sn, cs) = ((1.0 - z * z).sqrt(), z);
+        let cone = |i: usize, j: usize| -> std::result::Result<Expr, LmiError> {
+            let ph = ax_bl(i, j)?;
+            let he = ph.sym().scale(sn);
+            let sk = ph.try_sub(&ph.transpose())?.scale(cs);
+            Expr::sym_block(&[&[Some(&he), Some(&sk)], &[None, Some(&he)]])
+        };
+        for &(i, j, sum) in &pairs {
+            add_lt(
+                &mut p,
+                relaxed(&cone, i, j, sum)?,
+                eps,
+                t,
+                format!("(pole region) {}", pair_name("C", i, j, sum)),
+            )?;
+        }
+    }
+    let mut gamma_var = None;
+    if let Some(h) = &st.hinf {
+        let gam = match h.gamma {
+            Some(g) => Expr::scalar_constant(g),
+            None => {
+                let g = p.scalar("gamma");
+                gamma_var = Some(g);
+                Expr::from(g)
+            }
+        };
+        let mut c = h.c(n);
+        if let Some(sc) = &st.scaling {
+            c = c * DMatrix::from_diagonal(&sc.s);
+        }
+        let ct = c.transpose();
+        let pz = c.nrows();
+        let brl = |i: usize, j: usize| -> std::result::Result<Expr, LmiError> {
+            let he = ax_bl(i, j)?.sym();
+            let g = Expr::constant(v[i].g.clone());
+            let xc = x.clone().try_right_mul(&ct)?;
+            let gi = -Expr::identity_times(l_dim, &gam)?;
+            let go = -Expr::identity_times(pz, &gam)?;
+            let zb = Expr::zeros(l_dim, pz);
+            Expr::sym_block(&[
+                &[Some(&he), Some(&g), Some(&xc)],
+                &[None, Some(&gi), Some(&zb)],
+                &[None, None, Some(&go)],
+            ])
+        };
+        for &(i, j, sum) in &pairs {
+            add_lt(
+                &mut p,
+                relaxed(&brl, i, j, sum)?,
+                eps,
+                t,
+                format!("(hinf) {}", pair_name("H", i, j, sum)),
+            )?;
+        }
+    }
     // Gain bound: X >= mu I and [X, L_j'; L_j, k^2 mu I] >= 0 give ||K_j||_2 <= k.
     if let (Some(k), None) = (st.gain_bound, st.gains) {
         let mu = p.scalar("mu");
@@ -288,8 +378,10 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
         p.maximize(t)?;
     } else if let Some(s) = s {
         p.minimize(s)?;
+    } else if let Some(g) = gamma_var {
+        p.minimize(g)?;
     }
-    Ok(Built { problem: p, q1, q2, l, lambda, s, t })
+    Ok(Built { problem: p, q1, q2, l, lambda, s, t, gamma: gamma_var })
 }
 
 /// Solves one LMI problem. `Err` distinguishes infeasibility ([`Error::Infeasible`], naming the
@@ -308,10 +400,24 @@ pub fn solve(st: &LmiSetup) -> Result<LmiSolution> {
             ..st.spec.clone()
         };
         let stability = st.stability.map(|s| Stability { decay_rate: s.decay_rate / sc.w0 });
+        // The disk radius is a frequency; gamma~ = gamma sqrt(w0) (module docs of `scaling`).
+        let pole_region = st.pole_region.map(|pr| PoleRegion {
+            max_frequency: pr.radius().map(|r| r / sc.w0),
+            sample_rate_hz: None,
+            ..pr
+        });
+        let hinf = st.hinf.clone().map(|h| Hinf { gamma: h.gamma.map(|g| g * sc.w0.sqrt()), ..h });
         let gains: Option<Vec<DMatrix<f64>>> =
             st.gains.map(|g| g.iter().map(|k| sc.gain_to_scaled(k)).collect());
-        let scaled =
-            LmiSetup { vertices: &vertices, spec: &spec, stability, gains: gains.as_deref(), ..st.clone() };
+        let scaled = LmiSetup {
+            vertices: &vertices,
+            spec: &spec,
+            stability,
+            gains: gains.as_deref(),
+            pole_region,
+            hinf,
+            ..st.clone()
+        };
         let sol = solve_unscaled(&scaled)?;
         let x = sc.x_back(&sol.x);
         let rh = sqrt_spd(&st.spec.r);
@@ -325,7 +431,8 @@ pub fn solve(st: &LmiSetup) -> Result<LmiSolution> {
             }
             Some(k) => (k.iter().map(|kj| kj * &x).collect(), k.to_vec()),
         };
-        return Ok(LmiSolution { q1, x, l, gains, ..sol });
+        let gamma = sol.gamma.map(|g| g / sc.w0.sqrt());
+        return Ok(LmiSolution { q1, x, l, gains, gamma, ..sol });
     }
     solve_unscaled(st)
 }
@@ -429,6 +536,11 @@ fn extract(st: &LmiSetup, b: &Built, sol: &Solution) -> Result<LmiSolution> {
         lambda3: sol.scalar(&b.lambda[2]),
         c2,
         layer_tmin: b.t.map(|t| -sol.scalar(&t)),
+        gamma: match (&st.hinf, b.gamma) {
+            (_, Some(g)) => Some(sol.scalar(&g)),
+            (Some(h), None) => h.gamma,
+            (None, None) => None,
+        },
         layer_certified: sol.is_feasible(),
         status: format!("{:?}", sol.status),
         iterations: sol.iterations,
@@ -439,7 +551,7 @@ fn extract(st: &LmiSetup, b: &Built, sol: &Solution) -> Result<LmiSolution> {
 /// Which LMI mode a synthesis mode uses: `(c2, max_margin)`.
 pub(crate) fn lmi_mode(mode: Mode, c2: f64) -> (C2, bool) {
     match mode {
-        Mode::Feasibility => (C2::Fixed(c2), false),
+        Mode::Feasibility | Mode::MinGamma | Mode::MaxDecay => (C2::Fixed(c2), false),
         Mode::MaxMargin => (C2::Fixed(c2), true),
         Mode::MinC2 | Mode::Analysis => (C2::Minimised, false),
     }

@@ -162,6 +162,14 @@ pub enum Mode {
     /// For given gains `K_j`: decide whether the closed loop satisfies the FTB conditions with only
     /// Q1, Q2 and the lambdas as unknowns, and find the smallest certified c2 for them.
     Analysis,
+    /// Minimise the L2 gain gamma from w to z ([`Hinf`], bounded real lemma) subject to (39)-(45)
+    /// and every other condition, then deploy the design re-solved at `hinf.backoff * gamma_min`.
+    MinGamma,
+    /// Maximise the certified decay rate sigma ([`Stability`]) by bisection subject to (39)-(45) and
+    /// every other condition, then deploy the design re-solved at `decay_search.backoff *
+    /// sigma_max`. Needs something that bounds the gains: `gain_bound`, `pole_region`'s disk or
+    /// `decay_search.max`.
+    MaxDecay,
 }
 
 impl Mode {
@@ -172,6 +180,8 @@ impl Mode {
             Mode::MaxMargin => "max-margin",
             Mode::MinC2 => "min-c2",
             Mode::Analysis => "analysis",
+            Mode::MinGamma => "min-gamma",
+            Mode::MaxDecay => "max-decay",
         }
     }
 }
@@ -186,6 +196,103 @@ pub use crate::lpv::Scheduling;
 pub struct Stability {
     /// The guaranteed decay rate beta, 1/s (>= 0; 0 is plain quadratic stability).
     pub decay_rate: f64,
+}
+
+/// An LMI pole region after Chilali and Gahinet (IEEE TAC 41(3), 1996), imposed with the same `X`
+/// and `L_j` as the FTB conditions and relaxed over the polytope like Theta: every frozen
+/// closed-loop pole has damping `>= min_damping` (a conic sector of half-angle `acos(min_damping)`
+/// about the negative real axis) and modulus `<= max_frequency` (a disk centred at 0). The decay
+/// rate (half-plane) is [`Stability`].
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoleRegion {
+    /// Smallest damping ratio zeta of every pole, in (0, 1).
+    #[serde(default)]
+    pub min_damping: Option<f64>,
+    /// Largest |lambda|, rad/s. `None` with a `sample_rate_hz`: [`PoleRegion::SAMPLES_PER_RAD`]
+    /// below the sample rate, `2 pi f_s / 20`.
+    #[serde(default)]
+    pub max_frequency: Option<f64>,
+    /// The controller's sample rate, Hz: sets the default disk (see `max_frequency`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_rate_hz: Option<f64>,
+}
+
+impl PoleRegion {
+    /// The default disk radius is the sampling rate in rad/s divided by this: a sampled loop wants
+    /// its poles 10-20x below the sample rate (ZOH phase lag `omega T_s / 2` stays below ~9 deg at
+    /// the disk's edge).
+    pub const SAMPLES_PER_RAD: f64 = 20.0;
+
+    /// The disk radius imposed, rad/s: `max_frequency`, or from `sample_rate_hz`.
+    pub fn radius(&self) -> Option<f64> {
+        self.max_frequency
+            .or(self.sample_rate_hz.map(|f| 2.0 * std::f64::consts::PI * f / Self::SAMPLES_PER_RAD))
+    }
+}
+
+/// The bisection of `max-decay` mode over the decay rate sigma.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DecaySearch {
+    /// Upper end of the search, 1/s. `None`: the disk radius if there is one, else 1000 1/s.
+    #[serde(default)]
+    pub max: Option<f64>,
+    /// The deployed design is re-solved at `backoff * sigma_max` (in (0, 1]): margin in every
+    /// condition and smaller gains than at the optimum.
+    pub backoff: f64,
+    /// The bisection stops when `(hi - lo) / hi` is below this.
+    pub rel_tol: f64,
+}
+
+impl Default for DecaySearch {
+    fn default() -> Self {
+        DecaySearch { max: None, backoff: 0.9, rel_tol: 0.01 }
+    }
+}
+
+impl DecaySearch {
+    /// The search ceiling when none is configured, 1/s.
+    pub const DEFAULT_MAX: f64 = 1000.0;
+}
+
+/// The H-infinity (bounded real lemma) condition: the L2 gain from w to `z = C x`, C selecting the
+/// states `outputs` (by default the LOS-rate errors omega_ey, omega_ez), is below gamma:
+/// `[He(A_i X + B_i L_j), G_i, X C'; G_i', -gamma I, 0; C X, 0, -gamma I] < 0`, relaxed like Theta.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hinf {
+    /// The bound gamma, (rad/s) per N m for z the LOS-rate errors and w the disturbance torques.
+    /// Required except in `min-gamma` mode, where it is the result: the minimum times `backoff`.
+    pub gamma: Option<f64>,
+    /// `min-gamma` mode: the deployed design is re-solved at `backoff * gamma_min` (>= 1), a
+    /// feasibility solve whose central point keeps margin in every condition.
+    pub backoff: f64,
+    /// The state indices that make up z (0-based).
+    pub outputs: Vec<usize>,
+}
+
+impl Default for Hinf {
+    /// `min-gamma`'s default: z the LOS-rate errors, back-off 1.1.
+    fn default() -> Self {
+        Hinf { gamma: None, backoff: Self::BACKOFF, outputs: Self::RATE_ERRORS.to_vec() }
+    }
+}
+
+impl Hinf {
+    /// The LOS-rate errors of the gimbal's state `[int omega_ey, omega_ey, int omega_ez, omega_ez]`.
+    pub const RATE_ERRORS: [usize; 2] = [1, 3];
+    /// The default back-off from the minimum gamma.
+    pub const BACKOFF: f64 = 1.1;
+
+    /// `C`, p x n.
+    pub fn c(&self, n: usize) -> DMatrix<f64> {
+        let mut c = DMatrix::zeros(self.outputs.len(), n);
+        for (r, &i) in self.outputs.iter().enumerate() {
+            c[(r, i)] = 1.0;
+        }
+        c
+    }
 }
 
 /// The most grid points of an alpha line search (one LMI solve each).
@@ -270,6 +377,12 @@ pub struct SynthesisOptions {
     pub gains: Option<Vec<DMatrix<f64>>>,
     /// Solver settings.
     pub solver: SolverOptions,
+    /// The optional pole region (damping, disk).
+    pub pole_region: Option<PoleRegion>,
+    /// The optional H-infinity condition (`min-gamma` mode: the default one when `None`).
+    pub hinf: Option<Hinf>,
+    /// The bisection of `max-decay` mode.
+    pub decay_search: DecaySearch,
 }
 
 impl Default for SynthesisOptions {
@@ -282,6 +395,9 @@ impl Default for SynthesisOptions {
             alpha_search: AlphaSearch::default(),
             gains: None,
             solver: SolverOptions::default(),
+            pole_region: None,
+            hinf: None,
+            decay_search: DecaySearch::default(),
         }
     }
 }
@@ -296,7 +412,11 @@ impl SynthesisOptions {
         if let Some(w) = self.solver.bandwidth {
             return Some(Some(w));
         }
-        self.stability.map(|_| None)
+        (self.stability.is_some()
+            || self.pole_region.is_some()
+            || self.hinf.is_some()
+            || matches!(self.mode, Mode::MinGamma | Mode::MaxDecay))
+            .then_some(None)
     }
 
     /// Checks every value (the field names are those of the design file).
@@ -314,6 +434,123 @@ impl SynthesisOptions {
                 "stability.decay_rate",
                 format!("must be a finite rate >= 0 1/s, got {}", s.decay_rate),
             ));
+        }
+        if let Some(pr) = self.pole_region {
+            if let Some(z) = pr.min_damping
+                && !(z.is_finite() && z > 0.0 && z < 1.0)
+            {
+                return Err(Error::input(
+                    None,
+                    "pole_region.min_damping",
+                    format!("must be a damping ratio in (0, 1), got {z}"),
+                ));
+            }
+            if let Some(w) = pr.max_frequency
+                && !(w.is_finite() && w > 0.0)
+            {
+                return Err(Error::input(
+                    None,
+                    "pole_region.max_frequency",
+                    format!("must be a finite frequency > 0 rad/s, got {w}"),
+                ));
+            }
+            if let Some(f) = pr.sample_rate_hz
+                && !(f.is_finite() && f > 0.0)
+            {
+                return Err(Error::input(
+                    None,
+                    "pole_region.sample_rate_hz",
+                    format!("must be a finite rate > 0 Hz, got {f}"),
+                ));
+            }
+            if pr.min_damping.is_none() && pr.radius().is_none() {
+                return Err(Error::input(
+                    None,
+                    "pole_region",
+                    "asks for nothing: give min_damping, max_frequency or sample_rate_hz",
+                ));
+            }
+        }
+        if let Some(h) = &self.hinf {
+            if let Some(g) = h.gamma
+                && !(g.is_finite() && g > 0.0)
+            {
+                return Err(Error::input(None, "hinf.gamma", format!("must be a finite number > 0, got {g}")));
+            }
+            if !(h.backoff.is_finite() && h.backoff >= 1.0) {
+                return Err(Error::input(
+                    None,
+                    "hinf.backoff",
+                    format!("must be a finite factor >= 1, got {}", h.backoff),
+                ));
+            }
+            if h.outputs.is_empty() {
+                return Err(Error::input(None, "hinf.outputs", "must name at least one state"));
+            }
+            match (self.mode, h.gamma) {
+                (Mode::MinGamma, Some(g)) => {
+                    return Err(Error::input(
+                        None,
+                        "hinf.gamma",
+                        format!(
+                            "is the result in min-gamma mode, not a setting (got {g}); remove it, or use \
+                             mode = \"feasibility\" to impose it"
+                        ),
+                    ));
+                }
+                (m, None) if m != Mode::MinGamma => {
+                    return Err(Error::input(
+                        None,
+                        "hinf.gamma",
+                        format!(
+                            "is missing: {} mode imposes a given bound; give hinf.gamma, or use mode = \
+                             \"min-gamma\" to minimise it",
+                            m.name()
+                        ),
+                    ));
+                }
+                _ => {}
+            }
+        }
+        let ds = &self.decay_search;
+        if let Some(m) = ds.max
+            && !(m.is_finite() && m > 0.0)
+        {
+            return Err(Error::input(None, "decay_search.max", format!("must be a finite rate > 0 1/s, got {m}")));
+        }
+        if !(ds.backoff.is_finite() && ds.backoff > 0.0 && ds.backoff <= 1.0) {
+            return Err(Error::input(
+                None,
+                "decay_search.backoff",
+                format!("must be a factor in (0, 1], got {}", ds.backoff),
+            ));
+        }
+        if !(ds.rel_tol.is_finite() && ds.rel_tol >= 1e-6 && ds.rel_tol < 1.0) {
+            return Err(Error::input(
+                None,
+                "decay_search.rel_tol",
+                format!("must be in [1e-6, 1), got {}", ds.rel_tol),
+            ));
+        }
+        if self.mode == Mode::MaxDecay {
+            if let (Some(m), Some(s)) = (ds.max, self.stability)
+                && m <= s.decay_rate
+            {
+                return Err(Error::input(
+                    None,
+                    "decay_search.max",
+                    format!("must be above stability.decay_rate = {} (the floor of the search), got {m}", s.decay_rate),
+                ));
+            }
+            if self.gain_bound.is_none() && self.pole_region.and_then(|p| p.radius()).is_none() && ds.max.is_none() {
+                return Err(Error::input(
+                    None,
+                    "mode",
+                    "max-decay needs something that bounds the gains (else any decay rate is certifiable with \
+                     gains that grow without limit): set gain_bound, a pole_region disk (max_frequency or \
+                     sample_rate_hz), or decay_search.max",
+                ));
+            }
         }
         let a = &self.alpha_search;
         if !(a.min.is_finite() && a.min >= 0.0) {

@@ -10,7 +10,7 @@
 //! terms that make it up (about 4500 machine epsilons). LMI Lab's `tmin` is the negated smallest
 //! margin: negative means strictly feasible.
 
-use super::spec::{FtbSpec, Scheduling, Stability};
+use super::spec::{FtbSpec, Hinf, PoleRegion, Scheduling, Stability};
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
@@ -163,6 +163,59 @@ pub fn psi(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, beta: f64) -> (D
     (&p + p.transpose() + x * (2.0 * beta), 2.0 * s1 + 2.0 * beta * frob(x))
 }
 
+/// The disk block `[-r X, Phi; Phi', -r X]` (|lambda| < r) with `Phi = A_i X + B_i K_j X`.
+pub fn disk(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, r: f64) -> (DMatrix<f64>, f64) {
+    let n = x.nrows();
+    let (ph, s1) = ax_bl(v, k, x);
+    let mut m = DMatrix::zeros(2 * n, 2 * n);
+    m.view_mut((0, 0), (n, n)).copy_from(&(x * -r));
+    m.view_mut((0, n), (n, n)).copy_from(&ph);
+    m.view_mut((n, 0), (n, n)).copy_from(&ph.transpose());
+    m.view_mut((n, n), (n, n)).copy_from(&(x * -r));
+    (m, 2.0 * s1 + 2.0 * r * frob(x))
+}
+
+/// The conic-sector block (damping >= zeta):
+/// `[sin t He(Phi), cos t (Phi - Phi'); cos t (Phi' - Phi), sin t He(Phi)]`, `cos t = zeta`.
+pub fn cone(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, zeta: f64) -> (DMatrix<f64>, f64) {
+    let n = x.nrows();
+    let (ph, s1) = ax_bl(v, k, x);
+    let (sn, cs) = ((1.0 - zeta * zeta).sqrt(), zeta);
+    let he = (&ph + ph.transpose()) * sn;
+    let sk = (&ph - ph.transpose()) * cs;
+    let mut m = DMatrix::zeros(2 * n, 2 * n);
+    m.view_mut((0, 0), (n, n)).copy_from(&he);
+    m.view_mut((0, n), (n, n)).copy_from(&sk);
+    m.view_mut((n, 0), (n, n)).copy_from(&sk.transpose());
+    m.view_mut((n, n), (n, n)).copy_from(&he);
+    (m, 4.0 * s1)
+}
+
+/// The bounded-real-lemma block `[He(Phi), G, X C'; G', -gamma I, 0; C X, 0, -gamma I]`.
+pub fn brl(
+    v: &PlantVertex,
+    k: &DMatrix<f64>,
+    x: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    gamma: f64,
+) -> (DMatrix<f64>, f64) {
+    let n = x.nrows();
+    let l = v.g.ncols();
+    let pz = c.nrows();
+    let (ph, s1) = ax_bl(v, k, x);
+    let xc = x * c.transpose();
+    let mut m = DMatrix::zeros(n + l + pz, n + l + pz);
+    m.view_mut((0, 0), (n, n)).copy_from(&(&ph + ph.transpose()));
+    m.view_mut((0, n), (n, l)).copy_from(&v.g);
+    m.view_mut((n, 0), (l, n)).copy_from(&v.g.transpose());
+    m.view_mut((0, n + l), (n, pz)).copy_from(&xc);
+    m.view_mut((n + l, 0), (pz, n)).copy_from(&xc.transpose());
+    for d in 0..l + pz {
+        m[(n + d, n + d)] = -gamma;
+    }
+    (m, 2.0 * s1 + 2.0 * frob(&v.g) + 2.0 * frob(&xc) + gamma * ((l + pz) as f64).sqrt())
+}
+
 /// The pairs (i, j) the relaxation needs: for [`Scheduling::Exact`] the diagonal (i, i) and the
 /// symmetric sums (i < j); for [`Scheduling::Paper`] every ordered pair. Returns
 /// `(i, j, symmetric_sum)`.
@@ -229,6 +282,10 @@ pub struct CheckInput<'a> {
     pub gain_bound: Option<f64>,
     /// The stability condition to check, if any.
     pub stability: Option<Stability>,
+    /// The pole region to check, if any.
+    pub pole_region: Option<PoleRegion>,
+    /// The H-infinity condition and its gamma, if any.
+    pub hinf: Option<(&'a Hinf, f64)>,
 }
 
 /// Rebuilds and checks every condition; see the module docs.
@@ -236,7 +293,8 @@ pub struct CheckInput<'a> {
 /// Panics if the shapes are inconsistent (callers build them; the design-file loader checks
 /// shapes first).
 pub fn verify(input: &CheckInput) -> Verification {
-    let CheckInput { vertices, spec, c2, scheduling, gains, cert, gain_bound, stability } = *input;
+    let CheckInput { vertices, spec, c2, scheduling, gains, cert, gain_bound, stability, pole_region, hinf } =
+        *input;
     assert_eq!(vertices.len(), gains.len(), "one gain per vertex");
     let n = cert.q1.nrows();
     let l = cert.q2.nrows();
@@ -295,6 +353,27 @@ pub fn verify(input: &CheckInput) -> Verification {
             }
             checks.push(check(format!("(stability) {}", pair_name("Psi", i, j, sum)), "stability", -p, s));
         }
+    }
+    let mut relaxed_check = |f: &dyn Fn(usize, usize) -> (DMatrix<f64>, f64), symbol: &str, group: &str| {
+        for (i, j, sum) in relaxation_pairs(vertices.len(), scheduling) {
+            let (mut m, mut s) = f(i, j);
+            if sum {
+                let (m2, s2) = f(j, i);
+                m += m2;
+                s += s2;
+            }
+            checks.push(check(format!("({group}) {}", pair_name(symbol, i, j, sum)), group, -m, s));
+        }
+    };
+    if let Some(r) = pole_region.and_then(|p| p.radius()) {
+        relaxed_check(&|i, j| disk(&vertices[i], &gains[j], &x, r), "D", "pole region");
+    }
+    if let Some(z) = pole_region.and_then(|p| p.min_damping) {
+        relaxed_check(&|i, j| cone(&vertices[i], &gains[j], &x, z), "C", "pole region");
+    }
+    if let Some((h, gamma)) = hinf {
+        let c = h.c(x.nrows());
+        relaxed_check(&|i, j| brl(&vertices[i], &gains[j], &x, &c, gamma), "H", "hinf");
     }
     if let Some(kb) = gain_bound {
         for (j, k) in gains.iter().enumerate() {

@@ -5,7 +5,7 @@
 use crate::support::*;
 use gimbal::error::Error;
 use gimbal::lpv::{LpvForm, ThetaRange};
-use gimbal::synthesis::spec::{FtbSpec, Mode, Scheduling, Stability, SynthesisOptions};
+use gimbal::synthesis::spec::{FtbSpec, Hinf, Mode, PoleRegion, Scheduling, Stability, SynthesisOptions};
 use gimbal::synthesis::{PlantVertex, design, max_gain_norm, synthesize};
 use nalgebra::DMatrix;
 
@@ -252,4 +252,66 @@ fn decay_rate_by_gain_bound_grid_gives_monotone_verdicts() {
     assert_eq!(certified[0], [true, true, false, false, false, false, false]);
     assert_eq!(certified[1], [true, true, true, false, false, false, false]);
     assert_eq!(certified[2], [true, true, true, false, false, false, false]);
+}
+/// A single-vertex textbook plant with no control authority (B = 0): `x'' + 2 x' + 5 x = w`,
+/// poles -1 +- 2i (damping 1/sqrt(5) = 0.447, modulus sqrt(5) = 2.236), and the H-infinity norm
+/// from w to x' is 0.5 (at omega = sqrt(5): |j w / (5 - w^2 + 2 j w)| = 1/2).
+fn textbook() -> (Vec<PlantVertex>, FtbSpec) {
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -5.0, -2.0]);
+    let b = DMatrix::zeros(2, 1);
+    let g = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+    // A loose FTB setting, so that the other conditions decide (cond(Q1) up to c2^2/c1^2 = 1e4).
+    let spec = FtbSpec { c1: 1.0, c2: 100.0, t: 1.0, d: 0.1, alpha: 0.0, r: DMatrix::identity(2, 2) };
+    (vec![PlantVertex { a, b, g }], spec)
+}
+
+#[test]
+fn textbook_decay_rate_damping_and_disk_are_exact_for_a_known_system() {
+    let (v, spec) = textbook();
+    let run = |stab: Option<f64>, pr: Option<PoleRegion>| {
+        let o = SynthesisOptions {
+            stability: stab.map(|decay_rate| Stability { decay_rate }),
+            pole_region: pr,
+            ..SynthesisOptions::default()
+        };
+        synthesize(&v, &spec, &o)
+    };
+    // The decay rate is 1 (Re = -1): quadratic stability is exact for one LTI vertex.
+    let r = run(Some(0.95), None);
+    assert!(r.is_ok(), "{:?}", r.err());
+    assert!(matches!(run(Some(1.05), None), Err(Error::Infeasible(_))));
+    let damping = |z| PoleRegion { min_damping: Some(z), ..PoleRegion::default() };
+    assert!(run(None, Some(damping(0.40))).is_ok());
+    assert!(matches!(run(None, Some(damping(0.50))), Err(Error::Infeasible(_))), "damping 0.447 < 0.5");
+    let disk = |r| PoleRegion { max_frequency: Some(r), ..PoleRegion::default() };
+    assert!(run(None, Some(disk(2.30))).is_ok());
+    assert!(matches!(run(None, Some(disk(2.15))), Err(Error::Infeasible(_))), "|lambda| 2.236 > 2.15");
+    // The certificate carries the region and the independent check rebuilt each block.
+    let s = run(Some(0.5), Some(PoleRegion { min_damping: Some(0.4), max_frequency: Some(2.3), sample_rate_hz: None })).unwrap();
+    let groups: Vec<&str> = s.verification.checks.iter().map(|c| c.group.as_str()).collect();
+    assert!(groups.contains(&"pole region") && groups.contains(&"stability"), "{groups:?}");
+}
+
+#[test]
+fn textbook_hinf_norm_matches_a_frequency_sweep() {
+    let (v, spec) = textbook();
+    let h = Hinf { gamma: None, backoff: 1.1, outputs: vec![1] };
+    let o = SynthesisOptions { mode: Mode::MinGamma, hinf: Some(h.clone()), ..SynthesisOptions::default() };
+    let s = synthesize(&v, &spec, &o).unwrap();
+    let gmin = s.gamma_min.unwrap();
+    // Frequency sweep of |H(j w)| = w / |5 - w^2 + 2 j w|.
+    let sweep = (1..20000)
+        .map(|k| {
+            let w = k as f64 * 1e-3;
+            w / ((5.0 - w * w).powi(2) + 4.0 * w * w).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!((sweep - 0.5).abs() < 1e-6, "{sweep}");
+    assert!(gmin >= sweep * (1.0 - 1e-4) && gmin < sweep * 1.01, "gamma_min {gmin} vs {sweep}");
+    // Deployed at the back-off, certified by the independent check.
+    assert!((s.solution.gamma.unwrap() - 1.1 * gmin).abs() < 1e-12);
+    assert!(s.verification.checks.iter().any(|c| c.group == "hinf" && c.passed));
+    // A bound below the norm is infeasible.
+    let o = SynthesisOptions { hinf: Some(Hinf { gamma: Some(0.45), ..h }), ..SynthesisOptions::default() };
+    assert!(matches!(synthesize(&v, &spec, &o), Err(Error::Infeasible(_))));
 }
