@@ -101,6 +101,63 @@ fn infeasible_settings_exit_2_and_bad_input_exits_1_before_any_work() {
     assert_eq!(fs::read_to_string(&cfg).unwrap(), "");
 }
 
+/// An infeasible pole region ends as infeasible (exit 2) through the command line, naming the two
+/// requirements that conflict (a decay rate of 10 1/s cannot fit in a disk of radius 5 rad/s).
+#[test]
+fn infeasible_pole_region_exits_2_naming_the_conflicting_requirements() {
+    let dir = scratch("pole-region");
+    let cfg = dir.join("region.toml");
+    fs::write(&cfg, "[stability]\ndecay_rate = 10.0\n[pole_region]\nmax_frequency = 5.0\n").unwrap();
+    let out = dir.join("never.json");
+    let o = gimbal(&["design", "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let stderr = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.starts_with("error: infeasible") && stderr.contains("Requirements in conflict"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("pole-region disk") && stderr.contains("decay rate"), "{stderr}");
+    assert!(!out.exists(), "nothing is written on error");
+}
+
+/// `min-gamma` through the command line: the JSON carries gamma, its minimum and the pole region
+/// as certified (absent parts null), and loads again (the loader re-verifies every block).
+#[test]
+fn min_gamma_design_writes_gamma_and_the_pole_region_into_the_certificate() {
+    let dir = scratch("min-gamma");
+    let cfg = dir.join("mg.toml");
+    fs::write(&cfg, "mode = \"min-gamma\"\ngain_bound = 400.0\n[pole_region]\nsample_rate_hz = 1000.0\n")
+        .unwrap();
+    let out = dir.join("design.json");
+    let o = gimbal(&["design", "--config", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let stdout = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(
+        stdout.contains("L2 gain from w (N m) to z = x[1, 3]") && stdout.contains("|lambda| <= 314.159"),
+        "{stdout}"
+    );
+    let json = fs::read_to_string(&out).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let c = &v["certificate"];
+    let (g, gmin) = (c["gamma"].as_f64().unwrap(), c["gamma_min"].as_f64().unwrap());
+    assert!((g / gmin - 1.1).abs() < 1e-12, "deployed at the default back-off: {g} {gmin}");
+    let pr = &c["pole_region"];
+    assert!(pr["decay_rate"].is_null() && pr["min_damping"].is_null(), "{pr}");
+    assert!(
+        (pr["max_frequency"].as_f64().unwrap() - 2.0 * std::f64::consts::PI * 1000.0 / 20.0).abs() < 1e-9
+    );
+    for key in ["X", "L", "Q1", "Q2", "lambda1", "lambda2", "lambda3"] {
+        assert!(!c[key].is_null(), "certificate.{key}");
+    }
+    gimbal::config::design::parse_design_json(&json, Some(&out)).expect("the written design loads");
+    // A tampered gamma is refused by the loader.
+    let bad =
+        json.replacen(&format!("\"gamma\": {}", serde_json::to_string(&g).unwrap()), "\"gamma\": 1e-6", 1);
+    assert_ne!(bad, json);
+    let e = gimbal::config::design::parse_design_json(&bad, Some(&out)).unwrap_err().to_string();
+    assert!(e.contains("certificate"), "{e}");
+}
+
 // ---- `gimbal designer` (docs/designer.md) ----
 
 /// Writes the designer page into a fresh directory; `None` if this gimbal was built without the

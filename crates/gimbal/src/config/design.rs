@@ -62,8 +62,8 @@ use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingBox, ThetaRange};
 use crate::synthesis::Design;
 use crate::synthesis::spec::{
-    AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0, PAPER_T,
-    PoleRegion, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
+    AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0,
+    PAPER_T, PoleRegion, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
 };
 use nalgebra::DMatrix;
 use serde::Deserialize;

@@ -19,7 +19,7 @@ pub mod verify;
 use crate::error::{Error, Result};
 use crate::format::sig_trim;
 use crate::lpv::SchedulingBox;
-use spec::{FtbSpec, Mode, Scheduling, SynthesisOptions};
+use spec::{FtbSpec, Mode, PoleRegion, Scheduling, SynthesisOptions};
 
 /// The number of vertices of the polytope of a box (1, 2, 4 or 8).
 pub(crate) fn vertex_count(bounds: &SchedulingBox) -> usize {
@@ -338,12 +338,73 @@ fn solve_or_explain(
         Err(Error::Infeasible(msg)) => {
             let probe = SynthesisOptions { mode: Mode::Feasibility, ..options.clone() };
             let hint = infeasible_hint(vertices, spec, &probe);
+            let conflict = conflicting_requirements(vertices, spec, options, c2, mm);
             Err(Error::Infeasible(format!(
-                "no FTB state feedback{what} with (c1, c2, T, d, alpha) = ({}, {}, {}, {}, {}): {msg}. {hint}",
+                "no FTB state feedback{what} with (c1, c2, T, d, alpha) = ({}, {}, {}, {}, {}): {msg}. \
+                 {conflict}{hint}",
                 spec.c1, spec.c2, spec.t, spec.d, spec.alpha
             )))
         }
         other => other,
+    }
+}
+
+/// Which of the optional requirements conflict, found by dropping each in turn: the shares of a
+/// Farkas certificate depend on how each block is scaled (a well-scaled block with large constants,
+/// like (41), can carry most of the weight), while a deletion test names requirements that
+/// provably cannot hold together with the rest. Empty when there are no optional requirements.
+fn conflicting_requirements(
+    vertices: &[PlantVertex],
+    spec: &FtbSpec,
+    options: &SynthesisOptions,
+    c2: C2,
+    mm: bool,
+) -> String {
+    let o = options;
+    let mut drops: Vec<(&str, SynthesisOptions)> = Vec::new();
+    if o.stability.is_some() {
+        drops.push(("the decay rate ([stability])", SynthesisOptions { stability: None, ..o.clone() }));
+    }
+    if let Some(pr) = o.pole_region {
+        if pr.radius().is_some() {
+            let rest = PoleRegion { max_frequency: None, sample_rate_hz: None, ..pr };
+            let rest = rest.min_damping.is_some().then_some(rest);
+            drops.push(("the pole-region disk", SynthesisOptions { pole_region: rest, ..o.clone() }));
+        }
+        if pr.min_damping.is_some() {
+            let rest = PoleRegion { min_damping: None, ..pr };
+            let rest = rest.radius().is_some().then_some(rest);
+            drops.push(("the damping cone", SynthesisOptions { pole_region: rest, ..o.clone() }));
+        }
+    }
+    if o.hinf.as_ref().is_some_and(|h| h.gamma.is_some()) {
+        drops.push(("the L2-gain bound", SynthesisOptions { hinf: None, ..o.clone() }));
+    }
+    if o.gain_bound.is_some() && o.mode != Mode::Analysis {
+        drops.push(("the gain bound", SynthesisOptions { gain_bound: None, ..o.clone() }));
+    }
+    if drops.is_empty() {
+        return String::new();
+    }
+    let names: Vec<&str> = drops.iter().map(|d| d.0).collect();
+    let culprits: Vec<&str> = drops
+        .iter()
+        .filter(|(_, opt)| solve_and_verify(vertices, spec, opt, c2, mm).is_ok())
+        .map(|d| d.0)
+        .collect();
+    if culprits.is_empty() {
+        format!(
+            "Dropping any one of {} alone does not make it feasible: the FTB specification (with what \
+             remains) is the obstacle. ",
+            names.join(", ")
+        )
+    } else {
+        format!(
+            "Requirements in conflict (a deletion test; the problem is feasible without any one of \
+             them): {}, with the FTB specification{}. ",
+            culprits.join(", "),
+            if culprits.len() < names.len() { " and the other requirements" } else { "" }
+        )
     }
 }
 
@@ -357,17 +418,25 @@ fn min_gamma(
 ) -> Result<Synthesis> {
     let h = options.hinf.clone().unwrap_or_default();
     let c2 = C2::Fixed(spec.c2);
-    let minimise = SynthesisOptions { hinf: Some(spec::Hinf { gamma: None, ..h.clone() }), ..options.clone() };
-    let (sol_min, ver_min) = solve_or_explain(vertices, spec, &minimise, c2, false, " with an L2-gain bound")?;
-    let gamma_min = sol_min.gamma.ok_or_else(|| Error::Numerical("min-gamma: the solve returned no gamma".into()))?;
-    let deployed = SynthesisOptions { hinf: Some(spec::Hinf { gamma: Some(gamma_min * h.backoff), ..h.clone() }), ..options.clone() };
+    let minimise =
+        SynthesisOptions { hinf: Some(spec::Hinf { gamma: None, ..h.clone() }), ..options.clone() };
+    let (sol_min, ver_min) =
+        solve_or_explain(vertices, spec, &minimise, c2, false, " with an L2-gain bound")?;
+    let gamma_min =
+        sol_min.gamma.ok_or_else(|| Error::Numerical("min-gamma: the solve returned no gamma".into()))?;
+    let deployed = SynthesisOptions {
+        hinf: Some(spec::Hinf { gamma: Some(gamma_min * h.backoff), ..h.clone() }),
+        ..options.clone()
+    };
     let mut solves = 1;
     // At backoff = 1 the re-solve sits on the boundary: keep the minimiser's (checked) point.
     let (solution, verification, options) = if h.backoff > 1.0 {
         solves += 1;
         match solve_and_verify(vertices, spec, &deployed, c2, false) {
             Ok((s, v)) => (s, v, deployed),
-            Err(Error::Infeasible(_) | Error::Numerical(_)) => (sol_min, ver_min, minimise_as_certified(&minimise, gamma_min)),
+            Err(Error::Infeasible(_) | Error::Numerical(_)) => {
+                (sol_min, ver_min, minimise_as_certified(&minimise, gamma_min))
+            }
             Err(e) => return Err(e),
         }
     } else {
@@ -406,7 +475,8 @@ fn max_decay(
 ) -> Result<Synthesis> {
     let ds = options.decay_search;
     let floor = options.stability.map_or(0.0, |s| s.decay_rate);
-    let ceiling = ds.max.or(options.pole_region.and_then(|p| p.radius())).unwrap_or(spec::DecaySearch::DEFAULT_MAX);
+    let ceiling =
+        ds.max.or(options.pole_region.and_then(|p| p.radius())).unwrap_or(spec::DecaySearch::DEFAULT_MAX);
     let at = |sigma: f64| SynthesisOptions {
         mode: Mode::Feasibility,
         stability: Some(spec::Stability { decay_rate: sigma }),
@@ -415,17 +485,18 @@ fn max_decay(
     let c2 = C2::Fixed(spec.c2);
     let mut points: Vec<result::DecayPoint> = Vec::new();
     let mut solves = 0usize;
-    let mut eval = |sigma: f64, points: &mut Vec<result::DecayPoint>| -> Result<Option<(LmiSolution, Verification)>> {
-        solves += 1;
-        let (res, verdict) = match solve_and_verify(vertices, spec, &at(sigma), c2, false) {
-            Ok(x) => (Some(x), "certified"),
-            Err(Error::Infeasible(_)) => (None, "infeasible"),
-            Err(Error::Numerical(_)) => (None, "numerical failure"),
-            Err(e) => return Err(e),
+    let mut eval =
+        |sigma: f64, points: &mut Vec<result::DecayPoint>| -> Result<Option<(LmiSolution, Verification)>> {
+            solves += 1;
+            let (res, verdict) = match solve_and_verify(vertices, spec, &at(sigma), c2, false) {
+                Ok(x) => (Some(x), "certified"),
+                Err(Error::Infeasible(_)) => (None, "infeasible"),
+                Err(Error::Numerical(_)) => (None, "numerical failure"),
+                Err(e) => return Err(e),
+            };
+            points.push(result::DecayPoint { decay_rate: sigma, verdict: verdict.into() });
+            Ok(res)
         };
-        points.push(result::DecayPoint { decay_rate: sigma, verdict: verdict.into() });
-        Ok(res)
-    };
     let Some(mut best) = eval(floor, &mut points)? else {
         // The floor itself: the full verdict with its hint.
         let (c2, mm) = (C2::Fixed(spec.c2), false);
@@ -474,7 +545,10 @@ fn max_decay(
         alpha_search: None,
         solves,
         solve_time_s: start.elapsed().as_secs_f64(),
-        options: SynthesisOptions { stability: Some(spec::Stability { decay_rate: sigma }), ..options.clone() },
+        options: SynthesisOptions {
+            stability: Some(spec::Stability { decay_rate: sigma }),
+            ..options.clone()
+        },
         gamma_min: None,
         decay_rate_max: Some(sigma_max),
         decay_search: Some(points),

@@ -458,7 +458,12 @@ impl Design {
             _ => {
                 return Err(bad(
                     "certificate.gamma",
-                    format!("{:?} does not match settings.hinf {:?} in {} mode", c.gamma, s.hinf, s.mode.name()),
+                    format!(
+                        "{:?} does not match settings.hinf {:?} in {} mode",
+                        c.gamma,
+                        s.hinf,
+                        s.mode.name()
+                    ),
                 ));
             }
         };
@@ -471,9 +476,13 @@ impl Design {
             cert: &cert,
             gain_bound: if s.mode == Mode::Analysis { None } else { s.gain_bound },
             stability: claim.and_then(|cl| cl.decay_rate).map(|decay_rate| Stability { decay_rate }),
-            pole_region: claim.filter(|cl| cl.min_damping.is_some() || cl.max_frequency.is_some()).map(|cl| {
-                PoleRegion { min_damping: cl.min_damping, max_frequency: cl.max_frequency, sample_rate_hz: None }
-            }),
+            pole_region: claim.filter(|cl| cl.min_damping.is_some() || cl.max_frequency.is_some()).map(
+                |cl| PoleRegion {
+                    min_damping: cl.min_damping,
+                    max_frequency: cl.max_frequency,
+                    sample_rate_hz: None,
+                },
+            ),
             hinf: hinf.as_ref().zip(gamma),
         });
         if !v.passed {

@@ -473,9 +473,12 @@ fn solve_unscaled(st: &LmiSetup) -> Result<LmiSolution> {
             }
             return Err(Error::Infeasible(format!(
                 "the LMI problem is infeasible (solver status {:?} after {} iterations; the independently \
-                 checked certificate excludes every solution with unknowns of norm < {:.3e}); constraints \
-                 in the infeasibility certificate (share): {involved}",
-                report.status, report.iterations, report.radius
+                 checked certificate excludes every solution with unknowns of norm < {:.3e}); its weight by \
+                 requirement: {}; constraints in the infeasibility certificate (share): {involved}",
+                report.status,
+                report.iterations,
+                report.radius,
+                requirements(report.blocks.iter().map(|b| (b.name.as_str(), b.share)))
             )));
         }
         Err(e @ (LmiError::NotCertified(_) | LmiError::Numerical(_))) => {
@@ -546,6 +549,39 @@ fn extract(st: &LmiSetup, b: &Built, sol: &Solution) -> Result<LmiSolution> {
         iterations: sol.iterations,
         time_s: sol.total_time,
     })
+}
+
+/// The requirement a constraint of [`build`] belongs to, by the tag its name starts with.
+fn requirement(name: &str) -> &'static str {
+    let tag = name.split(')').next().unwrap_or("").trim_start_matches('(');
+    match tag {
+        "39" | "40" | "41" | "42" | "43" => "the FTB specification (39)-(45) (c1, c2, T, d, alpha)",
+        "stability" => "the decay rate ([stability])",
+        "pole region" if name.contains(" D_") => "the pole-region disk (max_frequency)",
+        "pole region" => "the damping cone (min_damping)",
+        "hinf" => "the L2-gain bound ([hinf] gamma)",
+        "gain bound" => "the gain bound (gain_bound)",
+        "torque bound" => "the peak-torque bound (torque_bound)",
+        "radius" => "the bound on the unknowns (solver.radius)",
+        _ => "other",
+    }
+}
+
+/// The requirements of an infeasibility certificate with their shares, largest first (those of
+/// at least 1 %): which of the user's requirements conflict.
+pub(crate) fn requirements<'a>(blocks: impl Iterator<Item = (&'a str, f64)>) -> String {
+    let mut by: Vec<(&'static str, f64)> = Vec::new();
+    for (name, share) in blocks {
+        let r = requirement(name);
+        match by.iter_mut().find(|(n, _)| *n == r) {
+            Some(e) => e.1 += share,
+            None => by.push((r, share)),
+        }
+    }
+    by.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let parts: Vec<String> =
+        by.iter().filter(|(_, s)| *s >= 0.01).map(|(n, s)| format!("{n} {:.0}%", 100.0 * s)).collect();
+    if parts.is_empty() { "none identified".into() } else { parts.join(", ") }
 }
 
 /// Which LMI mode a synthesis mode uses: `(c2, max_margin)`.

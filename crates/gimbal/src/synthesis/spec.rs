@@ -416,7 +416,7 @@ impl SynthesisOptions {
             || self.pole_region.is_some()
             || self.hinf.is_some()
             || matches!(self.mode, Mode::MinGamma | Mode::MaxDecay))
-            .then_some(None)
+        .then_some(None)
     }
 
     /// Checks every value (the field names are those of the design file).
@@ -475,7 +475,11 @@ impl SynthesisOptions {
             if let Some(g) = h.gamma
                 && !(g.is_finite() && g > 0.0)
             {
-                return Err(Error::input(None, "hinf.gamma", format!("must be a finite number > 0, got {g}")));
+                return Err(Error::input(
+                    None,
+                    "hinf.gamma",
+                    format!("must be a finite number > 0, got {g}"),
+                ));
             }
             if !(h.backoff.is_finite() && h.backoff >= 1.0) {
                 return Err(Error::input(
@@ -516,7 +520,11 @@ impl SynthesisOptions {
         if let Some(m) = ds.max
             && !(m.is_finite() && m > 0.0)
         {
-            return Err(Error::input(None, "decay_search.max", format!("must be a finite rate > 0 1/s, got {m}")));
+            return Err(Error::input(
+                None,
+                "decay_search.max",
+                format!("must be a finite rate > 0 1/s, got {m}"),
+            ));
         }
         if !(ds.backoff.is_finite() && ds.backoff > 0.0 && ds.backoff <= 1.0) {
             return Err(Error::input(
@@ -539,10 +547,16 @@ impl SynthesisOptions {
                 return Err(Error::input(
                     None,
                     "decay_search.max",
-                    format!("must be above stability.decay_rate = {} (the floor of the search), got {m}", s.decay_rate),
+                    format!(
+                        "must be above stability.decay_rate = {} (the floor of the search), got {m}",
+                        s.decay_rate
+                    ),
                 ));
             }
-            if self.gain_bound.is_none() && self.pole_region.and_then(|p| p.radius()).is_none() && ds.max.is_none() {
+            if self.gain_bound.is_none()
+                && self.pole_region.and_then(|p| p.radius()).is_none()
+                && ds.max.is_none()
+            {
                 return Err(Error::input(
                     None,
                     "mode",

@@ -57,8 +57,41 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
     if let Some(k) = s.gain_bound {
         let _ = writeln!(o, "gain bound ||K_j||_2 <= {k} N m s/rad");
     }
-    if let Some(st) = s.stability {
-        let _ = writeln!(o, "stability: decay rate >= {} 1/s certified", st.decay_rate);
+    let c = &d.certificate;
+    if let Some(pr) = &c.pole_region {
+        let part = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f);
+        let parts: Vec<String> = [
+            part(pr.decay_rate, &|v| format!("Re <= -{} 1/s (decay rate)", sig(v, 6))),
+            part(pr.min_damping, &|v| format!("damping >= {}", sig(v, 6))),
+            part(pr.max_frequency, &|v| format!("|lambda| <= {} rad/s", sig(v, 6))),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        let _ =
+            writeln!(o, "pole region certified for every frozen pole of the polytope: {}", parts.join(", "));
+    }
+    if let Some(sigma) = c.decay_rate_max {
+        let _ = writeln!(
+            o,
+            "max-decay: largest certified decay rate {} 1/s ({} solves of the bisection); deployed at {} of it",
+            sig(sigma, 6),
+            d.decay_search.as_ref().map_or(0, Vec::len),
+            s.decay_search.map_or(1.0, |ds| ds.backoff)
+        );
+    }
+    if let Some(g) = c.gamma {
+        let outputs =
+            s.hinf.as_ref().map(|h| h.outputs.clone()).unwrap_or(super::spec::Hinf::RATE_ERRORS.to_vec());
+        let min = c
+            .gamma_min
+            .map(|m| format!(" (min-gamma: minimum {}, backed off)", sig(m, 6)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            o,
+            "L2 gain from w (N m) to z = x{outputs:?} (rad/s) certified <= {} rad/(N m s){min}",
+            sig(g, 6)
+        );
     }
     for n in &s.notes {
         let _ = writeln!(o, "note: {n}");
@@ -96,7 +129,6 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
             diffs.join(", ")
         );
     }
-    let c = &d.certificate;
     let _ = writeln!(
         o,
         "\ncertificate: {} (LMI layer: {}; independent check from K_j X: {}), lambda1 = {}, lambda2 = {}, \

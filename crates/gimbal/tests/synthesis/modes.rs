@@ -287,7 +287,11 @@ fn textbook_decay_rate_damping_and_disk_are_exact_for_a_known_system() {
     assert!(run(None, Some(disk(2.30))).is_ok());
     assert!(matches!(run(None, Some(disk(2.15))), Err(Error::Infeasible(_))), "|lambda| 2.236 > 2.15");
     // The certificate carries the region and the independent check rebuilt each block.
-    let s = run(Some(0.5), Some(PoleRegion { min_damping: Some(0.4), max_frequency: Some(2.3), sample_rate_hz: None })).unwrap();
+    let s = run(
+        Some(0.5),
+        Some(PoleRegion { min_damping: Some(0.4), max_frequency: Some(2.3), sample_rate_hz: None }),
+    )
+    .unwrap();
     let groups: Vec<&str> = s.verification.checks.iter().map(|c| c.group.as_str()).collect();
     assert!(groups.contains(&"pole region") && groups.contains(&"stability"), "{groups:?}");
 }
@@ -314,4 +318,72 @@ fn textbook_hinf_norm_matches_a_frequency_sweep() {
     // A bound below the norm is infeasible.
     let o = SynthesisOptions { hinf: Some(Hinf { gamma: Some(0.45), ..h }), ..SynthesisOptions::default() };
     assert!(matches!(synthesize(&v, &spec, &o), Err(Error::Infeasible(_))));
+}
+
+/// `max-decay` on the paper's polytope with `gain_bound = 400`: the bisection's sigma_max lies
+/// between the acceptance grid's last certified (10 1/s) and first infeasible (15 1/s) decay
+/// rate, the design is deployed at the back-off 0.9 sigma_max, its frozen poles are left of
+/// -0.9 sigma_max, and its JSON (with the claim in `certificate.pole_region`) loads again.
+#[test]
+fn max_decay_bisects_to_the_grid_boundary_and_deploys_with_back_off() {
+    let mut s = paper_setup();
+    s.options.mode = Mode::MaxDecay;
+    s.options.gain_bound = Some(400.0);
+    let d = design(&s).unwrap();
+    let smax = d.certificate.decay_rate_max.unwrap();
+    assert!((10.0..15.0).contains(&smax), "sigma_max = {smax}");
+    let claim = d.certificate.pole_region.unwrap();
+    let deployed = claim.decay_rate.unwrap();
+    assert!((deployed - 0.9 * smax).abs() < 1e-12, "{deployed} vs {smax}");
+    assert!(claim.min_damping.is_none() && claim.max_frequency.is_none());
+    assert!(d.spectra.max_real < -deployed, "{}", d.spectra.max_real);
+    let pts = d.decay_search.as_ref().unwrap();
+    // Monotone verdicts along the search: certified below sigma_max, not above.
+    for p in pts {
+        assert_eq!(p.verdict == "certified", p.decay_rate <= smax, "{pts:?}");
+    }
+    let json = d.to_json().unwrap();
+    let back = gimbal::config::design::parse_design_json(&json, None).unwrap();
+    assert_eq!(back.certificate.pole_region, d.certificate.pole_region);
+    // Claiming a faster decay than certified is refused by the loader.
+    let bad = json.replacen(
+        &format!("\"decay_rate\": {}", serde_json::to_string(&deployed).unwrap()),
+        "\"decay_rate\": 14.9",
+        1,
+    );
+    assert_ne!(bad, json);
+    assert!(gimbal::config::design::parse_design_json(&bad, None).is_err());
+    // Without anything that bounds the gains, max-decay is refused before any solve.
+    s.options.gain_bound = None;
+    let e = design(&s).unwrap_err().to_string();
+    assert!(e.contains("max-decay needs something that bounds the gains"), "{e}");
+}
+
+/// `min-gamma` on the paper's polytope, combined with a decay rate and the disk of a 1 kHz
+/// controller: gamma is minimised, deployed at 1.1 gamma_min, every block is re-checked, and a
+/// bound below the minimum is infeasible.
+#[test]
+fn min_gamma_on_the_paper_polytope_backs_off_and_a_lower_bound_is_infeasible() {
+    let mut s = paper_setup();
+    s.options.mode = Mode::MinGamma;
+    s.options.gain_bound = Some(400.0);
+    s.options.stability = Some(Stability { decay_rate: 5.0 });
+    s.options.pole_region = Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() });
+    let d = design(&s).unwrap();
+    let (g, gmin) = (d.certificate.gamma.unwrap(), d.certificate.gamma_min.unwrap());
+    assert!((g - 1.1 * gmin).abs() < 1e-12 * g);
+    for group in ["hinf", "pole region", "stability", "gain-bound"] {
+        assert!(d.certificate.conditions.iter().any(|c| c.group == group && c.passed), "{group}");
+    }
+    let r = 2.0 * std::f64::consts::PI * 1000.0 / 20.0;
+    for v in &d.spectra.vertices {
+        for e in &v.eigenvalues {
+            assert!(e[0] < -5.0 && e[0].hypot(e[1]) < r, "{e:?}");
+        }
+    }
+    s.options.mode = Mode::Feasibility;
+    s.options.hinf = Some(Hinf { gamma: Some(0.9 * gmin), ..Hinf::default() });
+    assert!(matches!(design(&s), Err(Error::Infeasible(_))));
+    s.options.hinf = Some(Hinf { gamma: Some(1.05 * gmin), ..Hinf::default() });
+    assert!(design(&s).unwrap().certificate.certified);
 }
