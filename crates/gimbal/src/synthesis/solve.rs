@@ -313,7 +313,7 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
         };
         let mut c = h.c(n);
         if let Some(sc) = &st.scaling {
-            c = c * DMatrix::from_diagonal(&sc.s);
+            c *= DMatrix::from_diagonal(&sc.s);
         }
         let ct = c.transpose();
         let pz = c.nrows();
