@@ -1,6 +1,8 @@
 //! Synthesis benchmarks: one feasibility solve of (39)-(45) at the paper's size (4 vertices), the
 //! same with the independent check, and the whole design process from the setting to the JSON
-//! string (polytope, solve, check, closed-loop spectra on the 121-point grid, serialisation).
+//! string (polytope, solve, check, closed-loop spectra on the 121-point grid, serialisation); then
+//! the performance objectives: one solve with every block, a min-gamma synthesis and a max-decay
+//! bisection.
 //!
 //! Each is measured twice: wall time (criterion's default, group `synthesis`) and the benchmark
 //! thread's CPU time from `/proc/thread-self/schedstat` (group `synthesis-cpu`, Linux only), which
@@ -11,7 +13,9 @@
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use gimbal::config::design::DesignSetup;
+use gimbal::synthesis::scaling::Scaling;
 use gimbal::synthesis::solve::{C2, LmiSetup, solve};
+use gimbal::synthesis::spec::{Hinf, Mode, PoleRegion, Stability, SynthesisOptions};
 use gimbal::synthesis::{design, plant_vertices, synthesize};
 use std::hint::black_box;
 
@@ -105,6 +109,35 @@ fn run<M: Measurement>(c: &mut Criterion<M>, group: &str) {
     });
     g.bench_function("design_to_json", |b| {
         b.iter(|| black_box(design(black_box(&setup)).unwrap().to_json().unwrap()))
+    });
+    // The objectives of issue #10 at the paper's size: one solve with every block (FTB, decay
+    // rate, disk, bounded real lemma with gamma minimised, gain bound) in torque-scaled
+    // coordinates; then a whole min-gamma synthesis (two solves and checks) and a whole max-decay
+    // bisection (docs/performance.md: targets 10 ms for one solve, 300 ms for a search).
+    let objectives = SynthesisOptions {
+        mode: Mode::MinGamma,
+        gain_bound: Some(400.0),
+        stability: Some(Stability { decay_rate: 5.0 }),
+        pole_region: Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() }),
+        hinf: Some(Hinf::default()),
+        ..SynthesisOptions::default()
+    };
+    let one = LmiSetup {
+        gain_bound: objectives.gain_bound,
+        stability: objectives.stability,
+        pole_region: objectives.pole_region,
+        hinf: objectives.hinf.clone(),
+        scaling: objectives.scaling_bandwidth().map(|w0| Scaling::new(&vertices, w0)),
+        ..lmi.clone()
+    };
+    g.bench_function("objective_solve_4_vertices", |b| b.iter(|| black_box(solve(black_box(&one)).unwrap())));
+    g.bench_function("min_gamma_synthesis", |b| {
+        b.iter(|| black_box(synthesize(black_box(&vertices), &setup.spec, &objectives).unwrap()))
+    });
+    let max_decay =
+        SynthesisOptions { mode: Mode::MaxDecay, gain_bound: Some(400.0), ..SynthesisOptions::default() };
+    g.bench_function("max_decay_bisection", |b| {
+        b.iter(|| black_box(synthesize(black_box(&vertices), &setup.spec, &max_decay).unwrap()))
     });
     g.finish();
 }

@@ -1,4 +1,5 @@
-//! The FTB guarantee in a linear simulation of the LPV closed loop: from initial states on
+//! The FTB guarantee in a linear simulation of the LPV closed loop (and, last, the certified L2
+//! gain on the nonlinear plant): from initial states on
 //! `x'Rx = c1^2`, with disturbances of energy `d^2` (the L2-worst input of a frozen vertex for a
 //! terminal time, steps, sinusoids, a pulse) and scheduling that varies within the box, `x'Rx` stays
 //! below the certified `c2^2` on `[0, T]`.
@@ -107,4 +108,82 @@ fn min_c2_design_keeps_the_state_inside_its_tight_certified_c2() {
         d.certificate.c2,
         d.settings.alpha
     );
+}
+
+/// The closed loop on the nonlinear plant: a `min-gamma` design (decay rate 5 1/s, the disk of a
+/// 1 kHz controller, gain bound 400) run on the full gimbal near its design point (theta = 20
+/// deg, still base, no command, no friction or cable, ideal sensors) with a sinusoidal torque
+/// injected at the motors. The measured L2 gain from the design model's disturbance (the residual
+/// w the run itself measures, which holds the injected torque and every model error) to the errors
+/// z = [e_y, e_z], `sqrt((ISE_y + ISE_z) / int w'w)`, stays below the certified gamma at every
+/// frequency; at the frozen loop's peak frequency it comes within a factor 2 of it (the bound is
+/// not vacuous). The frozen design-model loop's frequency sweep stays below gamma too.
+#[test]
+fn measured_l2_gain_on_the_nonlinear_plant_stays_below_gamma() {
+    use gimbal::control::{Channel, CommandProfile, Hardware, ScheduledStateFeedback};
+    use gimbal::model::{Effects, JointState};
+    use gimbal::sim::{BaseMotion, Signal, Sine, Timing, TorqueProfile, paper_experiment, run_experiment};
+    use gimbal::synthesis::FtbDesign;
+    use gimbal::synthesis::spec::{Mode, PoleRegion, Stability};
+    use nalgebra::{Complex, DMatrix};
+
+    let mut s = paper_setup();
+    s.options.mode = Mode::MinGamma;
+    s.options.gain_bound = Some(400.0);
+    s.options.stability = Some(Stability { decay_rate: 5.0 });
+    s.options.pole_region = Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() });
+    let d = design(&s).unwrap();
+    let gamma = d.certificate.gamma.unwrap();
+    // The frozen loop at the first vertex: sigma_max(C (jw I - A - B K)^-1 G), 0.1-1000 rad/s.
+    let cl = ClosedLoop::of(&d);
+    let acl = cl.a[0] + cl.b[0] * cl.k[0];
+    let n = 4;
+    let mut peak = (0.0, 0.0);
+    for k in 0..400 {
+        let w = 0.1 * 10f64.powf(k as f64 * 4.0 / 400.0);
+        let m = DMatrix::<Complex<f64>>::from_fn(n, n, |i, j| {
+            Complex::new(-acl[(i, j)], if i == j { w } else { 0.0 })
+        });
+        let inv = m.try_inverse().unwrap();
+        let h = DMatrix::<Complex<f64>>::from_fn(2, 2, |r, c| {
+            (0..n).map(|q| inv[([1, 3][r], q)] * Complex::new(cl.g[0][(q, c)], 0.0)).sum()
+        });
+        let sv = h.svd(false, false).singular_values.max();
+        if sv > peak.0 {
+            peak = (sv, w);
+        }
+    }
+    assert!(peak.0 < gamma, "frozen H-infinity norm {} >= gamma {gamma}", peak.0);
+    let ftb = FtbDesign::from_design(&d).unwrap();
+    let controller = ScheduledStateFeedback::from_design("ftb-min-gamma", &ftb).unwrap();
+    let f_peak = peak.1 / (2.0 * std::f64::consts::PI);
+    let mut worst: f64 = 0.0;
+    for (f_hz, elevation) in [(f_peak, true), (f_peak, false), (0.2, true), (5.0 * f_peak, false)] {
+        let mut e = paper_experiment(Channel::Pitch);
+        e.command = CommandProfile::zero();
+        e.scenario.base = BaseMotion::still();
+        e.scenario.gimbal.effects = Effects::NONE;
+        e.scenario.initial = JointState::new(0.0, 20f64.to_radians(), 0.0, 0.0);
+        e.scenario.timing = Timing::new(3.0, 1e-4, 100).unwrap();
+        e.hardware = Hardware::ideal();
+        let sine = Signal::sines(vec![Sine { amplitude: 0.05, frequency_hz: f_hz, phase: 0.0 }]);
+        e.scenario.torque = if elevation {
+            TorqueProfile { elevation: sine, azimuth: Signal::zero() }
+        } else {
+            TorqueProfile { elevation: Signal::zero(), azimuth: sine }
+        };
+        e.certificate = Some(ftb.clone());
+        let m = run_experiment(&e, &controller).unwrap().metrics;
+        let w = m.ftb.as_ref().unwrap().w_energy.residual;
+        let gain = ((m.pitch.ise + m.yaw.ise) / w).sqrt();
+        eprintln!(
+            "{f_hz:.3} Hz {}: measured L2 gain {gain:.5} (gamma {gamma:.5}, frozen peak {:.5} at {:.2} rad/s)",
+            if elevation { "elevation" } else { "azimuth" },
+            peak.0,
+            peak.1
+        );
+        assert!(gain < gamma, "{f_hz} Hz: measured L2 gain {gain} >= certified gamma {gamma}");
+        worst = worst.max(gain);
+    }
+    assert!(worst > 0.5 * peak.0, "the measured gain {worst} is far below the frozen peak {}", peak.0);
 }
