@@ -5,7 +5,7 @@
 use crate::support::*;
 use gimbal::error::Error;
 use gimbal::lpv::{LpvForm, ThetaRange};
-use gimbal::synthesis::spec::{FtbSpec, Mode, Scheduling, Stability, SynthesisOptions};
+use gimbal::synthesis::spec::{FtbSpec, Hinf, Mode, PoleRegion, Scheduling, Stability, SynthesisOptions};
 use gimbal::synthesis::{PlantVertex, design, max_gain_norm, synthesize};
 use nalgebra::DMatrix;
 
@@ -252,4 +252,138 @@ fn decay_rate_by_gain_bound_grid_gives_monotone_verdicts() {
     assert_eq!(certified[0], [true, true, false, false, false, false, false]);
     assert_eq!(certified[1], [true, true, true, false, false, false, false]);
     assert_eq!(certified[2], [true, true, true, false, false, false, false]);
+}
+/// A single-vertex textbook plant with no control authority (B = 0): `x'' + 2 x' + 5 x = w`,
+/// poles -1 +- 2i (damping 1/sqrt(5) = 0.447, modulus sqrt(5) = 2.236), and the H-infinity norm
+/// from w to x' is 0.5 (at omega = sqrt(5): |j w / (5 - w^2 + 2 j w)| = 1/2).
+fn textbook() -> (Vec<PlantVertex>, FtbSpec) {
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -5.0, -2.0]);
+    let b = DMatrix::zeros(2, 1);
+    let g = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+    // A loose FTB setting, so that the other conditions decide (cond(Q1) up to c2^2/c1^2 = 1e4).
+    let spec = FtbSpec { c1: 1.0, c2: 100.0, t: 1.0, d: 0.1, alpha: 0.0, r: DMatrix::identity(2, 2) };
+    (vec![PlantVertex { a, b, g }], spec)
+}
+
+#[test]
+fn textbook_decay_rate_damping_and_disk_are_exact_for_a_known_system() {
+    let (v, spec) = textbook();
+    let run = |stab: Option<f64>, pr: Option<PoleRegion>| {
+        let o = SynthesisOptions {
+            stability: stab.map(|decay_rate| Stability { decay_rate }),
+            pole_region: pr,
+            ..SynthesisOptions::default()
+        };
+        synthesize(&v, &spec, &o)
+    };
+    // The decay rate is 1 (Re = -1): quadratic stability is exact for one LTI vertex.
+    let r = run(Some(0.95), None);
+    assert!(r.is_ok(), "{:?}", r.err());
+    assert!(matches!(run(Some(1.05), None), Err(Error::Infeasible(_))));
+    let damping = |z| PoleRegion { min_damping: Some(z), ..PoleRegion::default() };
+    assert!(run(None, Some(damping(0.40))).is_ok());
+    assert!(matches!(run(None, Some(damping(0.50))), Err(Error::Infeasible(_))), "damping 0.447 < 0.5");
+    let disk = |r| PoleRegion { max_frequency: Some(r), ..PoleRegion::default() };
+    assert!(run(None, Some(disk(2.30))).is_ok());
+    assert!(matches!(run(None, Some(disk(2.15))), Err(Error::Infeasible(_))), "|lambda| 2.236 > 2.15");
+    // The certificate carries the region and the independent check rebuilt each block.
+    let s = run(
+        Some(0.5),
+        Some(PoleRegion { min_damping: Some(0.4), max_frequency: Some(2.3), sample_rate_hz: None }),
+    )
+    .unwrap();
+    let groups: Vec<&str> = s.verification.checks.iter().map(|c| c.group.as_str()).collect();
+    assert!(groups.contains(&"pole region") && groups.contains(&"stability"), "{groups:?}");
+}
+
+#[test]
+fn textbook_hinf_norm_matches_a_frequency_sweep() {
+    let (v, spec) = textbook();
+    let h = Hinf { gamma: None, backoff: 1.1, outputs: vec![1] };
+    let o = SynthesisOptions { mode: Mode::MinGamma, hinf: Some(h.clone()), ..SynthesisOptions::default() };
+    let s = synthesize(&v, &spec, &o).unwrap();
+    let gmin = s.gamma_min.unwrap();
+    // Frequency sweep of |H(j w)| = w / |5 - w^2 + 2 j w|.
+    let sweep = (1..20000)
+        .map(|k| {
+            let w = k as f64 * 1e-3;
+            w / ((5.0 - w * w).powi(2) + 4.0 * w * w).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!((sweep - 0.5).abs() < 1e-6, "{sweep}");
+    assert!(gmin >= sweep * (1.0 - 1e-4) && gmin < sweep * 1.01, "gamma_min {gmin} vs {sweep}");
+    // Deployed at the back-off, certified by the independent check.
+    assert!((s.solution.gamma.unwrap() - 1.1 * gmin).abs() < 1e-12);
+    assert!(s.verification.checks.iter().any(|c| c.group == "hinf" && c.passed));
+    // A bound below the norm is infeasible.
+    let o = SynthesisOptions { hinf: Some(Hinf { gamma: Some(0.45), ..h }), ..SynthesisOptions::default() };
+    assert!(matches!(synthesize(&v, &spec, &o), Err(Error::Infeasible(_))));
+}
+
+/// `max-decay` on the paper's polytope with `gain_bound = 400`: the bisection's sigma_max lies
+/// between the acceptance grid's last certified (10 1/s) and first infeasible (15 1/s) decay
+/// rate, the design is deployed at the back-off 0.9 sigma_max, its frozen poles are left of
+/// -0.9 sigma_max, and its JSON (with the claim in `certificate.pole_region`) loads again.
+#[test]
+fn max_decay_bisects_to_the_grid_boundary_and_deploys_with_back_off() {
+    let mut s = paper_setup();
+    s.options.mode = Mode::MaxDecay;
+    s.options.gain_bound = Some(400.0);
+    let d = design(&s).unwrap();
+    let smax = d.certificate.decay_rate_max.unwrap();
+    assert!((10.0..15.0).contains(&smax), "sigma_max = {smax}");
+    let claim = d.certificate.pole_region.unwrap();
+    let deployed = claim.decay_rate.unwrap();
+    assert!((deployed - 0.9 * smax).abs() < 1e-12, "{deployed} vs {smax}");
+    assert!(claim.min_damping.is_none() && claim.max_frequency.is_none());
+    assert!(d.spectra.max_real < -deployed, "{}", d.spectra.max_real);
+    let pts = d.decay_search.as_ref().unwrap();
+    // Monotone verdicts along the search: certified below sigma_max, not above.
+    for p in pts {
+        assert_eq!(p.verdict == "certified", p.decay_rate <= smax, "{pts:?}");
+    }
+    let json = d.to_json().unwrap();
+    let back = gimbal::config::design::parse_design_json(&json, None).unwrap();
+    assert_eq!(back.certificate.pole_region, d.certificate.pole_region);
+    // Claiming a faster decay than certified is refused by the loader.
+    let bad = json.replacen(
+        &format!("\"decay_rate\": {}", serde_json::to_string(&deployed).unwrap()),
+        "\"decay_rate\": 14.9",
+        1,
+    );
+    assert_ne!(bad, json);
+    assert!(gimbal::config::design::parse_design_json(&bad, None).is_err());
+    // Without anything that bounds the gains, max-decay is refused before any solve.
+    s.options.gain_bound = None;
+    let e = design(&s).unwrap_err().to_string();
+    assert!(e.contains("max-decay needs something that bounds the gains"), "{e}");
+}
+
+/// `min-gamma` on the paper's polytope, combined with a decay rate and the disk of a 1 kHz
+/// controller: gamma is minimised, deployed at 1.1 gamma_min, every block is re-checked, and a
+/// bound below the minimum is infeasible.
+#[test]
+fn min_gamma_on_the_paper_polytope_backs_off_and_a_lower_bound_is_infeasible() {
+    let mut s = paper_setup();
+    s.options.mode = Mode::MinGamma;
+    s.options.gain_bound = Some(400.0);
+    s.options.stability = Some(Stability { decay_rate: 5.0 });
+    s.options.pole_region = Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() });
+    let d = design(&s).unwrap();
+    let (g, gmin) = (d.certificate.gamma.unwrap(), d.certificate.gamma_min.unwrap());
+    assert!((g - 1.1 * gmin).abs() < 1e-12 * g);
+    for group in ["hinf", "pole region", "stability", "gain-bound"] {
+        assert!(d.certificate.conditions.iter().any(|c| c.group == group && c.passed), "{group}");
+    }
+    let r = 2.0 * std::f64::consts::PI * 1000.0 / 20.0;
+    for v in &d.spectra.vertices {
+        for e in &v.eigenvalues {
+            assert!(e[0] < -5.0 && e[0].hypot(e[1]) < r, "{e:?}");
+        }
+    }
+    s.options.mode = Mode::Feasibility;
+    s.options.hinf = Some(Hinf { gamma: Some(0.9 * gmin), ..Hinf::default() });
+    assert!(matches!(design(&s), Err(Error::Infeasible(_))));
+    s.options.hinf = Some(Hinf { gamma: Some(1.05 * gmin), ..Hinf::default() });
+    assert!(design(&s).unwrap().certificate.certified);
 }
