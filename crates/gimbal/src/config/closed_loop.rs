@@ -327,7 +327,10 @@ mod tests {
         // A file's rate has the same bounds as --sample-rate-hz, said in short numbers.
         let e = parse(&FILE.replace("[controller]", "[controller]\nsample_rate_hz = 1e300")).unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("controller.sample_rate_hz") && msg.contains("must be in") && msg.len() < 300, "{msg}");
+        assert!(
+            msg.contains("controller.sample_rate_hz") && msg.contains("must be in") && msg.len() < 300,
+            "{msg}"
+        );
         let e =
             parse(&FILE.replace("[sensors]", "[sensors]\npayload_gyro_bandwidth_hz = 1.0e5")).unwrap_err();
         assert!(e.to_string().contains("payload_gyro") && e.to_string().contains("dt <="), "{e}");
