@@ -51,7 +51,7 @@ pub struct Rng {
 
 impl Rng {
     /// A generator whose state is expanded from `seed` by SplitMix64 (never the all-zero state).
-    pub(crate) fn from_seed(seed: u64) -> Self {
+    pub fn from_seed(seed: u64) -> Self {
         let mut sm = SplitMix64::new(seed);
         let s = [sm.next_u64(), sm.next_u64(), sm.next_u64(), sm.next_u64()];
         debug_assert!(s.iter().any(|&w| w != 0));
@@ -86,7 +86,7 @@ impl Rng {
 
     /// Uniform on `[lo, hi)`.
     #[inline]
-    pub(crate) fn uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
+    pub fn uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.uniform()
     }
 

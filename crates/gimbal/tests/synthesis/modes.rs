@@ -364,11 +364,7 @@ fn max_decay_bisects_to_the_grid_boundary_and_deploys_with_back_off() {
 /// bound below the minimum is infeasible.
 #[test]
 fn min_gamma_on_the_paper_polytope_backs_off_and_a_lower_bound_is_infeasible() {
-    let mut s = paper_setup();
-    s.options.mode = Mode::MinGamma;
-    s.options.gain_bound = Some(400.0);
-    s.options.stability = Some(Stability { decay_rate: 5.0 });
-    s.options.pole_region = Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() });
+    let mut s = min_gamma_setup();
     let d = design(&s).unwrap();
     let (g, gmin) = (d.certificate.gamma.unwrap(), d.certificate.gamma_min.unwrap());
     assert!((g - 1.1 * gmin).abs() < 1e-12 * g);

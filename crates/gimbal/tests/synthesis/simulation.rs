@@ -14,7 +14,7 @@ fn battery(d: &gimbal::synthesis::Design, dt: f64) -> (f64, f64) {
     let cl = ClosedLoop::of(d);
     let (c1, dd, t_end) = (d.settings.c1, d.settings.d, d.settings.t);
     let bound = d.certificate.c2_lyapunov.powi(2);
-    let mut rng = Rng::new(11);
+    let mut rng = Rng::from_seed(11);
     let mut worst_sim: f64 = 0.0;
     let mut worst_analytic: f64 = 0.0;
     let schedules = [
@@ -52,7 +52,7 @@ fn battery(d: &gimbal::synthesis::Design, dt: f64) -> (f64, f64) {
     let mut x0s: Vec<Vector4<f64>> =
         (0..4).map(|k| Vector4::from_fn(|i, _| if i == k { c1 } else { 0.0 })).collect();
     for _ in 0..4 {
-        x0s.push(rng.unit4() * c1);
+        x0s.push(unit4(&mut rng) * c1);
     }
     let shapes: Vec<Box<dyn Fn(f64) -> Vector2<f64>>> = vec![
         Box::new(|_| Vector2::new(1.0, 0.0)),
@@ -124,14 +124,9 @@ fn measured_l2_gain_on_the_nonlinear_plant_stays_below_gamma() {
     use gimbal::model::{Effects, JointState};
     use gimbal::sim::{BaseMotion, Signal, Sine, Timing, TorqueProfile, paper_experiment, run_experiment};
     use gimbal::synthesis::FtbDesign;
-    use gimbal::synthesis::spec::{Mode, PoleRegion, Stability};
     use nalgebra::{Complex, DMatrix};
 
-    let mut s = paper_setup();
-    s.options.mode = Mode::MinGamma;
-    s.options.gain_bound = Some(400.0);
-    s.options.stability = Some(Stability { decay_rate: 5.0 });
-    s.options.pole_region = Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() });
+    let s = min_gamma_setup();
     let d = design(&s).unwrap();
     let gamma = d.certificate.gamma.unwrap();
     // The frozen loop at the first vertex: sigma_max(C (jw I - A - B K)^-1 G), 0.1-1000 rad/s.

@@ -5,11 +5,22 @@
 use gimbal::config::design::DesignSetup;
 use gimbal::model::rk4_step;
 use gimbal::synthesis::Design;
-use gimbal::synthesis::spec::Mode;
+use gimbal::synthesis::spec::{Mode, PoleRegion, Stability};
 use nalgebra::{DMatrix, Matrix2x4, Matrix4, Matrix4x2, SMatrix, SVector, Vector2, Vector4};
 
 pub fn paper_setup() -> DesignSetup {
     DesignSetup::paper()
+}
+
+/// `min-gamma` on the paper's polytope with a decay rate of 5 1/s, the disk of a 1 kHz controller
+/// and a gain bound of 400.
+pub fn min_gamma_setup() -> DesignSetup {
+    let mut s = DesignSetup::paper();
+    s.options.mode = Mode::MinGamma;
+    s.options.gain_bound = Some(400.0);
+    s.options.stability = Some(Stability { decay_rate: 5.0 });
+    s.options.pole_region = Some(PoleRegion { sample_rate_hz: Some(1000.0), ..PoleRegion::default() });
+    s
 }
 
 pub fn min_c2_setup(gain_bound: f64) -> DesignSetup {
@@ -19,27 +30,15 @@ pub fn min_c2_setup(gain_bound: f64) -> DesignSetup {
     s
 }
 
-/// Small deterministic generator (xorshift).
-pub struct Rng(u64);
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    pub fn next_f64(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    pub fn unit4(&mut self) -> Vector4<f64> {
-        loop {
-            let v = Vector4::from_fn(|_, _| self.range(-1.0, 1.0));
-            if v.norm() > 1e-3 && v.norm() <= 1.0 {
-                return v / v.norm();
-            }
+/// The library's generator (xoshiro256**), seeded: one RNG for the crate and its tests.
+pub use gimbal::rng::Rng;
+
+/// A random unit direction in R^4 (uniform: rejection from the cube into the unit ball).
+pub fn unit4(rng: &mut Rng) -> Vector4<f64> {
+    loop {
+        let v = Vector4::from_fn(|_, _| rng.uniform_in(-1.0, 1.0));
+        if v.norm() > 1e-3 && v.norm() <= 1.0 {
+            return v / v.norm();
         }
     }
 }
@@ -246,7 +245,7 @@ pub fn worst_case(
         }
     }
     for _ in 0..200 {
-        cands.push(rng.unit4());
+        cands.push(unit4(rng));
     }
     let mut best = cands[0];
     for c in &cands {
@@ -257,7 +256,7 @@ pub fn worst_case(
     // Local refinement by random perturbation.
     let mut scale = 0.2;
     for _ in 0..400 {
-        let trial = best + rng.unit4() * scale;
+        let trial = best + unit4(rng) * scale;
         let trial = trial / trial.norm();
         if value_of(&trial) > value_of(&best) {
             best = trial;
