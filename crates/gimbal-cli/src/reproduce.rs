@@ -40,22 +40,33 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let threads = crate::threads(args.threads)?;
+    let mut opts = run_options(args.threads, &args.out, args.dt, args.csv_every)?;
     gimbal::io::check_output_dir(&args.out)?;
-    let mut opts = Options::default();
-    if let Some(n) = threads {
-        opts.threads = n;
-    }
     opts.sensitivity = !args.no_sensitivity;
-    opts.csv_dir = Some(args.out.clone());
-    opts.dt = args.dt;
-    opts.csv_every = args.csv_every;
-    opts.progress = true;
     let mut finished = gimbal::reproduce::run(&paper_study()?, &opts)?;
     let written = finished.write(&args.out, true)?;
     let Finished::Paper(rep) = &finished else { unreachable!("the paper study has [paper]") };
     print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// The run options `reproduce` and `study` share: threads (capped), each run's CSV into `out` as
+/// it finishes, the RK4 step and CSV stride, and a progress bar.
+pub fn run_options(
+    threads: Option<usize>,
+    out: &std::path::Path,
+    dt: Option<f64>,
+    csv_every: Option<u64>,
+) -> Result<Options> {
+    let mut opts = Options::default();
+    if let Some(n) = crate::threads(threads)? {
+        opts.threads = n;
+    }
+    opts.csv_dir = Some(out.to_path_buf());
+    opts.dt = dt;
+    opts.csv_every = csv_every;
+    opts.progress = true;
+    Ok(opts)
 }
 
 /// What `reproduce` (and `study` of a `[paper]` study) prints.

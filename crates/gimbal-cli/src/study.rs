@@ -42,14 +42,7 @@ pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let setup = gimbal::config::study::load_study(&args.config)?;
     gimbal::io::check_output_dir(&args.out)?;
-    let mut opts = gimbal::study::RunOptions::default();
-    if let Some(n) = crate::threads(args.threads)? {
-        opts.threads = n;
-    }
-    opts.csv_dir = Some(args.out.clone());
-    opts.dt = args.dt;
-    opts.csv_every = args.csv_every;
-    opts.progress = true;
+    let opts = crate::reproduce::run_options(args.threads, &args.out, args.dt, args.csv_every)?;
     let mut finished = gimbal::reproduce::run(&setup, &opts)?;
     let written = finished.write(&args.out, true)?;
     if let gimbal::reproduce::Finished::Paper(rep) = &finished {
