@@ -705,6 +705,10 @@ mod tests {
         assert!(e.contains("budget.base_frequency_hz"), "{e}");
         let e = err(&BUDGET.replace("[-2.0, 32.0]\nazimuth", "[40.0, 32.0]\nazimuth"));
         assert!(e.contains("budget.elevation_deg"), "{e}");
+        // Values are echoed in the file's unit (degrees), not the radians they are held in.
+        assert!(e.contains("got [40, 32]"), "{e}");
+        let e = err("[tolerance]\npeak_error_deg_s = [-1.5, 1.0]");
+        assert!(e.contains("got -1.5"), "{e}");
         let e = err("[budget]\nelevation_deg = [0.0, 1.0]");
         assert!(e.contains("azimuth_deg"), "{e}");
     }

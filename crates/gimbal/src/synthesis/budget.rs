@@ -64,9 +64,11 @@ impl PhysicalBounds {
     pub fn validate(&self) -> Result<()> {
         let nonneg = |f: &str, v: &[f64]| -> Result<()> {
             match v.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-                Some(x) => {
-                    Err(Error::input(None, f, format!("every entry must be a finite number >= 0, got {x}")))
-                }
+                Some(x) => Err(Error::input(
+                    None,
+                    f,
+                    format!("every entry must be a finite number >= 0, got {}", as_written(f, *x)),
+                )),
                 None => Ok(()),
             }
         };
@@ -79,7 +81,15 @@ impl PhysicalBounds {
         nonneg("budget.torque_max_nm", &self.torque_max)?;
         for (f, r) in [("budget.elevation_deg", self.elevation), ("budget.azimuth_deg", self.azimuth)] {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
-                return Err(Error::input(None, f, format!("must be [min, max] with min <= max, got {r:?}")));
+                return Err(Error::input(
+                    None,
+                    f,
+                    format!(
+                        "must be [min, max] with min <= max, got [{}, {}]",
+                        as_written(f, r[0]),
+                        as_written(f, r[1])
+                    ),
+                ));
             }
         }
         if self.elevation[0].cos() < crate::lpv::MIN_COS_THETA
@@ -95,6 +105,13 @@ impl PhysicalBounds {
         }
         Ok(())
     }
+}
+
+/// A value of field `f` as the design file wrote it, for messages: the `_deg` fields (held in rad
+/// here) back in degrees, the file's unit, with enough digits to read as typed.
+fn as_written(f: &str, x: f64) -> String {
+    let shown = if f.contains("_deg") { x.to_degrees() } else { x };
+    if shown.is_finite() { crate::format::sig_trim(shown, 10) } else { format!("{shown}") }
 }
 
 /// A peak-error tolerance per channel (SI units).
@@ -133,7 +150,7 @@ impl Tolerance {
                 return Err(Error::input(
                     None,
                     f,
-                    format!("every entry must be a finite number > 0, got {x}"),
+                    format!("every entry must be a finite number > 0, got {}", as_written(f, *x)),
                 ));
             }
         }
