@@ -9,37 +9,23 @@
 //! rest, for an unscheduled one). [`Study::write`] writes `report.html`, `summary.json`, one
 //! `design-NAME.json` per design and one CSV per run, each atomically.
 
+pub mod controllers;
 pub mod report;
 
-use crate::config::study::{ControllerSetup, ControllerSpec, ExperimentSource, StudySetup};
-use crate::control::{Controller, Pi, Sampling, ScheduledStateFeedback};
+pub use controllers::StudyController;
+
+use crate::config::study::{ControllerSpec, ExperimentSource, StudySetup};
+use crate::control::Sampling;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
 use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as FrequencyOptions};
 use crate::sim::{ClosedLoopRun, Experiment, builtin_experiment, run_experiment};
-use crate::synthesis::{Design, FtbDesign};
-use rayon::prelude::*;
+use controllers::Needs;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, OnceLock};
 use std::time::Instant;
-
-/// One controller, built.
-pub struct StudyController {
-    /// Its setup.
-    pub setup: ControllerSetup,
-    /// The controller.
-    pub controller: Box<dyn Controller>,
-    /// The design behind it (designs and eq 48), with the certificate its runs are measured against.
-    pub design: Option<(ScheduledStateFeedback, FtbDesign)>,
-    /// The design JSON (written as `design-NAME.json`), for designs from files.
-    pub design_json: Option<String>,
-    /// The design itself (settings, certificate, spectra, solver report), for designs from files.
-    pub synthesis: Option<Design>,
-    /// A PI's gains (kp, zero), elevation and azimuth, N m s/rad and rad/s.
-    pub pi_gains: Option<([f64; 2], [f64; 2])>,
-    /// What it is, in words (kind, gains, source file).
-    pub description: String,
-}
 
 /// One experiment, loaded.
 #[derive(Debug, Clone)]
@@ -120,9 +106,11 @@ fn csv_name(experiment: &str, variant: Variant, controller: &str) -> String {
 /// Wall times of a study's parts, s.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Timing {
-    /// Building the controllers (the design step).
+    /// Building the controllers (the design step): from the start until the last one is built.
+    /// The runs that need no design overlap it.
     pub design_s: f64,
-    /// All closed-loop runs, in parallel (with their CSV files when [`RunOptions::csv_dir`] is set).
+    /// All closed-loop runs, in parallel (with their CSV files when [`RunOptions::csv_dir`] is set),
+    /// from the moment the first can start: this includes the design step they overlap.
     pub simulation_s: f64,
     /// Sum of the runs' own wall times, CSV files not included (what they would take one after
     /// another).
@@ -205,49 +193,6 @@ pub struct Study {
     pub timing: Timing,
 }
 
-/// A design controller: the design synthesised from a design TOML (refused unless certified) or
-/// loaded from a design JSON, for the study's gimbal only, with its controller and certificate.
-fn design_controller(
-    setup: &StudySetup,
-    c: &ControllerSetup,
-    path: &Path,
-    text: Option<&str>,
-    weights: Option<crate::control::Scheduling>,
-) -> Result<(ScheduledStateFeedback, FtbDesign, Design)> {
-    let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let d = match (is_json, text) {
-        (true, None) => crate::config::design::read_design_json(path)?,
-        (true, Some(t)) => crate::config::design::parse_design_json(t, Some(path))?,
-        (false, None) => crate::synthesis::design(&crate::config::design::load_design(path)?)?,
-        (false, Some(t)) => {
-            crate::synthesis::design(&crate::config::design::parse_design(t, Some(path), None)?)?
-        }
-    };
-    if d.settings.gimbal_params != setup.gimbal_params {
-        return Err(Error::input(
-            Some(path),
-            "gimbal",
-            format!(
-                "the design is for the gimbal `{}`, the study's gimbal is `{}` (controller `{}`)",
-                d.settings.gimbal_params.name, setup.gimbal_params.name, c.name
-            ),
-        ));
-    }
-    if !is_json && !d.certificate.certified {
-        return Err(Error::Numerical(format!(
-            "the design `{}` for controller `{}` is not certified: its LMIs failed the independent check",
-            path.display(),
-            c.name
-        )));
-    }
-    let cert = FtbDesign::from_design(&d)?;
-    let mut k = ScheduledStateFeedback::from_design(c.name.clone(), &cert)?;
-    if let Some(w) = weights {
-        k = k.with_rule(w)?;
-    }
-    Ok((k, cert, d))
-}
-
 fn base_frequencies(e: &Experiment) -> Vec<f64> {
     let mut f: Vec<f64> = e
         .scenario
@@ -283,100 +228,6 @@ fn build_experiments(setup: &StudySetup, opts: &RunOptions) -> Result<Vec<StudyE
     Ok(experiments)
 }
 
-/// Builds the controllers of a study (designs are synthesised here).
-fn build_controllers(setup: &StudySetup) -> Result<Vec<StudyController>> {
-    let mut controllers: Vec<StudyController> = Vec::new();
-    // designs first, so that pi-matched can refer to any of them
-    let mut built: Vec<Option<StudyController>> = (0..setup.controllers.len()).map(|_| None).collect();
-    for (i, c) in setup.controllers.iter().enumerate() {
-        let sc = match &c.spec {
-            ControllerSpec::Design { path, text, weights } => {
-                let (k, cert, d) = design_controller(setup, c, path, *text, *weights)?;
-                let description = format!(
-                    "gain-scheduled state feedback from {} ({} vertices, {:?} weights)",
-                    path.display(),
-                    k.gains().len(),
-                    k.rule()
-                );
-                StudyController {
-                    setup: c.clone(),
-                    controller: Box::new(k.clone()),
-                    design: Some((k, cert)),
-                    design_json: Some(d.to_json()?),
-                    synthesis: Some(d),
-                    pi_gains: None,
-                    description,
-                }
-            }
-            ControllerSpec::PaperEq48 { weights } => {
-                let k = ScheduledStateFeedback::paper_eq48(*weights).named(c.name.clone());
-                StudyController {
-                    setup: c.clone(),
-                    controller: Box::new(k.clone()),
-                    design: Some((k, FtbDesign::paper_eq48())),
-                    design_json: None,
-                    synthesis: None,
-                    pi_gains: None,
-                    description: format!("the paper's published gains, eq 48 ({weights:?} weights)"),
-                }
-            }
-            _ => continue,
-        };
-        built[i] = Some(sc);
-    }
-    // the matched PIs need the designs, which the loop below moves out of `built`
-    let mut matched: Vec<Option<Pi>> = (0..setup.controllers.len()).map(|_| None).collect();
-    for (i, c) in setup.controllers.iter().enumerate() {
-        if let ControllerSpec::PiMatched { to } = &c.spec {
-            let j = setup.controllers.iter().position(|d| &d.name == to).expect("checked by the config");
-            let (k, _) = built[j].as_ref().and_then(|d| d.design.as_ref()).expect("a design");
-            let pi = Pi::matched_to(k)?;
-            matched[i] = Some(Pi::new(c.name.clone(), pi.kp(), pi.zero())?);
-        }
-    }
-    for (i, c) in setup.controllers.iter().enumerate() {
-        let sc = match &c.spec {
-            ControllerSpec::Pi { kp, zero } => StudyController {
-                setup: c.clone(),
-                controller: Box::new(Pi::new(c.name.clone(), *kp, *zero)?),
-                design: None,
-                design_json: None,
-                synthesis: None,
-                pi_gains: Some((*kp, *zero)),
-                description: format!(
-                    "PI kp (s + z) / s: kp = {} / {} N m s/rad, z = {} / {} rad/s (elevation / azimuth)",
-                    crate::report::num(kp[0]),
-                    crate::report::num(kp[1]),
-                    crate::report::num(zero[0]),
-                    crate::report::num(zero[1])
-                ),
-            },
-            ControllerSpec::PiMatched { to } => {
-                let pi = matched[i].take().expect("built above");
-                let description = format!(
-                    "PI matched to `{to}`'s rate gains: kp = {} / {} N m s/rad, z = {} / {} rad/s",
-                    crate::report::num(pi.kp()[0]),
-                    crate::report::num(pi.kp()[1]),
-                    crate::report::num(pi.zero()[0]),
-                    crate::report::num(pi.zero()[1])
-                );
-                StudyController {
-                    setup: c.clone(),
-                    pi_gains: Some((pi.kp(), pi.zero())),
-                    controller: Box::new(pi),
-                    design: None,
-                    design_json: None,
-                    synthesis: None,
-                    description,
-                }
-            }
-            _ => built[i].take().expect("built above"),
-        };
-        controllers.push(sc);
-    }
-    Ok(controllers)
-}
-
 /// The design points of a controller: a scheduled design's vertices, else the centre of the first
 /// design's box of the study (or the level gimbal at rest when there is none).
 fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, SchedulingPoint)> {
@@ -391,19 +242,97 @@ fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, S
 /// Runs a study: builds the controllers, runs every experiment with every controller (and, for a
 /// `[paper]` study, the no-Coulomb check) on `opts.threads` threads, and analyses every controller
 /// in the frequency domain. The experiments' time grid is checked before any work.
+///
+/// The work is one pool of tasks: each design is synthesised (or loaded) in a task of its own, and
+/// a run starts as soon as its controller exists, so the runs of the PIs and of eq 48 fill the
+/// other threads while the designs solve, and a matched PI's runs follow its design. The runs are
+/// started longest first (see [`run_cost`]). The results do not depend on the order: every run is
+/// independent and comes back in job order. No CSV file is written before every controller is
+/// built and analysed: a study whose design fails writes nothing.
 pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     let started = Instant::now();
     let experiments = build_experiments(setup, opts)?;
-    let controllers = build_controllers(setup)?;
-    let design_s = started.elapsed().as_secs_f64();
-    let frequency = frequency_view(setup, &controllers, &experiments)?;
+    let jobs = jobs(setup, opts, experiments.len());
+    let threads = opts.threads.clamp(1, jobs.len().max(1));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Numerical(format!("cannot start {threads} worker threads: {e}")))?;
+    let n = setup.controllers.len();
+    let designs: Vec<usize> = (0..n).filter(|&i| controllers::needs(setup, i) == Needs::Design).collect();
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    // longest first (stable: equal costs keep the job order)
+    order.sort_by(|&a, &b| {
+        run_cost(setup, &experiments, jobs[b]).total_cmp(&run_cost(setup, &experiments, jobs[a]))
+    });
+    let work = Work {
+        setup,
+        opts,
+        experiments: &experiments,
+        order,
+        started,
+        controllers: (0..n).map(|_| OnceLock::new()).collect(),
+        runs: (0..jobs.len()).map(|_| OnceLock::new()).collect(),
+        frequency: OnceLock::new(),
+        design_s: OnceLock::new(),
+        gate: Mutex::new(Gate { designs_left: designs.len(), released: false, pending: Vec::new() }),
+        failed: AtomicBool::new(false),
+        errors: Mutex::new(Vec::new()),
+        bar: crate::progress::bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs")),
+        jobs,
+    };
+    let sim_started = Instant::now();
+    pool.scope_fifo(|s| {
+        let w = &work;
+        // the PIs and eq 48 (and the PIs matched to eq 48) take no time to build: all of them are
+        // built before any design task, then their runs queue behind the designs
+        let mut ready = Vec::new();
+        for i in (0..n).filter(|&i| controllers::needs(setup, i) == Needs::Nothing) {
+            ready.extend(w.build(i));
+        }
+        for &i in &designs {
+            s.spawn_fifo(move |s| w.design(s, i));
+        }
+        w.spawn_runs(s, &ready);
+        if designs.is_empty() {
+            w.release(s);
+        }
+    });
+    let simulation_s = sim_started.elapsed().as_secs_f64();
+    let Work { controllers, runs, frequency, design_s, errors, bar, .. } = work;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let mut errors = errors.into_inner().unwrap_or_else(|e| e.into_inner());
+    errors.sort_by_key(|(rank, _)| *rank);
+    if let Some((_, e)) = errors.into_iter().next() {
+        return Err(e);
+    }
+    let controllers: Vec<StudyController> =
+        controllers.into_iter().map(|c| c.into_inner().expect("built: no error")).collect();
+    let runs: Vec<StudyRun> = runs.into_iter().map(|r| r.into_inner().expect("run: no error")).collect();
+    let timing = Timing {
+        design_s: design_s.into_inner().expect("set when the last design ended"),
+        simulation_s,
+        simulation_sequential_s: runs.iter().map(|r| r.seconds).sum(),
+        threads,
+        report_s: 0.0,
+    };
+    let frequency = frequency.into_inner().expect("set when the last design ended");
+    Ok(Study { setup: setup.clone(), experiments, controllers, frequency, runs, timing })
+}
 
-    let mut jobs: Vec<(usize, usize, Variant)> = Vec::new();
-    for e in 0..experiments.len() {
-        jobs.extend((0..controllers.len()).map(|c| (e, c, Variant::Paper)));
+/// One closed-loop run: experiment, controller, plant variant.
+type Job = (usize, usize, Variant);
+
+/// Every experiment with every controller, experiment-major, then the no-Coulomb runs.
+fn jobs(setup: &StudySetup, opts: &RunOptions, experiments: usize) -> Vec<Job> {
+    let mut jobs: Vec<Job> = Vec::new();
+    for e in 0..experiments {
+        jobs.extend((0..setup.controllers.len()).map(|c| (e, c, Variant::Paper)));
     }
     if let Some(p) = setup.paper.as_ref().filter(|_| opts.sensitivity) {
-        for e in 0..experiments.len() {
+        for e in 0..experiments {
             jobs.extend(
                 p.no_coulomb
                     .iter()
@@ -412,12 +341,145 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
             );
         }
     }
-    let sim_started = Instant::now();
-    let threads = opts.threads.clamp(1, jobs.len().max(1));
-    let bar = crate::progress::bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs"));
-    let run_job = |&(e, c, variant): &(usize, usize, Variant)| -> Result<StudyRun> {
-        let ctl = &controllers[c];
-        let mut x = experiments[e].experiment.clone();
+    jobs
+}
+
+/// A run's cost, for the order the runs start in (longest first, so that no thread is left alone
+/// with a long run at the end): its RK4 steps, a third more for the state feedback measured
+/// against its certificate (the x'Rx and disturbance-energy metering), a tenth less without
+/// Coulomb friction.
+fn run_cost(setup: &StudySetup, experiments: &[StudyExperiment], (e, c, variant): Job) -> f64 {
+    let t = experiments[e].experiment.scenario.timing;
+    let steps = t.duration() / t.dt();
+    let state_feedback =
+        !matches!(setup.controllers[c].spec, ControllerSpec::Pi { .. } | ControllerSpec::PiMatched { .. });
+    steps * if state_feedback { 1.3 } else { 1.0 } * if variant == Variant::NoCoulomb { 0.9 } else { 1.0 }
+}
+
+/// The shared state of [`run_study`]'s tasks.
+struct Work<'a> {
+    setup: &'a StudySetup,
+    opts: &'a RunOptions,
+    experiments: &'a [StudyExperiment],
+    jobs: Vec<Job>,
+    /// Job indices, longest first.
+    order: Vec<usize>,
+    started: Instant,
+    controllers: Vec<OnceLock<StudyController>>,
+    /// Each job's run, in job order.
+    runs: Vec<OnceLock<StudyRun>>,
+    frequency: OnceLock<Vec<Vec<PointAnalysis>>>,
+    /// When the last controller was built (from the start of [`run_study`]), s.
+    design_s: OnceLock<f64>,
+    gate: Mutex<Gate>,
+    /// Set by the first error: the runs not started yet are skipped, no more CSV files written.
+    failed: AtomicBool,
+    /// Every error with its rank: the smallest is reported (controllers in the order they were
+    /// built before, then the frequency view, then the runs in job order).
+    errors: Mutex<Vec<(Rank, Error)>>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+/// Which of several errors [`run_study`] reports: the smallest.
+type Rank = (u8, u8, usize);
+
+/// Holds back the CSV files of the runs that end before every controller is built.
+struct Gate {
+    designs_left: usize,
+    released: bool,
+    /// Runs done, their CSV file not written yet.
+    pending: Vec<usize>,
+}
+
+impl<'a> Work<'a> {
+    fn fail(&self, rank: Rank, e: Error) {
+        self.failed.store(true, Ordering::SeqCst);
+        self.errors.lock().unwrap_or_else(|p| p.into_inner()).push((rank, e));
+    }
+
+    fn failed(&self) -> bool {
+        self.failed.load(Ordering::SeqCst)
+    }
+
+    /// Builds controller `i`, then the matched PIs that wait for it; returns those built.
+    fn build(&self, i: usize) -> Vec<usize> {
+        let matched = match controllers::needs(self.setup, i) {
+            Needs::Controller(j) => self.controllers[j].get(),
+            _ => None,
+        };
+        match controllers::build(self.setup, i, matched) {
+            Ok(c) => {
+                let _ = self.controllers[i].set(c);
+            }
+            Err(e) => {
+                let (phase, i) = controllers::error_rank(self.setup, i);
+                self.fail((0, phase, i), e);
+                return Vec::new();
+            }
+        }
+        let mut built = vec![i];
+        for k in 0..self.setup.controllers.len() {
+            if controllers::needs(self.setup, k) == Needs::Controller(i) {
+                built.extend(self.build(k));
+            }
+        }
+        built
+    }
+
+    /// Starts the runs of these controllers, longest first.
+    fn spawn_runs<'s>(&'s self, s: &rayon::ScopeFifo<'s>, controllers: &[usize]) {
+        for &j in self.order.iter().filter(|&&j| controllers.contains(&self.jobs[j].1)) {
+            s.spawn_fifo(move |s| self.run(s, j));
+        }
+    }
+
+    /// Builds design controller `i` (and its matched PIs), starts their runs; the last design to
+    /// end releases the CSV files.
+    fn design<'s>(&'s self, s: &rayon::ScopeFifo<'s>, i: usize) {
+        let built = self.build(i);
+        self.spawn_runs(s, &built);
+        let last = {
+            let mut g = self.gate.lock().unwrap_or_else(|p| p.into_inner());
+            g.designs_left -= 1;
+            g.designs_left == 0
+        };
+        if last {
+            self.release(s);
+        }
+    }
+
+    /// Every controller is built (or has failed): analyses them, then writes the CSV files held
+    /// back and lets the runs still going write theirs.
+    fn release<'s>(&'s self, s: &rayon::ScopeFifo<'s>) {
+        let _ = self.design_s.set(self.started.elapsed().as_secs_f64());
+        if !self.failed() {
+            let all: Vec<&StudyController> =
+                self.controllers.iter().map(|c| c.get().expect("built: no error")).collect();
+            match frequency_view(self.setup, &all, self.experiments) {
+                Ok(f) => {
+                    let _ = self.frequency.set(f);
+                }
+                Err(e) => self.fail((1, 0, 0), e),
+            }
+        }
+        let pending = {
+            let mut g = self.gate.lock().unwrap_or_else(|p| p.into_inner());
+            g.released = true;
+            std::mem::take(&mut g.pending)
+        };
+        for j in pending {
+            s.spawn_fifo(move |_| self.write(j));
+        }
+    }
+
+    /// Job `j`: the run, then its CSV file (now, or when the controllers are all built).
+    fn run<'s>(&'s self, _: &rayon::ScopeFifo<'s>, j: usize) {
+        if self.failed() {
+            return;
+        }
+        let (e, c, variant) = self.jobs[j];
+        let ctl = self.controllers[c].get().expect("runs start once their controller is built");
+        let mut x = self.experiments[e].experiment.clone();
         if variant == Variant::NoCoulomb {
             x.scenario.gimbal.effects.coulomb = false;
             x.scenario.name.push_str(Variant::NoCoulomb.suffix());
@@ -431,59 +493,63 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
             None => Sampling::Continuous,
         };
         let t0 = Instant::now();
-        let r = run_experiment(&x, ctl.controller.as_ref())
-            .map(|run| StudyRun {
-                experiment: e,
-                controller: c,
-                variant,
-                run,
-                seconds: t0.elapsed().as_secs_f64(),
-            })
-            .and_then(|run| {
-                if let Some(dir) = &opts.csv_dir {
-                    let name = csv_name(&experiments[e].name, variant, &ctl.setup.name);
-                    run.run.trajectory.write_csv(&dir.join(name))?;
+        match run_experiment(&x, ctl.controller.as_ref()) {
+            Ok(run) => {
+                let seconds = t0.elapsed().as_secs_f64();
+                let _ = self.runs[j].set(StudyRun { experiment: e, controller: c, variant, run, seconds });
+                if self.opts.csv_dir.is_some() {
+                    let now = {
+                        let mut g = self.gate.lock().unwrap_or_else(|p| p.into_inner());
+                        if !g.released {
+                            g.pending.push(j);
+                        }
+                        g.released
+                    };
+                    if now {
+                        self.write(j);
+                    }
                 }
-                Ok(run)
-            })
-            .map_err(|err| match err {
-                Error::Numerical(m) => Error::Numerical(format!(
-                    "{}{} with `{}`: {m}",
-                    experiments[e].name,
-                    variant.suffix(),
-                    ctl.setup.name
-                )),
-                other => other,
-            });
-        if let Some(b) = &bar {
+            }
+            Err(err) => self.fail((2, 0, j), self.context(j, err)),
+        }
+        if let Some(b) = &self.bar {
             b.inc(1);
         }
-        r
-    };
-    // Each run is independent; results come back in job order whatever the thread count.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| Error::Numerical(format!("cannot start {threads} worker threads: {e}")))?;
-    let runs: Vec<StudyRun> = pool.install(|| jobs.par_iter().map(run_job).collect::<Result<_>>())?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
     }
-    let timing = Timing {
-        design_s,
-        simulation_s: sim_started.elapsed().as_secs_f64(),
-        simulation_sequential_s: runs.iter().map(|r| r.seconds).sum(),
-        threads,
-        report_s: 0.0,
-    };
-    Ok(Study { setup: setup.clone(), experiments, controllers, frequency, runs, timing })
+
+    /// Writes job `j`'s CSV file into [`RunOptions::csv_dir`] (unless a task has failed).
+    fn write(&self, j: usize) {
+        let (Some(dir), Some(r)) = (&self.opts.csv_dir, self.runs[j].get()) else { return };
+        if self.failed() {
+            return;
+        }
+        let (e, c, variant) = self.jobs[j];
+        let name = csv_name(&self.experiments[e].name, variant, &self.setup.controllers[c].name);
+        if let Err(err) = r.run.trajectory.write_csv(&dir.join(name)) {
+            self.fail((2, 0, j), self.context(j, err));
+        }
+    }
+
+    /// A numerical error of job `j`, saying which run it was.
+    fn context(&self, j: usize, err: Error) -> Error {
+        let (e, c, variant) = self.jobs[j];
+        match err {
+            Error::Numerical(m) => Error::Numerical(format!(
+                "{}{} with `{}`: {m}",
+                self.experiments[e].name,
+                variant.suffix(),
+                self.setup.controllers[c].name
+            )),
+            other => other,
+        }
+    }
 }
 
 /// The frequency-domain analysis of every controller at each of its design points, with the
 /// sensitivity at every base-motion frequency of the study's experiments.
 fn frequency_view(
     setup: &StudySetup,
-    controllers: &[StudyController],
+    controllers: &[&StudyController],
     experiments: &[StudyExperiment],
 ) -> Result<Vec<Vec<PointAnalysis>>> {
     let model = LpvModel::new(setup.gimbal_params.clone(), LpvForm::Derived);
@@ -575,5 +641,88 @@ impl Study {
         html.write(&p)?;
         written.push(p);
         Ok(written)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("gimbal-study-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// The runs start in cost order on any number of threads, the designs concurrently with them:
+    /// what comes back (runs in job order, controllers, frequency view) and the CSV files written
+    /// are the same on one thread as on three.
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let setup = crate::reproduce::paper_study().unwrap();
+        let at = |threads: usize| {
+            let dir = scratch(&format!("threads{threads}"));
+            let opts = RunOptions {
+                threads,
+                dt: Some(1e-3),
+                csv_every: Some(10),
+                csv_dir: Some(dir.clone()),
+                ..RunOptions::default()
+            };
+            (run_study(&setup, &opts).unwrap(), dir)
+        };
+        let ((one, d1), (three, d3)) = (at(1), at(3));
+        assert_eq!((one.timing.threads, three.timing.threads), (1, 3));
+        assert_eq!(one.runs.len(), 16);
+        for (a, b) in one.runs.iter().zip(&three.runs) {
+            assert_eq!((a.experiment, a.controller, a.variant), (b.experiment, b.controller, b.variant));
+            assert_eq!(a.run, b.run, "{}", a.csv_name(&one));
+            let name = a.csv_name(&one);
+            assert_eq!(
+                std::fs::read(d1.join(&name)).unwrap(),
+                std::fs::read(d3.join(&name)).unwrap(),
+                "{name}"
+            );
+        }
+        for (a, b) in one.controllers.iter().zip(&three.controllers) {
+            assert_eq!((&a.setup, &a.description, a.pi_gains), (&b.setup, &b.description, b.pi_gains));
+        }
+        assert_eq!(format!("{:?}", one.frequency), format!("{:?}", three.frequency));
+        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 16, "one CSV per run, no temporary left");
+        let _ = (std::fs::remove_dir_all(d1), std::fs::remove_dir_all(d3));
+    }
+
+    /// The PI's runs start while the design is built; when the design fails, their CSV files,
+    /// held back until every controller exists, are not written.
+    #[test]
+    fn a_failing_design_leaves_no_csv_of_the_runs_that_went_ahead() {
+        let dir = scratch("failing-design");
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").canonicalize().unwrap();
+        let cfg = dir.join("study.toml");
+        std::fs::write(
+            &cfg,
+            format!(
+                "gimbal = \"paper\"\n[[experiment]]\nbuiltin = \"paper-pitch\"\n[[controller]]\nname = \"pi\"\n\
+                 kind = \"pi\"\nkp = 18.0\n[[controller]]\nname = \"d\"\nkind = \"design\"\n\
+                 design = \"{}\"\n",
+                examples.join("design-small-seeker.toml").display()
+            ),
+        )
+        .unwrap();
+        let setup = crate::config::study::load_study(&cfg).unwrap();
+        let out = dir.join("out");
+        std::fs::create_dir_all(&out).unwrap();
+        let opts = RunOptions {
+            threads: 2,
+            dt: Some(1e-3),
+            csv_every: Some(10),
+            csv_dir: Some(out.clone()),
+            ..RunOptions::default()
+        };
+        let e = run_study(&setup, &opts).err().expect("refused").to_string();
+        assert!(e.contains("small-seeker"), "{e}");
+        assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "nothing written");
+        let _ = std::fs::remove_dir_all(dir);
     }
 }
