@@ -36,7 +36,6 @@ use crate::study::{Study, StudyRun, run_study};
 use design::DesignView;
 use paper_results::{Ctl, Exp, Role};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 use tables::Errors;
 
 /// The study `gimbal reproduce` runs: `examples/paper-study.toml`, compiled in.
@@ -271,30 +270,14 @@ impl Reproduction {
     /// each atomically, and the runs' CSV files too unless `csv_written` (they were written by
     /// [`run_study`] with [`Options::csv_dir`]). Returns every output path.
     pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
-        let mut written = Vec::new();
-        for r in &self.study.runs {
-            let p = dir.join(self.csv_name(r));
-            if !csv_written {
-                r.run.trajectory.write_csv(&p)?;
-            }
-            written.push(p);
-        }
-        for (f, json) in self.design_files() {
-            let p = dir.join(f);
-            crate::io::write_atomic(&p, json.as_bytes())?;
-            written.push(p);
-        }
-        let t0 = Instant::now();
-        let report = report::build(self)?;
-        self.study.timing.report_s = t0.elapsed().as_secs_f64();
-        let p = dir.join("summary.json");
-        let json = serde_json::to_string_pretty(&summary::summary(self))
-            .map_err(|e| Error::Numerical(format!("cannot serialise the summary: {e}")))?;
-        crate::io::write_atomic(&p, format!("{json}\n").as_bytes())?;
-        written.push(p);
-        let p = dir.join("report.html");
-        report.write(&p)?;
-        written.push(p);
+        let csv: Vec<_> =
+            self.study.runs.iter().map(|r| (dir.join(self.csv_name(r)), &r.run.trajectory)).collect();
+        let designs: Vec<_> = self.design_files().into_iter().map(|(f, json)| (dir.join(f), json)).collect();
+        let this = &*self;
+        let (mut written, report, report_s) =
+            crate::study::write_files_and_build(&csv, &designs, csv_written, || report::build(this))?;
+        self.study.timing.report_s = report_s;
+        written.extend(crate::study::write_summary_and_report(dir, &summary::summary(self), &report)?);
         Ok(written)
     }
 }

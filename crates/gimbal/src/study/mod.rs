@@ -614,34 +614,69 @@ impl Study {
     /// unless `csv_written` (they were written by [`run_study`] with [`RunOptions::csv_dir`]).
     /// Returns the paths.
     pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
-        let mut written = Vec::new();
-        for r in &self.runs {
-            let p = dir.join(r.csv_name(self));
-            if !csv_written {
-                r.run.trajectory.write_csv(&p)?;
-            }
-            written.push(p);
-        }
-        for c in &self.controllers {
-            if let Some(json) = &c.design_json {
-                let p = dir.join(format!("design-{}.json", c.setup.name));
-                crate::io::write_atomic(&p, json.as_bytes())?;
-                written.push(p);
-            }
-        }
-        let t0 = Instant::now();
-        let html = report::build(self)?;
-        self.timing.report_s = t0.elapsed().as_secs_f64();
-        let p = dir.join("summary.json");
-        let json = serde_json::to_string_pretty(&report::summary(self))
-            .map_err(|e| Error::Numerical(format!("cannot serialise the summary: {e}")))?;
-        crate::io::write_atomic(&p, format!("{json}\n").as_bytes())?;
-        written.push(p);
-        let p = dir.join("report.html");
-        html.write(&p)?;
-        written.push(p);
+        let csv: Vec<_> = self.runs.iter().map(|r| (dir.join(r.csv_name(self)), &r.run.trajectory)).collect();
+        let designs: Vec<_> = self
+            .controllers
+            .iter()
+            .filter_map(|c| {
+                Some((dir.join(format!("design-{}.json", c.setup.name)), c.design_json.as_deref()?))
+            })
+            .collect();
+        let this = &*self;
+        let (mut written, html, report_s) =
+            write_files_and_build(&csv, &designs, csv_written, || report::build(this))?;
+        self.timing.report_s = report_s;
+        written.extend(write_summary_and_report(dir, &report::summary(self), &html)?);
         Ok(written)
     }
+}
+
+/// The first half of writing a study's outputs into `dir` ([`Study::write`], and the paper's
+/// [`crate::reproduce::Reproduction::write`]): the runs' CSV files (unless `csv_written`) and the
+/// design files are written, each atomically, while `build` makes the report. Returns the paths
+/// written (CSV files, then design files, in the order given), the report and its build time, s.
+pub(crate) fn write_files_and_build<R: Send>(
+    csv: &[(PathBuf, &crate::sim::closed_loop::ClosedLoopTrajectory)],
+    designs: &[(PathBuf, &str)],
+    csv_written: bool,
+    build: impl FnOnce() -> Result<R> + Send,
+) -> Result<(Vec<PathBuf>, R, f64)> {
+    use rayon::prelude::*;
+    let (files, report) = rayon::join(
+        || -> Result<()> {
+            if !csv_written {
+                csv.par_iter().try_for_each(|(p, tr)| tr.write_csv(p))?;
+            }
+            designs.par_iter().try_for_each(|(p, json)| crate::io::write_atomic(p, json.as_bytes()))
+        },
+        || {
+            let t0 = Instant::now();
+            build().map(|r| (r, t0.elapsed().as_secs_f64()))
+        },
+    );
+    files?;
+    let (report, report_s) = report?;
+    let written = csv.iter().map(|(p, _)| p.clone()).chain(designs.iter().map(|(p, _)| p.clone())).collect();
+    Ok((written, report, report_s))
+}
+
+/// The second half: `summary.json` and `report.html` into `dir`, at once, each atomically.
+pub(crate) fn write_summary_and_report(
+    dir: &Path,
+    summary: &serde_json::Value,
+    report: &crate::report::html::Report,
+) -> Result<[PathBuf; 2]> {
+    let (s, r) = (dir.join("summary.json"), dir.join("report.html"));
+    let (a, b) = rayon::join(
+        || {
+            let json = serde_json::to_string_pretty(summary)
+                .map_err(|e| Error::Numerical(format!("cannot serialise the summary: {e}")))?;
+            crate::io::write_atomic(&s, format!("{json}\n").as_bytes())
+        },
+        || report.write(&r),
+    );
+    a.and(b)?;
+    Ok([s, r])
 }
 
 #[cfg(test)]

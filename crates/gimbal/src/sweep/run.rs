@@ -145,6 +145,10 @@ pub(crate) fn experiment_metrics(d: &Design) -> Result<[f64; 8]> {
         exp.scenario.gimbal.params = d.settings.gimbal_params.clone();
         exp.scenario.initial[crate::model::THETA] = theta_mid;
         exp.certificate = None;
+        // only the metrics are used, and they see every step whatever the stride: the trajectory
+        // keeps its first and last rows, not 13,000
+        let t = exp.scenario.timing;
+        exp.scenario.timing = crate::sim::Timing::new(t.duration(), t.dt(), t.steps())?;
         let run = crate::sim::closed_loop::run_experiment(&exp, &ctrl)?;
         let m = &run.metrics;
         let tr = m.channel(ch);
