@@ -247,8 +247,9 @@ fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, S
 /// a run starts as soon as its controller exists, so the runs of the PIs and of eq 48 fill the
 /// other threads while the designs solve, and a matched PI's runs follow its design. The runs are
 /// started longest first (see [`run_cost`]). The results do not depend on the order: every run is
-/// independent and comes back in job order. No CSV file is written before every controller is
-/// built and analysed: a study whose design fails writes nothing.
+/// independent and comes back in job order. The CSV files are written by `opts.threads` writer
+/// threads beside the workers, and none before every controller is built and analysed: a study
+/// whose design fails writes nothing.
 pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     let started = Instant::now();
     let experiments = build_experiments(setup, opts)?;
@@ -280,23 +281,42 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
         errors: Mutex::new(Vec::new()),
         bar: crate::progress::bar(jobs.len() as u64, opts.progress.then_some("closed-loop runs")),
         jobs,
+        writes: Mutex::new(None),
     };
     let sim_started = Instant::now();
-    pool.scope_fifo(|s| {
-        let w = &work;
-        // the PIs and eq 48 (and the PIs matched to eq 48) take no time to build: all of them are
-        // built before any design task, then their runs queue behind the designs
-        let mut ready = Vec::new();
-        for i in (0..n).filter(|&i| controllers::needs(setup, i) == Needs::Nothing) {
-            ready.extend(w.build(i));
+    // The CSV files are written by threads of their own as the runs hand them over: a file's
+    // fsync then blocks a writer, not a worker (which would leave a core idle for each file).
+    let (to_writers, queue) = std::sync::mpsc::channel::<usize>();
+    let queue = Mutex::new(queue);
+    std::thread::scope(|ts| {
+        if opts.csv_dir.is_some() {
+            *work.writes.lock().unwrap_or_else(|p| p.into_inner()) = Some(to_writers);
+            for _ in 0..threads {
+                ts.spawn(|| {
+                    while let Ok(j) = queue.lock().unwrap_or_else(|p| p.into_inner()).recv() {
+                        work.write(j);
+                    }
+                });
+            }
         }
-        for &i in &designs {
-            s.spawn_fifo(move |s| w.design(s, i));
-        }
-        w.spawn_runs(s, &ready);
-        if designs.is_empty() {
-            w.release(s);
-        }
+        pool.scope_fifo(|s| {
+            let w = &work;
+            // the PIs and eq 48 (and the PIs matched to eq 48) take no time to build: all of them
+            // are built before any design task, then their runs queue behind the designs
+            let mut ready = Vec::new();
+            for i in (0..n).filter(|&i| controllers::needs(setup, i) == Needs::Nothing) {
+                ready.extend(w.build(i));
+            }
+            for &i in &designs {
+                s.spawn_fifo(move |s| w.design(s, i));
+            }
+            w.spawn_runs(s, &ready);
+            if designs.is_empty() {
+                w.release();
+            }
+        });
+        // the last sender goes: the writers empty the queue and end
+        work.writes.lock().unwrap_or_else(|p| p.into_inner()).take();
     });
     let simulation_s = sim_started.elapsed().as_secs_f64();
     let Work { controllers, runs, frequency, design_s, errors, bar, .. } = work;
@@ -378,6 +398,8 @@ struct Work<'a> {
     /// built before, then the frequency view, then the runs in job order).
     errors: Mutex<Vec<(Rank, Error)>>,
     bar: Option<indicatif::ProgressBar>,
+    /// Hands a finished run's CSV file to the writer threads (set while they run).
+    writes: Mutex<Option<std::sync::mpsc::Sender<usize>>>,
 }
 
 /// Which of several errors [`run_study`] reports: the smallest.
@@ -429,7 +451,7 @@ impl<'a> Work<'a> {
     /// Starts the runs of these controllers, longest first.
     fn spawn_runs<'s>(&'s self, s: &rayon::ScopeFifo<'s>, controllers: &[usize]) {
         for &j in self.order.iter().filter(|&&j| controllers.contains(&self.jobs[j].1)) {
-            s.spawn_fifo(move |s| self.run(s, j));
+            s.spawn_fifo(move |_| self.run(j));
         }
     }
 
@@ -444,13 +466,13 @@ impl<'a> Work<'a> {
             g.designs_left == 0
         };
         if last {
-            self.release(s);
+            self.release();
         }
     }
 
-    /// Every controller is built (or has failed): analyses them, then writes the CSV files held
-    /// back and lets the runs still going write theirs.
-    fn release<'s>(&'s self, s: &rayon::ScopeFifo<'s>) {
+    /// Every controller is built (or has failed): analyses them, then hands the CSV files held
+    /// back to the writers and lets the runs still going hand over theirs.
+    fn release(&self) {
         let _ = self.design_s.set(self.started.elapsed().as_secs_f64());
         if !self.failed() {
             let all: Vec<&StudyController> =
@@ -468,12 +490,13 @@ impl<'a> Work<'a> {
             std::mem::take(&mut g.pending)
         };
         for j in pending {
-            s.spawn_fifo(move |_| self.write(j));
+            self.queue_write(j);
         }
     }
 
-    /// Job `j`: the run, then its CSV file (now, or when the controllers are all built).
-    fn run<'s>(&'s self, _: &rayon::ScopeFifo<'s>, j: usize) {
+    /// Job `j`: the run, then its CSV file to the writers (now, or when the controllers are all
+    /// built).
+    fn run(&self, j: usize) {
         if self.failed() {
             return;
         }
@@ -506,7 +529,7 @@ impl<'a> Work<'a> {
                         g.released
                     };
                     if now {
-                        self.write(j);
+                        self.queue_write(j);
                     }
                 }
             }
@@ -514,6 +537,13 @@ impl<'a> Work<'a> {
         }
         if let Some(b) = &self.bar {
             b.inc(1);
+        }
+    }
+
+    /// Hands job `j`'s CSV file to the writer threads.
+    fn queue_write(&self, j: usize) {
+        if let Some(tx) = self.writes.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
+            let _ = tx.send(j);
         }
     }
 
