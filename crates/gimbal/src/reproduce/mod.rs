@@ -380,6 +380,22 @@ mod convergence {
         v
     }
 
+    /// `(run name, metric, relative deviation)` of every reported metric of `rep` from `reference`.
+    fn deviations(rep: &Reproduction, reference: &Reproduction) -> Vec<(String, String, f64)> {
+        let mut v = Vec::new();
+        for (r, q) in rep.study.runs.iter().zip(&reference.study.runs) {
+            let run = reference.csv_name(q).trim_end_matches(".csv").to_string();
+            for ((name, a), (_, b)) in metrics(r).into_iter().zip(metrics(q)) {
+                v.push((run.clone(), name, if a == b { 0.0 } else { (a - b).abs() / b.abs() }));
+            }
+        }
+        v
+    }
+
+    fn worst<'a>(d: impl Iterator<Item = &'a (String, String, f64)>) -> (f64, String) {
+        d.fold((0.0, String::new()), |w, (run, m, x)| if *x > w.0 { (*x, format!("{run} {m}")) } else { w })
+    }
+
     #[test]
     #[ignore]
     fn metrics_against_a_fine_step() {
@@ -388,23 +404,32 @@ mod convergence {
             reproduce(&opts).unwrap()
         };
         let reference = at(1e-5);
+        let dts = [1e-3, 5e-4, 4e-4, 2e-4, 1e-4, 5e-5, 2.5e-5];
+        let devs: Vec<_> = dts.iter().map(|&dt| deviations(&at(dt), &reference)).collect();
         println!("| dt (s) | worst relative deviation from dt = 1e-5 s | where | median over the metrics |");
         println!("| --- | --- | --- | --- |");
-        for dt in [1e-3, 5e-4, 4e-4, 2e-4, 1e-4, 5e-5, 2.5e-5] {
-            let rep = at(dt);
-            let mut all = Vec::new();
-            let mut worst = (0.0f64, String::new());
-            for (r, q) in rep.study.runs.iter().zip(&reference.study.runs) {
-                for ((name, a), (_, b)) in metrics(r).into_iter().zip(metrics(q)) {
-                    let rel = if a == b { 0.0 } else { (a - b).abs() / b.abs() };
-                    all.push(rel);
-                    if rel > worst.0 {
-                        worst = (rel, format!("{} {name}", reference.csv_name(q).trim_end_matches(".csv")));
-                    }
-                }
-            }
+        for (dt, d) in dts.iter().zip(&devs) {
+            let mut all: Vec<f64> = d.iter().map(|x| x.2).collect();
             all.sort_by(f64::total_cmp);
-            println!("| {dt:e} | {:.2e} | {} | {:.2e} |", worst.0, worst.1, all[all.len() / 2]);
+            let (w, at) = worst(d.iter());
+            println!("| {dt:e} | {w:.2e} | {at} | {:.2e} |", all[all.len() / 2]);
+        }
+        // Each run at the default step, half and a quarter of it (the dt, dt/2, dt/4).
+        let dt = crate::sim::PAPER_DT;
+        let pick = |x: f64| &devs[dts.iter().position(|&y| (y - x).abs() < 1e-12).expect("in dts")];
+        let cols = [pick(dt), pick(dt / 2.0), pick(dt / 4.0)];
+        println!("\n| run | dt = {dt:e} | dt/2 | dt/4 | worst metric at dt |");
+        println!("| --- | --- | --- | --- | --- |");
+        for q in &reference.study.runs {
+            let run = reference.csv_name(q).trim_end_matches(".csv").to_string();
+            let w = cols.map(|d| worst(d.iter().filter(|x| x.0 == run)));
+            println!(
+                "| {run} | {:.2e} | {:.2e} | {:.2e} | {} |",
+                w[0].0,
+                w[1].0,
+                w[2].0,
+                w[0].1.trim_start_matches(&run).trim()
+            );
         }
     }
 }

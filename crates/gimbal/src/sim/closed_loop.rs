@@ -769,7 +769,8 @@ impl Experiment {
     }
 
     /// The time grid actually integrated: the scenario's, or for a sampled-data run the largest
-    /// step not above the scenario's dt that divides the sample period.
+    /// step not above the scenario's dt that divides the sample period, with a row every
+    /// `output_every x dt` s still (to the nearest step).
     pub(crate) fn effective_timing(&self) -> Result<Timing> {
         let t = self.scenario.timing;
         match self.sampling {
@@ -789,7 +790,9 @@ impl Experiment {
                     ));
                 }
                 let n = (ts / t.dt() - 1e-9).ceil().max(1.0);
-                Timing::new(t.duration(), ts / n, t.output_every()).map_err(|e| {
+                // Rows keep their spacing in time (output_every x dt) on the finer step.
+                let every = ((t.output_every() as f64 * t.dt() * n / ts).round() as u64).max(1);
+                Timing::new(t.duration(), ts / n, every).map_err(|e| {
                     let why = match &e {
                         Error::Input { field, reason, .. } => format!("the step {field} {reason}"),
                         other => other.to_string(),

@@ -8,7 +8,8 @@
 //! 4 s, ramp to -6 deg/s in 2 s, hold 4 s, ramp to 0 in 1 s, rest 1 s. Its angle rises to 30 deg at
 //! t = 6 s and returns to 0 at t = 12 s. It drives the pitch channel with yaw commanded to zero
 //! (`paper-pitch`), or the reverse (`paper-yaw`). Initial state: at rest at psi = 0, theta = 0, the
-//! design elevation of [`FtbDesign::paper_box`]. RK4 step 1e-4 s, a row every 10 steps.
+//! design elevation of [`FtbDesign::paper_box`]. RK4 step 2e-4 s (65,000 steps; every reported metric
+//! within 1e-4 relative of a 1e-5 s step: docs/performance.md), a row every 5 steps (1 ms).
 //! Continuous-time controller, ideal base gyro and encoders, no torque limit; runs are measured
 //! against the paper's design ([`FtbDesign::paper_eq48`]).
 
@@ -21,6 +22,11 @@ use crate::synthesis::FtbDesign;
 
 /// The names of the built-in experiments.
 pub const BUILTIN_EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
+
+/// The built-in experiments' RK4 step, s: the largest step of the convergence study that keeps
+/// every reported metric of `gimbal reproduce` within 1e-4 relative of a 1e-5 s step
+/// (docs/performance.md, "Step size").
+pub const PAPER_DT: f64 = 2.0e-4;
 
 /// Peak of the paper's trapezoidal rate command, rad/s (6 deg/s).
 pub(crate) const PAPER_COMMAND_PEAK: f64 = 6f64.to_radians();
@@ -45,7 +51,7 @@ pub fn paper_experiment(channel: Channel) -> Experiment {
     Experiment {
         scenario: Scenario {
             name: format!("paper-{}", channel.as_str()),
-            timing: Timing::new(13.0, 1.0e-4, 10).expect("valid"),
+            timing: Timing::new(13.0, PAPER_DT, 5).expect("valid"),
             gimbal: Gimbal::new(GimbalParams::paper(), Effects::all()),
             initial: JointState::new(0.0, theta0, 0.0, 0.0),
             base: paper_base_motion(),

@@ -28,7 +28,7 @@ pub use closed_loop::{
     CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, ControllerSample, Experiment, run_experiment,
     run_experiment_observed,
 };
-pub use experiments::{BUILTIN_EXPERIMENTS, builtin_experiment, paper_experiment};
+pub use experiments::{BUILTIN_EXPERIMENTS, PAPER_DT, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};
 use signal::GridSignal;
 pub use signal::{BaseMotion, Signal, Sine, TorqueProfile};

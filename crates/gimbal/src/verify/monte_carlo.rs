@@ -628,3 +628,72 @@ mod timing {
         }
     }
 }
+
+/// The step-size study of `gimbal verify` (docs/performance.md): every reported per-run metric
+/// of `runs.csv` at several dt against dt = 1e-5 s, per disturbance kind.
+/// `cargo test --release -p gimbal --lib verify::monte_carlo::convergence -- --ignored --nocapture`
+#[cfg(test)]
+mod convergence {
+    use super::*;
+
+    /// The convergent columns of `runs.csv` (`t_at_max` left out: a grid quantity; `theta0_deg`,
+    /// `x0_rx` drawn, not integrated).
+    fn metrics(r: &RunResult) -> [(&'static str, f64); 6] {
+        [
+            ("energy_injected", r.energy_injected),
+            ("energy_total", r.energy_total),
+            ("peak_w", r.peak_w),
+            ("max_xrx", r.max_xrx),
+            ("ratio", r.ratio),
+            ("theta_excursion_deg", r.theta_excursion.to_degrees()),
+        ]
+    }
+
+    #[test]
+    #[ignore]
+    fn runs_against_a_fine_step() {
+        let design = crate::synthesis::design(&crate::config::design::DesignSetup::paper()).unwrap();
+        let target = FtbDesign::from_design(&design).unwrap();
+        let runs: Vec<usize> = (0..10).collect();
+        for plant in [PlantSet::Covered, PlantSet::Full] {
+            let at = |dt: f64| {
+                let s = McSettings { runs: runs.len(), dt, plant, ..McSettings::default() };
+                let p = Prepared::new(&target, &s).unwrap();
+                p.run_batch(&runs).into_iter().map(|r| r.unwrap()).collect::<Vec<_>>()
+            };
+            let reference = at(1e-5);
+            let names = metrics(&reference[0]).map(|m| m.0);
+            println!(
+                "\nplant {}: worst relative deviation from dt = 1e-5 s over runs 0-9 (2 per kind), \
+                 the noise runs apart",
+                plant.name()
+            );
+            println!("| dt (s) | {} | noise runs, worst | worst of the others, where |", names.join(" | "));
+            println!("|{}", " --- |".repeat(names.len() + 3));
+            for dt in [4e-4, 2e-4, 1e-4, 5e-5] {
+                let rs = at(dt);
+                let (mut per_metric, mut per_kind) = ([0.0f64; 6], [0.0f64; 5]);
+                let (mut noise, mut worst) = (0.0f64, (0.0f64, String::new()));
+                for (a, b) in rs.iter().zip(&reference) {
+                    for (i, ((name, x), (_, y))) in metrics(a).into_iter().zip(metrics(b)).enumerate() {
+                        let rel = if x == y { 0.0 } else { (x - y).abs() / y.abs() };
+                        let k = DisturbanceKind::ALL.iter().position(|x| *x == b.kind).expect("in ALL");
+                        per_kind[k] = per_kind[k].max(rel);
+                        if b.kind == DisturbanceKind::Noise {
+                            noise = noise.max(rel);
+                            continue;
+                        }
+                        per_metric[i] = per_metric[i].max(rel);
+                        if rel > worst.0 {
+                            worst = (rel, format!("run {} ({}) {name}", b.index, b.kind.name()));
+                        }
+                    }
+                }
+                let cells: Vec<String> = per_metric.iter().map(|x| format!("{x:.2e}")).collect();
+                println!("| {dt:e} | {} | {noise:.2e} | {:.2e} {} |", cells.join(" | "), worst.0, worst.1);
+                let kinds: Vec<String> = per_kind.iter().map(|x| format!("{x:.2e}")).collect();
+                println!("|   by kind (sine, step, pulse, noise, worst-case): {} |", kinds.join(", "));
+            }
+        }
+    }
+}
