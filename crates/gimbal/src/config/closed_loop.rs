@@ -280,8 +280,8 @@ mod tests {
 
     const FILE: &str = r#"
         duration = 13.0
-        dt = 1.0e-4
-        output_every = 10
+        dt = 2.0e-4
+        output_every = 5
         gimbal = "paper"
         [base]
         p = [{ amplitude_deg_s = 3.0, frequency_hz = 3.0 }]

@@ -20,9 +20,14 @@ fn check(c: &dyn Controller) {
         let mut e = cont.clone();
         e.sampling = Sampling::Sampled { rate_hz: rate };
         let r = run_experiment(&e, c).unwrap();
-        // 2 kHz is five RK4 steps of 1e-4 s per sample; at 20 kHz the step is the 5e-5 s period
-        let expected_dt = if rate == 2_000.0 { 1e-4 } else { 5e-5 };
+        // The built-in step is 2e-4 s: 2 kHz (5e-4 s) is three RK4 steps of 1/6000 s per sample;
+        // at 20 kHz the step is the 5e-5 s period itself
+        let expected_dt = if rate == 2_000.0 { 5e-4 / 3.0 } else { 5e-5 };
         assert!((r.dt - expected_dt).abs() < 1e-15, "{rate}: dt {}", r.dt);
+        // the rows stay every 1 ms on the finer step
+        let t = &r.trajectory.plant.t;
+        assert_eq!(t.len(), 13_001, "{rate}");
+        assert!((t[1] - 1e-3).abs() < 1e-15 && (t[13_000] - 13.0).abs() < 1e-9, "{rate}: {} {}", t[1], t[13_000]);
         dev.push(rel(&r.metrics.pitch, &reference.pitch).max(rel(&r.metrics.yaw, &reference.yaw)));
     }
     assert!(dev[1] < 2e-3, "{}: 20 kHz deviates by {:.2e}", c.name(), dev[1]);
@@ -45,8 +50,8 @@ fn continuous_time_run_is_converged_in_dt() {
     let e = paper_experiment(Channel::Pitch);
     let a = run_experiment(&e, &c).unwrap().metrics;
     let mut fine = e.clone();
-    fine.scenario.timing = Timing::new(13.0, 5e-5, 20).unwrap();
+    fine.scenario.timing = Timing::new(13.0, 5e-5, 20).unwrap(); // a quarter of the built-in step
     let b = run_experiment(&fine, &c).unwrap().metrics;
     let d = rel(&a.pitch, &b.pitch).max(rel(&a.yaw, &b.yaw));
-    assert!(d < 1e-3, "halving dt changes the metrics by {d:.2e}");
+    assert!(d < 1e-3, "a quarter of dt changes the metrics by {d:.2e}");
 }
