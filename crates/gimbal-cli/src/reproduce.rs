@@ -29,10 +29,11 @@ pub struct Args {
     /// Skip the runs without Coulomb friction (and their section of the report)
     #[arg(long)]
     no_sensitivity: bool,
-    /// RK4 step, s (default 1e-4; docs/performance.md has the convergence study)
+    /// RK4 step, s (default 2e-4, the built-in experiments' own: every reported metric within 1e-4
+    /// relative of a 1e-5 s step; docs/performance.md has the convergence study)
     #[arg(long, value_name = "SECONDS")]
     dt: Option<f64>,
-    /// A CSV row every N integration steps (default: every 1 ms, 10 steps at dt = 1e-4 s); the
+    /// A CSV row every N integration steps (default: every 1 ms, 5 steps at dt = 2e-4 s); the
     /// metrics always use every step
     #[arg(long, value_name = "N")]
     csv_every: Option<u64>,

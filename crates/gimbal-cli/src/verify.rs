@@ -47,7 +47,9 @@ pub struct Args {
     /// Output directory (created if missing)
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// RK4 step of the Monte-Carlo runs, s
+    /// RK4 step of the Monte-Carlo runs, s. The disturbances are drawn on this grid (pulse widths,
+    /// the worst-case input, the noise samples), so the step changes the inputs, not only the
+    /// integration: 1e-4 stays the default (docs/performance.md, "Step size")
     #[arg(long, default_value_t = 1e-4)]
     dt: f64,
     /// Grid points per side for omega_ax and omega_ay

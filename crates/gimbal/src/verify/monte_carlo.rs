@@ -65,7 +65,8 @@ pub struct McSettings {
     pub runs: usize,
     /// The base seed.
     pub seed: u64,
-    /// RK4 step, s.
+    /// RK4 step, s, and the grid the disturbances are drawn on (default 1e-4: unlike the built-in
+    /// experiments', verify's metrics move by more than 1e-4 relative at 2e-4, docs/performance.md).
     pub dt: f64,
     /// Where initial states are drawn.
     pub initial: InitialSet,
