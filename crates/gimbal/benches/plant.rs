@@ -63,7 +63,10 @@ fn plant(c: &mut Criterion) {
 /// The ratio the speed target is about: closed-loop CPU per RK4 step over the open loop's, on the
 /// paper's yaw experiment (every effect on, the paper's base motion).
 fn closed_vs_open(c: &mut Criterion) {
-    let exp = paper_experiment(Channel::Yaw);
+    // Kept on the 1e-4 s grid (130,000 steps) the figures in docs/performance.md were taken on;
+    // the built-in experiments step at 2e-4 s now. Steps per second do not depend on it.
+    let mut exp = paper_experiment(Channel::Yaw);
+    exp.scenario.timing = Timing::new(13.0, 1e-4, 10).unwrap();
     let steps = exp.scenario.timing.steps();
     let mut group = c.benchmark_group("loop");
     group.throughput(Throughput::Elements(steps));

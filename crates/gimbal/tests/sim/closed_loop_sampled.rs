@@ -27,7 +27,12 @@ fn check(c: &dyn Controller) {
         // the rows stay every 1 ms on the finer step
         let t = &r.trajectory.plant.t;
         assert_eq!(t.len(), 13_001, "{rate}");
-        assert!((t[1] - 1e-3).abs() < 1e-15 && (t[13_000] - 13.0).abs() < 1e-9, "{rate}: {} {}", t[1], t[13_000]);
+        assert!(
+            (t[1] - 1e-3).abs() < 1e-15 && (t[13_000] - 13.0).abs() < 1e-9,
+            "{rate}: {} {}",
+            t[1],
+            t[13_000]
+        );
         dev.push(rel(&r.metrics.pitch, &reference.pitch).max(rel(&r.metrics.yaw, &reference.yaw)));
     }
     assert!(dev[1] < 2e-3, "{}: 20 kHz deviates by {:.2e}", c.name(), dev[1]);
