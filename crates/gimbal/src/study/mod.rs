@@ -293,7 +293,10 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
             *work.writes.lock().unwrap_or_else(|p| p.into_inner()) = Some(to_writers);
             for _ in 0..threads {
                 ts.spawn(|| {
-                    while let Ok(j) = queue.lock().unwrap_or_else(|p| p.into_inner()).recv() {
+                    loop {
+                        // the lock is let go before the file is written (not held by a `while let`)
+                        let next = queue.lock().unwrap_or_else(|p| p.into_inner()).recv();
+                        let Ok(j) = next else { break };
                         work.write(j);
                     }
                 });
