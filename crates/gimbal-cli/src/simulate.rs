@@ -57,6 +57,19 @@ pub struct Args {
     /// Also write the closed-loop metrics (IAE, ISE, max |e|, x'Rx, disturbance energy) as JSON
     #[arg(long, value_name = "FILE.json")]
     metrics: Option<PathBuf>,
+    /// RK4 step, s, instead of the scenario's dt (the built-in experiments': 2e-4); rows keep
+    /// their spacing in time
+    #[arg(long, value_name = "SECONDS")]
+    dt: Option<f64>,
+}
+
+/// `timing` on the step `--dt` if given; errors name `--dt`.
+fn regrid(timing: gimbal::sim::Timing, dt: Option<f64>) -> Result<gimbal::sim::Timing> {
+    let Some(dt) = dt else { return Ok(timing) };
+    timing.with_dt(dt).map_err(|e| match e {
+        Error::Input { reason, .. } => Error::input(None, "--dt", reason),
+        other => other,
+    })
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -73,10 +86,12 @@ pub fn run(args: Args) -> Result<()> {
         outputs.push(("--plot", p.as_path()));
     }
     gimbal::io::check_distinct(&outputs)?;
-    if let Some(experiment) = experiment_named(&args.scenario, args.controller.is_some())? {
+    if let Some(mut experiment) = experiment_named(&args.scenario, args.controller.is_some())? {
+        experiment.0.scenario.timing = regrid(experiment.0.scenario.timing, args.dt)?;
         return run_closed_loop(&args, experiment);
     }
-    let scenario = load_scenario(&args.scenario)?;
+    let mut scenario = load_scenario(&args.scenario)?;
+    scenario.timing = regrid(scenario.timing, args.dt)?;
     refuse_closed_loop_flags(&args)?;
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(p) = &args.plot {

@@ -44,6 +44,41 @@ fn builtin_experiment_with_each_controller() {
     }
 }
 
+/// `--dt` puts a built-in experiment (2e-4 s) or a scenario file on another step, rows still
+/// every 1 ms; a bad step is an error naming `--dt`.
+#[test]
+fn dt_flag_sets_the_step() {
+    let dir = scratch("dt-flag");
+    let out = dir.join("x.csv");
+    let run = |scenario: &str, extra: &[&str]| {
+        let mut a = vec!["simulate", "--scenario", scenario, "--out", out.to_str().unwrap()];
+        a.extend_from_slice(extra);
+        gimbal(&a)
+    };
+    let o = run("paper-pitch", &["--controller", "pi"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("RK4 step 2.000e-4 s"), "{}", text(&o.stdout));
+    let o = run("paper-pitch", &["--controller", "pi", "--dt", "1e-4"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("RK4 step 1.000e-4 s"), "{}", text(&o.stdout));
+    let r = rows(&out);
+    assert_eq!(r.len(), 13_001);
+    assert!((r[1][0] - 1e-3).abs() < 1e-15, "{}", r[1][0]);
+    let open = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/open-loop.toml");
+    let o = run(open.to_str().unwrap(), &["--dt", "2e-4"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("25000 RK4 steps of 2.000e-4 s") && text(&o.stdout).contains("5001 rows"),
+        "{}",
+        text(&o.stdout)
+    );
+    for bad in ["-1e-4", "0", "100"] {
+        let o = run("paper-pitch", &["--controller", "pi", &format!("--dt={bad}")]);
+        assert_eq!(o.status.code(), Some(1), "{bad}: {}", text(&o.stderr));
+        assert!(text(&o.stderr).contains("--dt"), "{bad}: {}", text(&o.stderr));
+    }
+}
+
 #[test]
 fn closed_loop_example_file_runs_and_the_flag_overrides_its_controller() {
     let dir = scratch("example");

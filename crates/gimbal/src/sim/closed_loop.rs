@@ -791,8 +791,7 @@ impl Experiment {
                 }
                 let n = (ts / t.dt() - 1e-9).ceil().max(1.0);
                 // Rows keep their spacing in time (output_every x dt) on the finer step.
-                let every = ((t.output_every() as f64 * t.dt() * n / ts).round() as u64).max(1);
-                Timing::new(t.duration(), ts / n, every).map_err(|e| {
+                t.with_dt(ts / n).map_err(|e| {
                     let why = match &e {
                         Error::Input { field, reason, .. } => format!("the step {field} {reason}"),
                         other => other.to_string(),

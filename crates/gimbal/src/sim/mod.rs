@@ -127,6 +127,18 @@ impl Timing {
     pub fn end_time(&self) -> f64 {
         self.steps as f64 * self.dt
     }
+    /// The same run on the step `dt`, s: the same duration, and a row every `output_every x dt`
+    /// seconds still (to the nearest step, at least one). What `simulate --dt` and sampled-data
+    /// controllers on a finer step use.
+    ///
+    /// # Errors
+    /// As [`Timing::new`].
+    pub fn with_dt(&self, dt: f64) -> Result<Timing> {
+        crate::check::positive(None, "dt", dt)?;
+        let every = ((self.output_every as f64 * self.dt / dt).round() as u64).max(1);
+        Timing::new(self.duration, dt, every)
+    }
+
     /// Number of recorded rows, `ceil(steps / output_every) + 1`.
     pub fn rows(&self) -> usize {
         (self.steps.div_ceil(self.output_every) + 1) as usize
@@ -478,6 +490,21 @@ fn diverged(s: &Scenario, step: u64, t0: f64, x0: &JointState, t1: f64, x1: &Joi
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The built-in grid (2e-4 s, a row every 5 steps) on other steps keeps a row every 1 ms.
+    #[test]
+    fn a_grid_on_another_step_keeps_its_row_spacing() {
+        let t = Timing::new(13.0, 2e-4, 5).unwrap();
+        assert_eq!((t.steps(), t.rows()), (65_000, 13_001));
+        let fine = t.with_dt(1e-4).unwrap();
+        assert_eq!((fine.steps(), fine.output_every(), fine.rows()), (130_000, 10, 13_001));
+        let sixth = t.with_dt(5e-4 / 3.0).unwrap();
+        assert_eq!((sixth.steps(), sixth.output_every(), sixth.rows()), (78_000, 6, 13_001));
+        // coarser than a row: a row every step
+        assert_eq!(t.with_dt(2e-3).unwrap().output_every(), 1);
+        assert!(t.with_dt(-1e-4).unwrap_err().to_string().contains("dt"));
+        assert!(t.with_dt(20.0).unwrap_err().to_string().contains("dt"));
+    }
 
     #[test]
     fn time_grid() {
