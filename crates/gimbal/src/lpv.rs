@@ -161,6 +161,7 @@ impl SchedulingBox {
     }
 
     /// The nearest point of the box (each coordinate clamped to its side).
+    #[inline]
     pub fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
         let [ax, ay, th] = self.sides();
         SchedulingPoint {
@@ -506,6 +507,18 @@ fn outside(v: f64, lo: f64, hi: f64) -> bool {
     v < lo - tol || v > hi + tol
 }
 
+/// The interpolation factors of one side of the box: `([1 - l, l], 2)` with `l` the position of
+/// `v` along `[lo, hi]` (clamped to `[0, 1]`), or `([1, 0], 1)` for a side of zero width.
+#[inline]
+fn side_factors(v: f64, lo: f64, hi: f64) -> ([f64; 2], usize) {
+    if hi > lo {
+        let l = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
+        ([1.0 - l, l], 2)
+    } else {
+        ([1.0, 0.0], 1)
+    }
+}
+
 const COORD_NAMES: [&str; 3] = ["omega_ax", "omega_ay", "theta"];
 const COORD_UNITS: [&str; 3] = ["rad/s", "rad/s", "rad"];
 
@@ -546,9 +559,6 @@ impl Polytope {
     fn weights(&self, pt: &SchedulingPoint, clamp: bool) -> Result<Weights> {
         let coords = [pt.omega_ax, pt.omega_ay, pt.theta];
         let sides = self.bounds.sides();
-        // Interpolation factors per side: [(1 - l), l] or [1] (the count in `levels`).
-        let mut factors = [[0.0; 2]; 3];
-        let mut levels = [0usize; 3];
         for k in 0..3 {
             let v = coords[k];
             let (lo, hi) = sides[k];
@@ -570,24 +580,33 @@ impl Polytope {
                     ),
                 ));
             }
-            (factors[k], levels[k]) = if hi > lo {
-                let l = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
-                ([1.0 - l, l], 2)
-            } else {
-                ([1.0, 0.0], 1)
-            };
         }
+        let w = self.multilinear_weights(pt);
+        debug_assert_eq!(w.len, self.vertices.len());
+        Ok(w)
+    }
+
+    /// The multilinear weights of a point with finite coordinates, a point outside the box taken
+    /// at the nearest point of it: [`Polytope::convex_weights_clamped`] without its checks, for
+    /// the per-stage use of a scheduled controller (no `Result`, no branch to an error message).
+    #[inline]
+    pub(crate) fn multilinear_weights(&self, pt: &SchedulingPoint) -> Weights {
+        let [fx, fy, ft] = [
+            (pt.omega_ax, -self.bounds.omega_ax0, self.bounds.omega_ax0),
+            (pt.omega_ay, -self.bounds.omega_ay0, self.bounds.omega_ay0),
+            (pt.theta, self.bounds.theta.min, self.bounds.theta.max),
+        ]
+        .map(|(v, lo, hi)| side_factors(v, lo, hi));
         let mut w = Weights::default();
-        for ft in &factors[2][..levels[2]] {
-            for fy in &factors[1][..levels[1]] {
-                for fx in &factors[0][..levels[0]] {
-                    w.values[w.len] = fx * fy * ft;
+        for t in &ft.0[..ft.1] {
+            for y in &fy.0[..fy.1] {
+                for x in &fx.0[..fx.1] {
+                    w.values[w.len] = x * y * t;
                     w.len += 1;
                 }
             }
         }
-        debug_assert_eq!(w.len, self.vertices.len());
-        Ok(w)
+        w
     }
 
     /// The vertex weights of `rule` at a point clamped onto the box first ([`SchedulingBox::clamp`]),

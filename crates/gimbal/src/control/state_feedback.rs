@@ -2,7 +2,7 @@
 
 use super::{Controller, ControllerState, Measurement, RateCommand};
 use crate::error::{Error, Result};
-use crate::lpv::{Polytope, Scheduling, SchedulingPoint, Weights, blend_gains, paper_weights};
+use crate::lpv::{Polytope, Scheduling, SchedulingPoint, Weights};
 use crate::model::Torques;
 use crate::synthesis::FtbDesign;
 use nalgebra::{SMatrix, SVector};
@@ -50,6 +50,103 @@ pub struct ScheduledStateFeedback {
     gains: Vec<Gain>,
     polytope: Polytope,
     rule: Scheduling,
+    /// K(p) as a polynomial in the point's coordinates, for the per-stage evaluation.
+    form: GainForm,
+}
+
+/// The scheduled gain `K(p) = sum_j p_j K_j` rewritten as a polynomial in the scheduling
+/// coordinates, so that a stage evaluates it with a few multiply-adds instead of the weights and
+/// the blend of every vertex gain.
+///
+/// With the exact (multilinear) weights, `p_j` is a product of the factors `l_i` or `1 - l_i` of
+/// the box's `k` scheduled sides (`l_i` the point's position along side i, in `[0, 1]`), so
+/// `K = sum_S (prod_{i in S} l_i) D_S` over the subsets S of those sides, with the mixed
+/// differences `D_S = sum_{T in S} (-1)^{|S - T|} K_T` (K_T the gain of the vertex at the high
+/// end of the sides in T, the low end of the others). With the paper's weights (eqs 49-52,
+/// additive), `K = D_0 + omega_ax D_1 + omega_ay D_2`. The same gain as the weighted sum up to
+/// rounding (a few units in the last place: `form_equals_the_weighted_sum`).
+#[derive(Debug, Clone, PartialEq)]
+struct GainForm {
+    /// The coordinates (0 omega_ax, 1 omega_ay, 2 theta) the factors come from, in order.
+    coords: [usize; 3],
+    /// `(lo, 1 / (hi - lo))` of each factor's side for the exact weights; `(0, 1)` (the clamped
+    /// coordinate itself) for the paper's.
+    scale: [(f64, f64); 3],
+    /// The number of factors k (0 to 3).
+    k: usize,
+    /// The factors are positions along the sides, clamped to `[0, 1]` (exact weights).
+    unit: bool,
+    /// D_S for the subsets S of the k factors (bit i: factor i), `2^k` of them.
+    terms: [Gain; 8],
+}
+
+impl GainForm {
+    fn new(gains: &[Gain], polytope: &Polytope, rule: Scheduling) -> Self {
+        let mut terms = [Gain::zeros(); 8];
+        let mut coords = [0; 3];
+        let mut scale = [(0.0, 1.0); 3];
+        let k = match rule {
+            Scheduling::Exact => {
+                let mut k = 0;
+                for (i, (lo, hi)) in polytope.bounds.sides().into_iter().enumerate() {
+                    if hi > lo {
+                        coords[k] = i;
+                        scale[k] = (lo, 1.0 / (hi - lo));
+                        k += 1;
+                    }
+                }
+                // vertex j has side i (of the k) at its high end where bit i of j is set
+                for (s, d) in terms.iter_mut().enumerate().take(1 << k) {
+                    for (t, kt) in gains.iter().enumerate().take(1 << k) {
+                        if t & !s == 0 {
+                            let sign = if (s ^ t).count_ones() % 2 == 0 { 1.0 } else { -1.0 };
+                            *d += kt * sign;
+                        }
+                    }
+                }
+                k
+            }
+            Scheduling::Paper => {
+                // p = [(1 - ax - ay), (1 - ax + ay), (1 + ax - ay), (1 + ax + ay)] / 4
+                let g = |a: f64, b: f64, c: f64, d: f64| {
+                    (gains[0] * a + gains[1] * b + gains[2] * c + gains[3] * d) / 4.0
+                };
+                terms[0] = g(1.0, 1.0, 1.0, 1.0);
+                terms[1] = g(-1.0, -1.0, 1.0, 1.0);
+                terms[2] = g(-1.0, 1.0, -1.0, 1.0);
+                coords[1] = 1;
+                // terms[3] (omega_ax omega_ay) stays zero
+                2
+            }
+        };
+        GainForm { coords, scale, k, unit: rule == Scheduling::Exact, terms }
+    }
+
+    /// The factors at a point of the box.
+    #[inline]
+    fn factors(&self, pt: &SchedulingPoint) -> [f64; 3] {
+        let v = [pt.omega_ax, pt.omega_ay, pt.theta];
+        std::array::from_fn(|i| {
+            let (lo, inv) = self.scale[i];
+            let f = (v[self.coords[i]] - lo) * inv;
+            if self.unit { f.clamp(0.0, 1.0) } else { f }
+        })
+    }
+
+    /// `sum_S (prod_{i in S} f_i) t_S` for terms `t` (gains, or gains times a state).
+    #[inline]
+    fn combine<T>(&self, f: &[f64; 3], t: impl Fn(usize) -> T) -> T
+    where
+        T: std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
+    {
+        let two = |b: usize| t(b) + t(b + 1) * f[0];
+        match self.k {
+            0 => t(0),
+            1 => two(0),
+            2 => two(0) + two(2) * f[1],
+            _ => (two(0) + two(2) * f[1]) + (two(4) + two(6) * f[1]) * f[2],
+        }
+    }
 }
 
 impl ScheduledStateFeedback {
@@ -83,7 +180,8 @@ impl ScheduledStateFeedback {
                 ),
             ));
         }
-        Ok(ScheduledStateFeedback { name: name.into(), gains, polytope, rule })
+        let form = GainForm::new(&gains, &polytope, rule);
+        Ok(ScheduledStateFeedback { name: name.into(), gains, polytope, rule, form })
     }
 
     /// The controller of a design (eq 46), scheduled with the design's own rule.
@@ -125,7 +223,15 @@ impl ScheduledStateFeedback {
 
     /// The scheduling point of a measurement, clamped onto the box.
     pub(crate) fn schedule_of(&self, m: &Measurement) -> Schedule {
-        let measured = SchedulingPoint::from_base(m.psi, m.theta, &m.base_omega);
+        let (sp, cp) = m.psi.sin_cos();
+        self.schedule_of_sc(m, sp, cp)
+    }
+
+    /// [`ScheduledStateFeedback::schedule_of`] with `(sp, cp) = m.psi.sin_cos()` already computed.
+    #[inline]
+    fn schedule_of_sc(&self, m: &Measurement, sp: f64, cp: f64) -> Schedule {
+        let (omega_ax, omega_ay) = crate::model::base_rate_projection_sc(sp, cp, &m.base_omega);
+        let measured = SchedulingPoint { omega_ax, omega_ay, theta: m.theta };
         let point = self.polytope.bounds.clamp(&measured);
         let th = self.polytope.bounds.theta;
         let clamped = point.omega_ax != measured.omega_ax
@@ -142,13 +248,39 @@ impl ScheduledStateFeedback {
     /// The scheduled gain K(p) = sum_j p_j K_j at a scheduling point (clamped onto the box first).
     /// Allocation-free with every weight rule.
     pub fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
-        Ok(match self.rule {
-            Scheduling::Exact => blend_gains(&self.polytope.convex_weights_clamped(pt)?, &self.gains),
-            Scheduling::Paper => {
-                let c = self.polytope.bounds.clamp(pt);
-                blend_gains(&paper_weights(c.omega_ax, c.omega_ay), &self.gains)
-            }
-        })
+        let coords = [pt.omega_ax, pt.omega_ay, pt.theta];
+        if let Some(i) = coords.iter().position(|v| !v.is_finite()) {
+            let name = ["omega_ax", "omega_ay", "theta"][i];
+            return Err(Error::input(None, name, format!("{name} must be finite, got {}", coords[i])));
+        }
+        Ok(self.scheduled_gain(pt))
+    }
+
+    /// [`ScheduledStateFeedback::gain_at`] at a point without the checks (NaN where a coordinate
+    /// is NaN), from the polynomial form.
+    #[inline]
+    fn scheduled_gain(&self, pt: &SchedulingPoint) -> Gain {
+        let c = self.polytope.bounds.clamp(pt);
+        self.form.combine(&self.form.factors(&c), |s| self.form.terms[s])
+    }
+
+    /// The torques and schedule at a measurement, `psi_sc` the sine and cosine of its psi if known.
+    #[inline]
+    fn output_at(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        psi_sc: Option<(f64, f64)>,
+    ) -> (Torques, Schedule) {
+        let (sp, cp) = psi_sc.unwrap_or_else(|| m.psi.sin_cos());
+        // A non-finite measurement gives non-finite weights: NaN torques, which the closed loop's
+        // state check reports with the time and state.
+        let sch = self.schedule_of_sc(m, sp, cp);
+        let x = Self::design_state(xc, m, cmd);
+        // the terms times the state do not wait for the point: only the last multiply-adds do
+        let u = self.form.combine(&self.form.factors(&sch.point), |s| self.form.terms[s] * x);
+        (Torques { elevation: u[0], azimuth: u[1] }, sch)
     }
 
     /// The gain at the centre of the box (omega_ax = omega_ay = 0, theta at the middle of its range).
@@ -183,12 +315,30 @@ impl Controller for ScheduledStateFeedback {
         m: &Measurement,
         cmd: &RateCommand,
     ) -> (Torques, Option<Schedule>) {
-        // A non-finite measurement gives non-finite weights or an error: both become NaN torques,
-        // which the closed loop's state check reports with the time and state.
-        let sch = self.schedule_of(m);
-        let k = self.gain_at(&sch.point).unwrap_or_else(|_| Gain::from_element(f64::NAN));
-        let u = k * Self::design_state(xc, m, cmd);
-        (Torques { elevation: u[0], azimuth: u[1] }, Some(sch))
+        self.output_scheduled_sc(xc, m, cmd, None)
+    }
+
+    #[inline]
+    fn output_sc(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        psi_sc: Option<(f64, f64)>,
+    ) -> Torques {
+        self.output_at(xc, m, cmd, psi_sc).0
+    }
+
+    #[inline]
+    fn output_scheduled_sc(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        psi_sc: Option<(f64, f64)>,
+    ) -> (Torques, Option<Schedule>) {
+        let (u, sch) = self.output_at(xc, m, cmd, psi_sc);
+        (u, Some(sch))
     }
 
     #[inline]
@@ -198,6 +348,11 @@ impl Controller for ScheduledStateFeedback {
 
     fn schedule(&self, m: &Measurement) -> Option<Schedule> {
         Some(self.schedule_of(m))
+    }
+
+    fn schedule_sc(&self, m: &Measurement, psi_sc: Option<(f64, f64)>) -> Option<Schedule> {
+        let (sp, cp) = psi_sc.unwrap_or_else(|| m.psi.sin_cos());
+        Some(self.schedule_of_sc(m, sp, cp))
     }
 }
 
@@ -305,6 +460,77 @@ mod tests {
         assert!((n[(1, 3)] + (132.5956 + 35.2223) / 2.0).abs() < 1e-12);
         let paper = k.clone().with_rule(Scheduling::Paper).unwrap().nominal_gain();
         assert!((paper - n).abs().max() < 1e-12);
+    }
+
+    /// The polynomial form of K(p) is the weighted sum of the vertex gains up to rounding, for both
+    /// rules, on boxes with 1, 2, 4 and 8 vertices, inside and outside the box.
+    #[test]
+    fn form_equals_the_weighted_sum() {
+        use crate::lpv::{LpvForm, LpvModel, SchedulingBox, ThetaRange};
+        use crate::model::GimbalParams;
+        let mut rng = crate::rng::Rng::from_seed(11);
+        let model = LpvModel::new(GimbalParams::paper(), LpvForm::Derived);
+        let theta = |lo: f64, hi: f64| ThetaRange { min: lo, max: hi };
+        let boxes = [
+            SchedulingBox { omega_ax0: 0.5, omega_ay0: 0.5, theta: theta(0.0, 0.0) },
+            SchedulingBox { omega_ax0: 0.3, omega_ay0: 0.7, theta: theta(-0.2, 0.6) },
+            SchedulingBox { omega_ax0: 0.0, omega_ay0: 0.4, theta: theta(0.1, 0.1) },
+            SchedulingBox { omega_ax0: 0.0, omega_ay0: 0.0, theta: theta(0.1, 0.5) },
+            SchedulingBox { omega_ax0: 0.0, omega_ay0: 0.0, theta: theta(0.3, 0.3) },
+        ];
+        for b in boxes {
+            let poly = model.polytope(&b).unwrap();
+            let gains: Vec<Gain> =
+                (0..poly.len()).map(|_| Gain::from_fn(|_, _| rng.uniform_in(-150.0, 150.0))).collect();
+            let mut rules = vec![Scheduling::Exact];
+            if poly.len() == 4 {
+                rules.push(Scheduling::Paper);
+            }
+            for rule in rules {
+                let k = ScheduledStateFeedback::new("k", gains.clone(), poly.clone(), rule).unwrap();
+                for _ in 0..500 {
+                    let pt = SchedulingPoint::new(
+                        rng.uniform_in(-0.9, 0.9),
+                        rng.uniform_in(-0.9, 0.9),
+                        rng.uniform_in(-0.4, 0.8),
+                    );
+                    let sum = crate::lpv::blend_gains(&k.weights(&pt).unwrap(), &gains);
+                    let form = k.gain_at(&pt).unwrap();
+                    assert!(
+                        (form - sum).abs().max() <= 1e-13 * 150.0,
+                        "{b:?} {rule:?} {pt:?}: {form} vs {sum}"
+                    );
+                    // the torque the stages use: the terms times the state, combined
+                    let m = Measurement {
+                        psi: 0.0,
+                        base_omega: nalgebra::Vector3::new(pt.omega_ax, pt.omega_ay, 0.0),
+                        theta: pt.theta,
+                        omega_ey: 0.01,
+                        omega_ez: -0.02,
+                    };
+                    let xc = ControllerState::new(0.03, 0.0, -0.04, 0.0);
+                    let cmd = RateCommand { omega_ey: 0.05, omega_ez: 0.0 };
+                    let u = k.output(&xc, &m, &cmd);
+                    let x = ScheduledStateFeedback::design_state(&xc, &m, &cmd);
+                    let expect =
+                        crate::lpv::blend_gains(&k.weights(&k.schedule_of(&m).point).unwrap(), &gains) * x;
+                    assert!(
+                        (u.elevation - expect[0]).abs() <= 1e-13 * 150.0
+                            && (u.azimuth - expect[1]).abs() <= 1e-13 * 150.0
+                    );
+                }
+            }
+        }
+        assert!(k_nan_is_nan());
+    }
+
+    fn k_nan_is_nan() -> bool {
+        let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
+        let m = Measurement { base_omega: nalgebra::Vector3::new(f64::NAN, 0.0, 0.0), ..Default::default() };
+        let u = k.output(&ControllerState::new(0.1, 0.0, 0.1, 0.0), &m, &RateCommand::default());
+        u.elevation.is_nan()
+            && u.azimuth.is_nan()
+            && k.gain_at(&SchedulingPoint::new(f64::NAN, 0.0, 0.0)).is_err()
     }
 
     #[test]

@@ -14,7 +14,8 @@
 //! ```
 //!
 //! Base motion and command are evaluated at the RK4 sub-step times (t, t + dt/2, t + dt), each
-//! distinct time once, and the joint angles' sines and cosines once per stage. The evaluation at a
+//! once (the base motion and extra torque by the open loop's grid phasors, see
+//! [`crate::sim::simulate`]), and the joint angles' sines and cosines once per stage. The evaluation at a
 //! grid instant (sensors, controller, derivative) serves the controller update, the metering and
 //! the next step's first RK4 stage. Sensor noise is drawn once per step (or per sample) and held.
 //! The step does not allocate, with either weight rule
@@ -41,7 +42,7 @@
 //!   (R of the certificate, the identity without one).
 
 use super::trajectory::write_columns_csv;
-use super::{RATE_LIMIT, Scenario, Timing, Trajectory, describe_state, state_in_range};
+use super::{GridInputs, RATE_LIMIT, Scenario, Timing, Trajectory, describe_state, state_in_range};
 use crate::control::{
     CommandProfile, Controller, ControllerState, Hardware, Measurement, NoiseSource, RateCommand, Sampling,
     Schedule, sampled_update,
@@ -243,10 +244,10 @@ impl Noise {
 }
 
 /// The time-dependent inputs at one instant: base motion, command and its rate, and the
-/// scenario's extra disturbance torque. A step evaluates them at two or three distinct times
-/// (t + dt/2 for RK4 stages 2 and 3, t + dt for stage 4, and the next grid time `(k + 1) dt` when
-/// it differs from t + dt in the last bit); stage 1, the sensors and the metering share the grid
-/// time's.
+/// scenario's extra disturbance torque. A step needs them at t + dt/2 (RK4 stages 2 and 3) and at
+/// the next grid time (stage 4, then the sensors, the metering and the next step's stage 1). The
+/// base motion and the torque come from the open loop's grid phasors ([`GridInputs`]: no sin/cos
+/// per step), the piecewise-linear command from its profile.
 #[derive(Debug, Clone, Copy)]
 struct Inputs {
     t: f64,
@@ -256,55 +257,11 @@ struct Inputs {
     torque: Torques,
 }
 
-/// How to evaluate the inputs: base-rate components equal to an earlier one (the paper's
-/// p = q = r) are evaluated once.
-#[derive(Debug, Clone, Copy)]
-struct InputPlan {
-    /// For q and r: the index (0 = p, 1 = q) of an equal earlier component, if any.
-    same_as: [Option<usize>; 2],
-}
-
-impl InputPlan {
-    fn new(exp: &Experiment) -> Self {
-        let b = &exp.scenario.base;
-        let q = (b.q == b.p).then_some(0);
-        let r = if b.r == b.p {
-            Some(0)
-        } else if b.r == b.q {
-            Some(1)
-        } else {
-            None
-        };
-        InputPlan { same_as: [q, r] }
-    }
-}
-
 impl Inputs {
     #[inline]
-    fn at(exp: &Experiment, plan: &InputPlan, t: f64) -> Self {
+    fn at(exp: &Experiment, grid: super::Inputs, t: f64) -> Self {
         let (cmd, cmd_dot) = exp.command.at(t);
-        let b = &exp.scenario.base;
-        let p = b.p.value_and_rate(t);
-        let q = match plan.same_as[0] {
-            Some(_) => p,
-            None => b.q.value_and_rate(t),
-        };
-        let r = match plan.same_as[1] {
-            Some(0) => p,
-            Some(_) => q,
-            None => b.r.value_and_rate(t),
-        };
-        let base = BaseSample {
-            omega: nalgebra::Vector3::new(p.0, q.0, r.0),
-            omega_dot: nalgebra::Vector3::new(p.1, q.1, r.1),
-        };
-        Inputs { t, base, cmd, cmd_dot, torque: exp.scenario.torque.at(t) }
-    }
-
-    /// The inputs at `t`, reusing `self` when it is the same instant to the bit.
-    #[inline]
-    fn or_at(&self, exp: &Experiment, plan: &InputPlan, t: f64) -> Self {
-        if self.t.to_bits() == t.to_bits() { *self } else { Inputs::at(exp, plan, t) }
+        Inputs { t, base: grid.base, cmd, cmd_dot, torque: grid.torques }
     }
 }
 
@@ -330,6 +287,13 @@ struct Loop<'a> {
 #[inline]
 fn plant_of(x: &ClosedLoopState) -> JointState {
     x.fixed_rows::<4>(0).into_owned()
+}
+
+/// The plant's sine and cosine of psi when the encoder reads psi exactly (the same bits a
+/// controller's own `m.psi.sin_cos()` would give), for [`Controller::output_sc`].
+#[inline]
+fn psi_trig(m: &Measurement, plant: &JointState, trig: &JointTrig) -> Option<(f64, f64)> {
+    (m.psi.to_bits() == plant[PSI].to_bits()).then_some((trig.sin_psi, trig.cos_psi))
 }
 
 #[inline]
@@ -430,7 +394,8 @@ impl Loop<'_> {
             let m = self.measure(x, &plant, &w, &inp.base, n);
             let xc = xc_of(x);
             dx.fixed_rows_mut::<4>(XC).copy_from(&self.c.state_derivative(&xc, &m, &inp.cmd));
-            self.exp.hardware.motor_limit.apply(self.c.output(&xc, &m, &inp.cmd))
+            let u = self.c.output_sc(&xc, &m, &inp.cmd, psi_trig(&m, &plant, &trig));
+            self.exp.hardware.motor_limit.apply(u)
         };
         self.plant_derivative(dx, inp, x, &plant, &trig, &w, &u).0
     }
@@ -920,10 +885,10 @@ pub fn run_experiment_observed(
                 *held = exp.hardware.motor_limit.apply(u);
                 x.fixed_rows_mut::<4>(XC).copy_from(&next);
             }
-            c.schedule(&m)
+            c.schedule_sc(&m, psi_trig(&m, &plant, &trig))
         } else {
             let xc = xc_of(x);
-            let (u, schedule) = c.output_scheduled(&xc, &m, &inp.cmd);
+            let (u, schedule) = c.output_scheduled_sc(&xc, &m, &inp.cmd, psi_trig(&m, &plant, &trig));
             *raw = u;
             *held = exp.hardware.motor_limit.apply(u);
             dx.fixed_rows_mut::<4>(XC).copy_from(&c.state_derivative(&xc, &m, &inp.cmd));
@@ -933,8 +898,8 @@ pub fn run_experiment_observed(
         (Point { trig, w, acc, dx }, schedule)
     };
 
-    let plan = InputPlan::new(exp);
-    let mut now = Inputs::at(exp, &plan, 0.0);
+    let mut grid = GridInputs::new(&exp.scenario, dt);
+    let mut now = Inputs::at(exp, grid.current(), 0.0);
     let (mut pt, schedule) = observe(0, &now, &mut x, &ns, &mut held, &mut raw);
     // in a sampled run the state just advanced to xc[1]; the measured instant is t = 0 with xc[0]
     let s = meter.push(&now, &x, &pt, schedule, &raw, &held);
@@ -949,8 +914,9 @@ pub fn run_experiment_observed(
         }
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
-        let mid = Inputs::at(exp, &plan, t0 + 0.5 * dt);
-        let end = Inputs::at(exp, &plan, t0 + dt);
+        let (grid_mid, grid_end) = grid.next_step(t1);
+        let mid = Inputs::at(exp, grid_mid, t0 + 0.5 * dt);
+        let end = Inputs::at(exp, grid_end, t1);
         let next = lp.rk4(&x, dt, &pt.dx, &mid, &end, &ns, &held);
         if !in_range(&next) {
             return Err(diverged(exp, c, t0, &x, t1, &next));
@@ -959,7 +925,7 @@ pub fn run_experiment_observed(
         if !sampled || (k + 1).is_multiple_of(per_sample) {
             ns = noise.draw();
         }
-        now = end.or_at(exp, &plan, t1);
+        now = end;
         let schedule;
         (pt, schedule) = observe(k + 1, &now, &mut x, &ns, &mut held, &mut raw);
         let s = meter.push(&now, &x, &pt, schedule, &raw, &held);
@@ -989,5 +955,33 @@ mod tests {
     #[test]
     fn columns_extend_the_open_loop_ones() {
         assert_eq!(&CLOSED_LOOP_COLUMNS[..11], &COLUMNS[..]);
+    }
+
+    /// The loop's two approximations, the base motion from rotated phasors and the scheduled gain
+    /// in its polynomial form, against the loop that evaluated sin/cos of every input time and the
+    /// weighted sum of the vertex gains (main at 9b439a2, `gimbal reproduce`'s summary.json, dt =
+    /// 1e-4 s): the paper's yaw experiment with the eq-48 FTB controller and the PI agree to 1e-11.
+    #[test]
+    fn phasors_and_gain_form_keep_the_exact_loops_metrics() {
+        use crate::control::{Channel, Pi, ScheduledStateFeedback, Scheduling};
+        let mut exp = crate::sim::paper_experiment(Channel::Yaw);
+        exp.scenario.timing = Timing::new(13.0, 1e-4, 10).unwrap();
+        let close = |what: &str, got: f64, want: f64| {
+            assert!((got - want).abs() <= 1e-11 * want.abs(), "{what}: {got} vs {want}");
+        };
+        let ftb = run_experiment(&exp, &ScheduledStateFeedback::paper_eq48(Scheduling::Exact)).unwrap().metrics;
+        close("ftb yaw iae", ftb.yaw.iae, 0.12003024172633674);
+        close("ftb yaw ise", ftb.yaw.ise, 0.001129603107347527);
+        close("ftb pitch iae", ftb.pitch.iae, 0.17103872412072943);
+        close("ftb peak torque az", ftb.peak_torque[1], 0.9163908607069471);
+        let f = ftb.ftb.unwrap();
+        close("ftb max x'Rx", f.max_xrx, 0.0030675889874366576);
+        close("ftb residual energy", f.w_energy.residual, 14.319652233461031);
+        close("ftb coulomb energy", f.w_energy.coulomb, 13.063010799599738);
+        let exp = Experiment { certificate: None, ..exp };
+        let pi = run_experiment(&exp, &Pi::paper()).unwrap().metrics;
+        close("pi yaw iae", pi.yaw.iae, 0.06274256896160293);
+        close("pi pitch ise", pi.pitch.ise, 0.006511786997525717);
+        close("pi peak torque el", pi.peak_torque[0], 0.998352276186364);
     }
 }

@@ -360,11 +360,10 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
     let (dt, n, every) = (timing.dt, timing.steps, timing.output_every);
     let mut traj = Trajectory::with_capacity(timing.rows());
     let mut x = s.initial;
-    let mut inputs = GridInputs::new(s, 0.5 * dt);
+    let mut inputs = GridInputs::new(s, dt);
     let mut start = inputs.current();
     traj.push(0.0, &x, &start.base.omega);
     let mut countdown = every;
-    let mut resync = RESYNC_STEPS;
     let bar = crate::progress::steps(n, "simulate");
     for k in 0..n {
         if let Some(b) = &bar
@@ -374,16 +373,7 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
         }
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
-        inputs.advance();
-        let mid = inputs.current();
-        resync -= 1;
-        if resync == 0 {
-            inputs.resync(t1);
-            resync = RESYNC_STEPS;
-        } else {
-            inputs.advance();
-        }
-        let end = inputs.current();
+        let (mid, end) = inputs.next_step(t1);
         let next = rk4_step(&s.gimbal, &x, dt, &start, &mid, &end);
         if !state_in_range(&next) {
             return Err(diverged(s, k + 1, t0, &x, t1, &next));
@@ -406,20 +396,25 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
 const RESYNC_STEPS: u32 = 512;
 
 /// The scenario's five input signals on the half-step grid of the simulation loop.
-struct GridInputs {
+pub(super) struct GridInputs {
     signals: [GridSignal; 5],
+    /// Steps until the phasors are set from the exact time again.
+    resync: u32,
 }
 
 impl GridInputs {
-    fn new(s: &Scenario, half_step: f64) -> Self {
-        let g = |sig: &Signal| GridSignal::new(sig, half_step);
+    /// The inputs of scenario `s` on the RK4 grid of step `dt` (phasors advanced by `dt / 2`).
+    pub(super) fn new(s: &Scenario, dt: f64) -> Self {
+        let g = |sig: &Signal| GridSignal::new(sig, 0.5 * dt);
         GridInputs {
             signals: [g(&s.base.p), g(&s.base.q), g(&s.base.r), g(&s.torque.elevation), g(&s.torque.azimuth)],
+            resync: RESYNC_STEPS,
         }
     }
 
+    /// The inputs at the current grid time.
     #[inline]
-    fn current(&self) -> Inputs {
+    pub(super) fn current(&self) -> Inputs {
         let [p, q, r, el, az] = self.signals.each_ref().map(GridSignal::value_and_rate);
         Inputs {
             base: crate::model::BaseSample {
@@ -430,13 +425,21 @@ impl GridInputs {
         }
     }
 
+    /// Moves on by one step ending at `t1`: the inputs at its midpoint and at its end (RK4's
+    /// stages 2-3 and 4). Every [`RESYNC_STEPS`] steps the end is set from `t1` exactly, which
+    /// keeps the rotation's rounding from accumulating.
     #[inline]
-    fn advance(&mut self) {
+    pub(super) fn next_step(&mut self, t1: f64) -> (Inputs, Inputs) {
         self.signals.iter_mut().for_each(GridSignal::advance);
-    }
-
-    fn resync(&mut self, t: f64) {
-        self.signals.iter_mut().for_each(|g| g.resync(t));
+        let mid = self.current();
+        self.resync -= 1;
+        if self.resync == 0 {
+            self.signals.iter_mut().for_each(|g| g.resync(t1));
+            self.resync = RESYNC_STEPS;
+        } else {
+            self.signals.iter_mut().for_each(GridSignal::advance);
+        }
+        (mid, self.current())
     }
 }
 
