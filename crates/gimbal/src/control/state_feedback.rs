@@ -2,7 +2,7 @@
 
 use super::{Controller, ControllerState, Measurement, RateCommand};
 use crate::error::{Error, Result};
-use crate::lpv::{Polytope, Scheduling, SchedulingPoint, Weights};
+use crate::lpv::{Polytope, Scheduling, SchedulingPoint, Weights, blend_gains, paper_weights};
 use crate::model::Torques;
 use crate::synthesis::FtbDesign;
 use nalgebra::{SMatrix, SVector};
@@ -65,6 +65,10 @@ pub struct ScheduledStateFeedback {
 /// end of the sides in T, the low end of the others). With the paper's weights (eqs 49-52,
 /// additive), `K = D_0 + omega_ax D_1 + omega_ay D_2`. The same gain as the weighted sum up to
 /// rounding (a few units in the last place: `form_equals_the_weighted_sum`).
+///
+/// The continuous-time output (every RK4 stage) uses this form; the sampled-data law
+/// ([`Controller::sample`]) and [`ScheduledStateFeedback::gain_at`] keep the weighted sum, the
+/// arithmetic an exported controller runs, so that the export stays bit-exact.
 #[derive(Debug, Clone, PartialEq)]
 struct GainForm {
     /// The coordinates (0 omega_ax, 1 omega_ay, 2 theta) the factors come from, in order.
@@ -253,13 +257,26 @@ impl ScheduledStateFeedback {
             let name = ["omega_ax", "omega_ay", "theta"][i];
             return Err(Error::input(None, name, format!("{name} must be finite, got {}", coords[i])));
         }
-        Ok(self.scheduled_gain(pt))
+        Ok(self.weighted_gain(pt))
     }
 
-    /// [`ScheduledStateFeedback::gain_at`] at a point without the checks (NaN where a coordinate
-    /// is NaN), from the polynomial form.
+    /// [`ScheduledStateFeedback::gain_at`] without the checks (NaN where a coordinate is NaN): the
+    /// weights, then `0 + p_1 K_1 + ... + p_N K_N` element by element, the arithmetic of the
+    /// exported law ([`crate::export`]) operation for operation.
     #[inline]
-    fn scheduled_gain(&self, pt: &SchedulingPoint) -> Gain {
+    fn weighted_gain(&self, pt: &SchedulingPoint) -> Gain {
+        match self.rule {
+            Scheduling::Exact => blend_gains(&self.polytope.multilinear_weights(pt), &self.gains),
+            Scheduling::Paper => {
+                let c = self.polytope.bounds.clamp(pt);
+                blend_gains(&paper_weights(c.omega_ax, c.omega_ay), &self.gains)
+            }
+        }
+    }
+
+    /// K(p) from the polynomial form: the continuous-time output's gain.
+    #[cfg(test)]
+    fn form_gain(&self, pt: &SchedulingPoint) -> Gain {
         let c = self.polytope.bounds.clamp(pt);
         self.form.combine(&self.form.factors(&c), |s| self.form.terms[s])
     }
@@ -348,6 +365,22 @@ impl Controller for ScheduledStateFeedback {
 
     fn schedule(&self, m: &Measurement) -> Option<Schedule> {
         Some(self.schedule_of(m))
+    }
+
+    /// The sampled-data law: the weighted sum of the vertex gains ([`ScheduledStateFeedback::gain_at`]),
+    /// so that an exported controller (the same arithmetic in C and Rust) is this one bit for bit.
+    #[inline]
+    fn sample(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+    ) -> (Torques, ControllerState) {
+        let k = self.weighted_gain(&self.schedule_of(m).point);
+        let u = k * Self::design_state(xc, m, cmd);
+        let next = xc + self.state_derivative(xc, m, cmd) * ts;
+        (Torques { elevation: u[0], azimuth: u[1] }, next)
     }
 
     fn schedule_sc(&self, m: &Measurement, psi_sc: Option<(f64, f64)>) -> Option<Schedule> {
@@ -494,8 +527,9 @@ mod tests {
                         rng.uniform_in(-0.9, 0.9),
                         rng.uniform_in(-0.4, 0.8),
                     );
-                    let sum = crate::lpv::blend_gains(&k.weights(&pt).unwrap(), &gains);
-                    let form = k.gain_at(&pt).unwrap();
+                    let sum = k.gain_at(&pt).unwrap();
+                    assert_eq!(sum, crate::lpv::blend_gains(&k.weights(&pt).unwrap(), &gains));
+                    let form = k.form_gain(&pt);
                     assert!(
                         (form - sum).abs().max() <= 1e-13 * 150.0,
                         "{b:?} {rule:?} {pt:?}: {form} vs {sum}"

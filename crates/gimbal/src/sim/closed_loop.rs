@@ -969,7 +969,8 @@ mod tests {
         let close = |what: &str, got: f64, want: f64| {
             assert!((got - want).abs() <= 1e-11 * want.abs(), "{what}: {got} vs {want}");
         };
-        let ftb = run_experiment(&exp, &ScheduledStateFeedback::paper_eq48(Scheduling::Exact)).unwrap().metrics;
+        let ftb =
+            run_experiment(&exp, &ScheduledStateFeedback::paper_eq48(Scheduling::Exact)).unwrap().metrics;
         close("ftb yaw iae", ftb.yaw.iae, 0.12003024172633674);
         close("ftb yaw ise", ftb.yaw.ise, 0.001129603107347527);
         close("ftb pitch iae", ftb.pitch.iae, 0.17103872412072943);
