@@ -161,7 +161,7 @@ impl SchedulingBox {
     }
 
     /// The nearest point of the box (each coordinate clamped to its side).
-    #[inline]
+    #[inline(always)]
     pub fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
         let [ax, ay, th] = self.sides();
         SchedulingPoint {

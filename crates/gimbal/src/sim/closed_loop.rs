@@ -19,7 +19,7 @@
 //! grid instant (sensors, controller, derivative) serves the controller update, the metering and
 //! the next step's first RK4 stage. Sensor noise is drawn once per step (or per sample) and held.
 //! The step does not allocate, with either weight rule
-//! (`crates/gimbal/tests/closed_loop_no_alloc.rs` counts).
+//! (`crates/gimbal/tests/sim/closed_loop_no_alloc.rs` counts).
 //!
 //! Sampled-data runs ([`Sampling::Sampled`]): the sample period `Ts = 1/rate` is split into
 //! `n = ceil(Ts/dt)` RK4 steps of `Ts/n` (so the effective step is at most the scenario's dt); at
