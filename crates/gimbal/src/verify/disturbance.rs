@@ -213,7 +213,14 @@ pub struct GeneratorInput<'a> {
     pub r: &'a Matrix4<f64>,
     /// The run's initial state (the worst-case input takes the sign that adds to its free response).
     pub x0: &'a Vector4<f64>,
+    /// For each of `loops` that is the same in every run, a cell its [`WorstCaseBasis`] is kept in
+    /// once computed (`None` or a missing entry: computed for this run alone).
+    pub(crate) bases: &'a [Option<&'a BasisCell>],
 }
+
+/// Where a loop's [`WorstCaseBasis`] is kept between runs (`None` inside: it failed, and each run
+/// computes it again for its error).
+pub(crate) type BasisCell = std::sync::OnceLock<Option<WorstCaseBasis>>;
 
 /// Draws one disturbance of the given kind, scaled to energy `d^2` on the grid.
 pub(crate) fn generate(
@@ -278,7 +285,14 @@ pub(crate) fn generate(
             }
             let j = rng.below(input.loops.len() as u64) as usize;
             let lp = &input.loops[j];
-            let mut w = worst_case(lp, input.r, dt, n, input.x0)?;
+            let cached =
+                input.bases.get(j).copied().flatten().and_then(|cell| {
+                    cell.get_or_init(|| WorstCaseBasis::new(lp, input.r, dt, n).ok()).as_ref()
+                });
+            let mut w = match cached {
+                Some(b) => b.signal(&lp.name, input.r, dt, input.x0)?,
+                None => worst_case(lp, input.r, dt, n, input.x0)?,
+            };
             w.description = format!("{} {}", lp.name, w.description);
             w
         }
@@ -359,54 +373,89 @@ pub fn worst_case(
     steps: usize,
     x0: &Vector4<f64>,
 ) -> Result<SampledDisturbance> {
-    let (phi, gamma) = zoh(&lp.a_cl, &lp.g, dt);
-    if !phi.iter().chain(gamma.iter()).all(|v| v.is_finite()) {
-        return Err(Error::Numerical(format!("worst-case input: e^(A dt) of {} is not finite", lp.name)));
-    }
-    let gg = gamma * gamma.transpose();
-    let mut w_gram = Matrix4::zeros();
-    let mut phi_n = Matrix4::identity();
-    for _ in 0..steps {
-        w_gram = phi * w_gram * phi.transpose() + gg;
-        phi_n = phi * phi_n;
-    }
-    let w_gram = (w_gram + w_gram.transpose()) * 0.5;
-    if !w_gram.iter().all(|v| v.is_finite()) {
-        return Err(Error::Numerical(format!(
-            "worst-case input: the reachability Gramian of {} overflows over {} s",
-            lp.name,
-            dt * steps as f64
-        )));
-    }
-    let (r_half, r_inv_half) = sqrt_and_inv_sqrt(r);
-    let s = r_half * w_gram * r_half;
-    let eig = SymmetricEigen::new((s + s.transpose()) * 0.5);
-    let (imax, lambda) = eig
-        .eigenvalues
-        .iter()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |b, (i, &l)| if l > b.1 { (i, l) } else { b });
-    let u: Vector4<f64> = eig.eigenvectors.column(imax).into_owned();
-    let v = r_inv_half * u;
-    let mut eta = r * v;
-    let x_n = w_gram * eta;
-    if (phi_n * x0).dot(&(r * x_n)) < 0.0 {
-        eta = -eta;
-    }
-    // Backward recursion y_k = (Phi')^{N-1-k} eta.
-    let mut samples = vec![[0.0; 2]; steps];
-    let mut y = eta;
-    let phit = phi.transpose();
-    let gt = gamma.transpose();
-    for k in (0..steps).rev() {
-        let wk = gt * y;
-        samples[k] = [wk[0], wk[1]];
-        y = phit * y;
-        if !y[0].is_finite() {
-            return Err(Error::Numerical(format!("worst-case input of {} overflows", lp.name)));
+    WorstCaseBasis::new(lp, r, dt, steps)?.signal(&lp.name, r, dt, x0)
+}
+
+/// What [`worst_case`] computes from the loop, R and the grid alone (the same in every run of a
+/// Monte-Carlo set that picks this loop): the discretisation, the Gramian and `Phi^N` (the
+/// N-step recursion that is most of its cost), and the top generalised eigenvector.
+#[derive(Debug, Clone)]
+pub(crate) struct WorstCaseBasis {
+    phi: Matrix4<f64>,
+    gamma: Matrix4x2<f64>,
+    w_gram: Matrix4<f64>,
+    phi_n: Matrix4<f64>,
+    v: Vector4<f64>,
+    lambda: f64,
+    steps: usize,
+}
+
+impl WorstCaseBasis {
+    pub(crate) fn new(lp: &LinearLoop, r: &Matrix4<f64>, dt: f64, steps: usize) -> Result<Self> {
+        let (phi, gamma) = zoh(&lp.a_cl, &lp.g, dt);
+        if !phi.iter().chain(gamma.iter()).all(|v| v.is_finite()) {
+            return Err(Error::Numerical(format!("worst-case input: e^(A dt) of {} is not finite", lp.name)));
         }
+        let gg = gamma * gamma.transpose();
+        let mut w_gram = Matrix4::zeros();
+        let mut phi_n = Matrix4::identity();
+        for _ in 0..steps {
+            w_gram = phi * w_gram * phi.transpose() + gg;
+            phi_n = phi * phi_n;
+        }
+        let w_gram = (w_gram + w_gram.transpose()) * 0.5;
+        if !w_gram.iter().all(|v| v.is_finite()) {
+            return Err(Error::Numerical(format!(
+                "worst-case input: the reachability Gramian of {} overflows over {} s",
+                lp.name,
+                dt * steps as f64
+            )));
+        }
+        let (r_half, r_inv_half) = sqrt_and_inv_sqrt(r);
+        let s = r_half * w_gram * r_half;
+        let eig = SymmetricEigen::new((s + s.transpose()) * 0.5);
+        let (imax, lambda) = eig
+            .eigenvalues
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |b, (i, &l)| if l > b.1 { (i, l) } else { b });
+        let u: Vector4<f64> = eig.eigenvectors.column(imax).into_owned();
+        let v = r_inv_half * u;
+        Ok(WorstCaseBasis { phi, gamma, w_gram, phi_n, v, lambda, steps })
     }
-    Ok(SampledDisturbance { dt, samples, description: format!("lambda={}", crate::float::fmt_f64(lambda)) })
+
+    /// The input for a run from `x0`: the sign, then the backward recursion.
+    pub(crate) fn signal(
+        &self,
+        name: &str,
+        r: &Matrix4<f64>,
+        dt: f64,
+        x0: &Vector4<f64>,
+    ) -> Result<SampledDisturbance> {
+        let mut eta = r * self.v;
+        let x_n = self.w_gram * eta;
+        if (self.phi_n * x0).dot(&(r * x_n)) < 0.0 {
+            eta = -eta;
+        }
+        // Backward recursion y_k = (Phi')^{N-1-k} eta.
+        let mut samples = vec![[0.0; 2]; self.steps];
+        let mut y = eta;
+        let phit = self.phi.transpose();
+        let gt = self.gamma.transpose();
+        for k in (0..self.steps).rev() {
+            let wk = gt * y;
+            samples[k] = [wk[0], wk[1]];
+            y = phit * y;
+            if !y[0].is_finite() {
+                return Err(Error::Numerical(format!("worst-case input of {name} overflows")));
+            }
+        }
+        Ok(SampledDisturbance {
+            dt,
+            samples,
+            description: format!("lambda={}", crate::float::fmt_f64(self.lambda)),
+        })
+    }
 }
 
 /// `(R^{1/2}, R^{-1/2})` of a symmetric positive definite R.
@@ -479,6 +528,7 @@ mod tests {
                 loops: &loops,
                 r: &r,
                 x0: &x0,
+                bases: &[],
             };
             for kind in DisturbanceKind::ALL {
                 for seed in 0..5 {
@@ -505,12 +555,46 @@ mod tests {
             loops: &loops,
             r: &r,
             x0: &x0,
+            bases: &[],
         };
         for kind in DisturbanceKind::ALL {
             let a = generate(kind, &input, &mut Rng::for_run(5, 9)).unwrap();
             let b = generate(kind, &input, &mut Rng::for_run(5, 9)).unwrap();
             assert_eq!(a, b);
         }
+    }
+
+    /// A worst-case input from the basis kept between runs is the one computed alone, bit for bit
+    /// (both signs, every run after the first reading the cell).
+    #[test]
+    fn a_kept_worst_case_basis_gives_the_same_bits() {
+        let settings = DisturbanceSettings::default();
+        let loops = [test_loop(), LinearLoop { name: "other".into(), ..test_loop() }];
+        let r = Matrix4::from_diagonal(&Vector4::new(1.0, 2.0, 1.0, 0.5));
+        let cells = [BasisCell::new(), BasisCell::new()];
+        let kept: Vec<Option<&BasisCell>> = cells.iter().map(Some).collect();
+        for (seed, x0) in [Vector4::new(0.3, -0.2, 0.1, 0.4), Vector4::new(-0.3, 0.2, -0.1, -0.4)]
+            .into_iter()
+            .cycle()
+            .take(6)
+            .enumerate()
+        {
+            let input = |bases| GeneratorInput {
+                dt: 1e-3,
+                steps: 700,
+                d: 1.5,
+                settings: &settings,
+                loops: &loops,
+                r: &r,
+                x0: &x0,
+                bases,
+            };
+            let mut rng = Rng::for_run(3, seed as u64);
+            let alone = generate(DisturbanceKind::WorstCase, &input(&[]), &mut rng.clone()).unwrap();
+            let from_cell = generate(DisturbanceKind::WorstCase, &input(&kept), &mut rng).unwrap();
+            assert_eq!(format!("{alone:?}"), format!("{from_cell:?}"), "seed {seed}");
+        }
+        assert!(cells.iter().all(|c| c.get().is_some_and(Option::is_some)), "both loops were kept");
     }
 
     /// The worst-case input beats every other input of the same energy for the terminal x'Rx of
@@ -536,8 +620,16 @@ mod tests {
         let settings = DisturbanceSettings::default();
         let loops = [lp.clone()];
         let x0 = Vector4::zeros();
-        let input =
-            GeneratorInput { dt, steps: n, d: 1.0, settings: &settings, loops: &loops, r: &r, x0: &x0 };
+        let input = GeneratorInput {
+            dt,
+            steps: n,
+            d: 1.0,
+            settings: &settings,
+            loops: &loops,
+            r: &r,
+            x0: &x0,
+            bases: &[],
+        };
         for kind in
             [DisturbanceKind::Sine, DisturbanceKind::Step, DisturbanceKind::Pulse, DisturbanceKind::Noise]
         {

@@ -24,8 +24,8 @@
 //! a violation when the ratio exceeds 1, divergence (non-finite or rates beyond 1e4 rad/s).
 
 use super::disturbance::{
-    DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop, SampledDisturbance,
-    generate, initial_state, sqrt_and_inv_sqrt,
+    BasisCell, DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop,
+    SampledDisturbance, generate, initial_state, sqrt_and_inv_sqrt,
 };
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingPoint};
@@ -150,6 +150,11 @@ pub struct Prepared {
     pub r_inv_half: Matrix4<f64>,
     /// The frozen vertex loops `A_j + B_j K_j`, `G_j`.
     pub vertex_loops: Vec<LinearLoop>,
+    /// The worst-case generator's basis of each vertex loop, computed by the first run that picks
+    /// it (the Gramian over every step: most of the generator's cost, the same in every run).
+    vertex_bases: Vec<BasisCell>,
+    /// The same for the operating-point loop, when theta is fixed (the same loop in every run).
+    operating_basis: Option<BasisCell>,
     /// The plant.
     pub gimbal: Gimbal,
     /// The gain for a fixed-theta box (constant with a still base).
@@ -193,6 +198,8 @@ impl Prepared {
             settings: settings.clone(),
             steps: steps as usize,
             r_inv_half,
+            vertex_bases: target.polytope.vertices.iter().map(|_| BasisCell::new()).collect(),
+            operating_basis: th.is_fixed().then(BasisCell::new),
             vertex_loops,
             gimbal: Gimbal::new(target.model.params.clone(), effects),
             fixed_gain,
@@ -268,6 +275,8 @@ impl Prepared {
         let mut loops =
             vec![LinearLoop { name: "operating-point".into(), a_cl: a0 + b0 * self.gain_at(theta0), g: g0 }];
         loops.extend(self.vertex_loops.iter().cloned());
+        let mut bases = vec![self.operating_basis.as_ref()];
+        bases.extend(self.vertex_bases.iter().map(Some));
         let input = GeneratorInput {
             dt: s.dt,
             steps: self.steps,
@@ -276,6 +285,7 @@ impl Prepared {
             loops: &loops,
             r: &t.r,
             x0: &x0,
+            bases: &bases,
         };
         let w = generate(kind, &input, &mut rng)?;
         Ok(RunDraws { g, kind, x0, theta0, w })
