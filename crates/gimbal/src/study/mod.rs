@@ -302,6 +302,9 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
                 });
             }
         }
+        // the last sender goes when the runs end, or unwind: the writers empty the queue and end
+        // (were it kept through a panic, the scope would wait for them forever)
+        let _close = CloseQueue(&work.writes);
         pool.scope_fifo(|s| {
             let w = &work;
             // the PIs and eq 48 (and the PIs matched to eq 48) take no time to build: all of them
@@ -318,8 +321,6 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
                 w.release();
             }
         });
-        // the last sender goes: the writers empty the queue and end
-        work.writes.lock().unwrap_or_else(|p| p.into_inner()).take();
     });
     let simulation_s = sim_started.elapsed().as_secs_f64();
     let Work { controllers, runs, frequency, design_s, errors, bar, .. } = work;
@@ -403,6 +404,15 @@ struct Work<'a> {
     bar: Option<indicatif::ProgressBar>,
     /// Hands a finished run's CSV file to the writer threads (set while they run).
     writes: Mutex<Option<std::sync::mpsc::Sender<usize>>>,
+}
+
+/// Drops the writers' sender (see [`run_study`]).
+struct CloseQueue<'a>(&'a Mutex<Option<std::sync::mpsc::Sender<usize>>>);
+
+impl Drop for CloseQueue<'_> {
+    fn drop(&mut self) {
+        self.0.lock().unwrap_or_else(|p| p.into_inner()).take();
+    }
 }
 
 /// Which of several errors [`run_study`] reports: the smallest.
