@@ -55,7 +55,7 @@ use crate::model::{
     frame_rates, frame_rates_with,
 };
 use crate::synthesis::FtbDesign;
-use nalgebra::{Matrix4, SVector, Vector4};
+use nalgebra::{Matrix4, Matrix4x2, SVector, Vector4};
 use std::io::Write;
 use std::path::Path;
 
@@ -444,7 +444,7 @@ struct Meter<'a> {
     /// The certificate's design model has valid parameters (checked once).
     model_valid: bool,
     /// The last design theta and its `(sin, cos)` where the design model is defined there.
-    design_theta: (f64, Option<(f64, f64)>),
+    design_theta: (f64, Option<(f64, f64, Matrix4x2<f64>)>),
 }
 
 /// One recorded instant.
@@ -535,11 +535,13 @@ impl<'a> Meter<'a> {
         Sample { e, cmd, u: *u, xrx }
     }
 
-    /// `(sin, cos)` of the design model's theta, remembered: a fixed-theta design's is constant.
+    /// `(sin, cos)` of the design model's theta and its B there, remembered: a fixed-theta
+    /// design's are constant.
     #[inline]
-    fn design_trig(&mut self, theta: f64) -> Option<(f64, f64)> {
+    fn design_trig(&mut self, cert: &FtbDesign, theta: f64) -> Option<(f64, f64, Matrix4x2<f64>)> {
         if self.design_theta.0.to_bits() != theta.to_bits() {
-            self.design_theta = (theta, crate::lpv::theta_defined(theta));
+            let sc = crate::lpv::theta_defined(theta);
+            self.design_theta = (theta, sc.map(|(s, c)| (s, c, cert.model.b_sc(s, c))));
         }
         self.design_theta.1
     }
@@ -592,9 +594,8 @@ impl<'a> Meter<'a> {
             spt.omega_ay.clamp(ay.0, ay.1),
             spt.theta.clamp(th.0, th.1),
         );
-        let (ds, dc) = self.design_trig(dp.theta)?;
+        let (ds, dc, b) = self.design_trig(cert, dp.theta)?;
         let a = cert.model.a_sc(&dp, ds, dc);
-        let b = cert.model.b_sc(ds, dc);
         let g = b;
         let (w_ax, w_ay, w_az) = (w.omega_a.x, w.omega_a.y, w.omega_a.z);
         let (p_dot, q_dot, r_dot) = (base.omega_dot.x, base.omega_dot.y, base.omega_dot.z);

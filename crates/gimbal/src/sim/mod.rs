@@ -409,7 +409,10 @@ const RESYNC_STEPS: u32 = 512;
 
 /// The scenario's five input signals on the half-step grid of the simulation loop.
 pub(super) struct GridInputs {
-    signals: [GridSignal; 5],
+    /// The distinct signals among p, q, r, the elevation and the azimuth torque.
+    signals: Vec<GridSignal>,
+    /// For each of the five inputs, its signal in `signals` (the paper's p = q = r share one).
+    of: [usize; 5],
     /// Steps until the phasors are set from the exact time again.
     resync: u32,
 }
@@ -417,9 +420,18 @@ pub(super) struct GridInputs {
 impl GridInputs {
     /// The inputs of scenario `s` on the RK4 grid of step `dt` (phasors advanced by `dt / 2`).
     pub(super) fn new(s: &Scenario, dt: f64) -> Self {
-        let g = |sig: &Signal| GridSignal::new(sig, 0.5 * dt);
+        let inputs = [&s.base.p, &s.base.q, &s.base.r, &s.torque.elevation, &s.torque.azimuth];
+        let mut distinct: Vec<&Signal> = Vec::new();
+        let of = inputs.map(|sig| match distinct.iter().position(|d| *d == sig) {
+            Some(i) => i,
+            None => {
+                distinct.push(sig);
+                distinct.len() - 1
+            }
+        });
         GridInputs {
-            signals: [g(&s.base.p), g(&s.base.q), g(&s.base.r), g(&s.torque.elevation), g(&s.torque.azimuth)],
+            signals: distinct.into_iter().map(|sig| GridSignal::new(sig, 0.5 * dt)).collect(),
+            of,
             resync: RESYNC_STEPS,
         }
     }
@@ -427,7 +439,8 @@ impl GridInputs {
     /// The inputs at the current grid time.
     #[inline]
     pub(super) fn current(&self) -> Inputs {
-        let [p, q, r, el, az] = self.signals.each_ref().map(GridSignal::value_and_rate);
+        let v = |i: usize| self.signals[self.of[i]].value_and_rate();
+        let (p, q, r, el, az) = (v(0), v(1), v(2), v(3), v(4));
         Inputs {
             base: crate::model::BaseSample {
                 omega: nalgebra::Vector3::new(p.0, q.0, r.0),
