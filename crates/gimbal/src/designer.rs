@@ -10,8 +10,9 @@
 //!   design JSON exactly as `gimbal design --out` writes it, and for a bad value the field and the
 //!   CLI's message.
 //! * `{"op": "experiment", "name": "paper-pitch" | "paper-yaw", "design_json": "<design JSON>"}`:
-//!   the design (re-checked by [`Design::from_json`]) and the paper's PI (eq 55) on the built-in
-//!   experiment, the nonlinear plant with Table 1's friction, as `gimbal reproduce` runs them
+//!   the design (re-checked by [`parse_design_json`](crate::config::design::parse_design_json))
+//!   and the paper's PI (eq 55) on the built-in experiment, the nonlinear plant with Table 1's
+//!   friction, as `gimbal reproduce` runs them
 //!   ([`ExperimentAnswer`]: IAE/ISE/peaks and the error signals every [`SERIES_EVERY_ROWS`] rows).
 //!
 //! Nothing here panics on any input; a panic would be a bug, and the page reports it as one.

@@ -12,7 +12,7 @@
 //!   files written inside are then held to the same rule;
 //! - a path that is also an **input** of the same run, whether named on the command line or
 //!   through another file (a gimbal file named by a scenario, a design, a sweep): every file read
-//!   through [`crate::config::read_text`] is noted with [`note_input`], and writes compare
+//!   through `config::read_text` is noted with [`note_input`], and writes compare
 //!   canonical paths (and, on Unix, device and inode, so a hard link counts too);
 //! - two outputs of one run on the same path ([`check_distinct`]).
 //!
@@ -53,7 +53,7 @@ fn file_id(path: &Path) -> Option<FileId> {
 }
 
 /// Notes `path` as an input of this process: no output is written onto it afterwards (see the
-/// module documentation). [`crate::config::read_text`] calls it for every file it reads.
+/// module documentation). `config::read_text` calls it for every file it reads.
 pub fn note_input(path: &Path) {
     if let Some(id) = file_id(path) {
         let mut inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());

@@ -44,7 +44,7 @@
 //!
 //! Around them: [`paper`] (the paper's published data and equations), [`config`] (files to
 //! domain types: the edge, imported by no pipeline module), [`verify`], [`sweep`] and
-//! [`reproduce`] (batch work), and the leaves [`error`], [`check`], [`format`], [`io`], [`rng`].
+//! [`reproduce`] (batch work), and the leaves [`error`], [`check`], [`format`](mod@format), [`io`], [`rng`].
 //!
 //! SI units throughout (rad, rad/s, N m, kg m^2, s); configuration files accept degrees where
 //! their field names say so (`*_deg`, `*_deg_s`).

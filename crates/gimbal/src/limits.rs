@@ -1,9 +1,11 @@
 //! Resource limits: how much of the machine one run may ask for.
 //!
 //! Sizes an input file can ask for are bounded where they are read, each with its limit named in
-//! the error: [`crate::config::MAX_INPUT_BYTES`] (file size), [`crate::config::sweep::MAX_POINTS`]
-//! (sweep points), [`crate::sim::MAX_SINES`] (sinusoids of a signal), [`crate::sim::MAX_STEPS`] and
-//! [`crate::sim::MAX_ROWS`] (integration steps and CSV rows of one run), [`MAX_NAME_CHARS`] (names), [`MAX_MATRIX_DIM`] (matrix rows and columns), [`SAMPLE_RATE_HZ`] (controller sample rates).
+//! the error: `config::MAX_INPUT_BYTES` (file size, 16 MiB), `config::sweep::MAX_POINTS` (sweep
+//! points, 100,000), `sim::MAX_SINES` (sinusoids of a signal, 64), [`crate::sim::MAX_STEPS`] and
+//! `sim::MAX_ROWS` (integration steps and CSV rows of one run; 10,000,000 rows),
+//! [`MAX_NAME_CHARS`] (names), [`MAX_MATRIX_DIM`] (matrix rows and columns), [`SAMPLE_RATE_HZ`]
+//! (controller sample rates).
 //! Threads are capped here, at the available parallelism.
 
 use crate::error::{Error, Result};

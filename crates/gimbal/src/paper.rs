@@ -41,7 +41,7 @@ pub(crate) const EQ48_GAINS: [[[f64; 4]; 2]; 4] = [
     [[-0.0396, -28.8318, 0.001, -0.0290], [0.003, -0.0118, -0.0967, -35.2223]],
 ];
 
-/// [`EQ48_GAINS`] as matrices.
+/// The published gains of eq 48 (`EQ48_GAINS`) as matrices.
 pub fn eq48_gains() -> Vec<Matrix2x4<f64>> {
     EQ48_GAINS.iter().map(|k| Matrix2x4::from_fn(|i, j| k[i][j])).collect()
 }

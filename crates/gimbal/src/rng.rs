@@ -3,7 +3,7 @@
 //! ([`crate::control::NoiseSource`]), and xoshiro256** (Blackman and Vigna) seeded through it for
 //! reproducible Monte-Carlo runs.
 //!
-//! Every run `g` of a verification draws from its own stream [`Rng::for_run`]`(seed, g)`, which
+//! Every run `g` of a verification draws from its own stream `Rng::for_run(seed, g)`, which
 //! depends on the base seed and the global run index only: results do not depend on the thread
 //! count, the order the runs are scheduled in, or the shard split.
 
@@ -17,7 +17,7 @@ pub(crate) fn mix64(mut z: u64) -> u64 {
 
 const GOLDEN_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 
-/// SplitMix64: a 64-bit counter passed through [`mix64`]. Used to expand one seed into the state of
+/// SplitMix64: a 64-bit counter passed through `mix64`. Used to expand one seed into the state of
 /// [`Rng`].
 #[derive(Debug, Clone)]
 pub struct SplitMix64(u64);

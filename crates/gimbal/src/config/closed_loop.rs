@@ -45,7 +45,7 @@ pub enum RateProfileFile {
     /// Zero at all times.
     #[default]
     Zero,
-    /// One period of a trapezoidal wave (see [`RateProfile::trapezoid_wave`]).
+    /// One period of a trapezoidal wave (see `RateProfile::trapezoid_wave`).
     Trapezoid {
         /// Peak rate, deg/s.
         peak_deg_s: f64,

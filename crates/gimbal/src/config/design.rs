@@ -253,7 +253,7 @@ pub fn parse_design_json(text: &str, file: Option<&Path>) -> Result<Design> {
 }
 
 /// Reads a design JSON and checks it (see [`parse_design_json`]). Reading goes through
-/// [`super::read_json`]: binary or oversized files, syntax errors, wrong types and unknown keys are
+/// `read_json`: binary or oversized files, syntax errors, wrong types and unknown keys are
 /// reported with the line, column, the field's path and a suggestion.
 pub fn read_design_json(path: &Path) -> Result<Design> {
     let d: Design = super::read_json(path)?;

@@ -112,7 +112,7 @@ pub(crate) fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T> {
     parse_json(&text, Some(path))
 }
 
-/// Parses JSON text into `T` (see [`read_json`]); `file` is used in error messages only.
+/// Parses JSON text into `T` (see `read_json`); `file` is used in error messages only.
 pub fn parse_json<T: DeserializeOwned>(text: &str, file: Option<&Path>) -> Result<T> {
     let mut de = serde_json::Deserializer::from_str(text);
     let value = serde_path_to_error::deserialize(&mut de)

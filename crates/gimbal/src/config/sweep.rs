@@ -30,12 +30,12 @@
 //! sets must not also be set in `[base]` (the theta keys count as one axis).
 //!
 //! Grid order (the global point index): the Cartesian product with the **last** axis of
-//! [`AXES`] varying fastest, i.e. `c2` fastest, then `alpha`, `c1`, `T`, `d`, `omega_ax0`,
+//! `AXES` varying fastest, i.e. `c2` fastest, then `alpha`, `c1`, `T`, `d`, `omega_ax0`,
 //! `omega_ay0`, theta, `mode` slowest. An explicit list keeps its order.
 //!
 //! Interior range values are rounded to 15 significant digits (`0.7 / 7` is `0.1`).
 //!
-//! Limits: at most [`MAX_POINTS`] points; every number finite; a `log` range needs
+//! Limits: at most `MAX_POINTS` (100,000) points; every number finite; a `log` range needs
 //! `0 < start`, `0 < stop`; `count >= 1` (`count = 1` is `start`); `|theta| < 90` deg.
 
 use super::check;

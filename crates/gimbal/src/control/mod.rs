@@ -14,7 +14,7 @@
 //! eq 55, and a retuned [`Pi::matched`]) and the gain-scheduled state feedback u = K(p) x of the
 //! finite-time-boundedness design ([`ScheduledStateFeedback`], eq 46).
 //!
-//! Sampled-data operation ([`sampled_update`]): the controller is evaluated at the sample instants
+//! Sampled-data operation (`sampled_update`): the controller is evaluated at the sample instants
 //! t_k = k Ts only, its output held constant over [t_k, t_k + Ts) (zero-order hold) and its state
 //! advanced by one forward-Euler step, `xc[k+1] = xc[k] + Ts f(xc[k], m_k, cmd_k)`. Both provided
 //! controllers' states are pure integrators of the sampled error, whose input is constant over the
@@ -96,7 +96,7 @@ pub trait Controller: Send + Sync {
         None
     }
 
-    /// One sample period of the sampled-data controller (see [`sampled_update`]): the output at the
+    /// One sample period of the sampled-data controller (see `sampled_update`): the output at the
     /// sample instant and the internal state at the next one. The default is the output and one
     /// forward-Euler step of [`Controller::state_derivative`]; a controller that runs in another
     /// arithmetic (the f32 law of [`crate::export`]) overrides it.

@@ -1,6 +1,6 @@
 //! The sampled-data control law that `gimbal export` writes out, evaluated here in either
 //! precision. The simulator's controllers ([`ScheduledStateFeedback`], [`Pi`] under
-//! [`crate::control::sampled_update`]) and this law are the same arithmetic, operation for
+//! `control::sampled_update`) and this law are the same arithmetic, operation for
 //! operation, so in f64 the two agree bit for bit (tested); the generated C and Rust follow the
 //! same order again.
 //!

@@ -31,7 +31,7 @@ pub struct Manifest {
     pub tool: String,
     /// The kind of run: `sweep` or `verify`.
     pub kind: String,
-    /// [`config_hash`](super::config_hash) of the resolved configuration.
+    /// `config_hash` of the resolved configuration.
     pub config_hash: String,
     /// Which shard this directory holds (`1/1` for a single run or a merge).
     pub shard: Shard,

@@ -6,7 +6,7 @@
 //! * `split`: [`Shard`], which global indices a shard owns;
 //! * `table`: [`Table`], a CSV table in global-index order;
 //! * `manifest`: [`Manifest`] and [`TableInfo`], `manifest.json`;
-//! * `hash`: [`config_hash`], [`Fnv64`] and [`sha256`];
+//! * `hash`: `config_hash`, [`Fnv64`] and [`sha256`];
 //! * `merge`: [`merge_shards`] and [`Merged`];
 //! * `par`: [`par_map_indexed`], the parallel map (rayon) with a progress bar.
 //!

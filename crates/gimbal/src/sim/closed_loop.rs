@@ -24,7 +24,7 @@
 //! Sampled-data runs ([`Sampling::Sampled`]): the sample period `Ts = 1/rate` is split into
 //! `n = ceil(Ts/dt)` RK4 steps of `Ts/n` (so the effective step is at most the scenario's dt); at
 //! each sample instant the sensors are read, the controller produces the torque that is held for
-//! the period, and its state advances by forward Euler ([`crate::control::sampled_update`]) with
+//! the period, and its state advances by forward Euler (`control::sampled_update`) with
 //! the sample period `Ts = 1/rate` itself (the constant an exported controller carries, see
 //! [`crate::export`]). [`run_experiment_observed`] reports every sample instant (what the controller
 //! read and commanded): the golden vectors of an export.

@@ -8,7 +8,7 @@
 //! 4 s, ramp to -6 deg/s in 2 s, hold 4 s, ramp to 0 in 1 s, rest 1 s. Its angle rises to 30 deg at
 //! t = 6 s and returns to 0 at t = 12 s. It drives the pitch channel with yaw commanded to zero
 //! (`paper-pitch`), or the reverse (`paper-yaw`). Initial state: at rest at psi = 0, theta = 0, the
-//! design elevation of [`FtbDesign::paper_box`]. RK4 step 2e-4 s (65,000 steps; every reported metric
+//! design elevation of `FtbDesign::paper_box`. RK4 step 2e-4 s (65,000 steps; every reported metric
 //! within 1e-4 relative of a 1e-5 s step: docs/performance.md), a row every 5 steps (1 ms).
 //! Continuous-time controller, ideal base gyro and encoders, no torque limit; runs are measured
 //! against the paper's design ([`FtbDesign::paper_eq48`]).

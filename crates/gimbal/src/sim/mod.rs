@@ -56,7 +56,7 @@ pub(crate) const MIN_STEPS_PER_PERIOD: f64 = 20.0;
 pub(crate) const MAX_STIFFNESS_DT: f64 = 2.5;
 
 /// The time grid of a run: validated, so `dt > 0`, `dt <= duration`, and the step and row counts
-/// are within [`MAX_STEPS`] and [`MAX_ROWS`].
+/// are within [`MAX_STEPS`] and `MAX_ROWS` (10,000,000).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Timing {
     duration: f64,

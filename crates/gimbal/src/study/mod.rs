@@ -246,7 +246,7 @@ fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, S
 /// The work is one pool of tasks: each design is synthesised (or loaded) in a task of its own, and
 /// a run starts as soon as its controller exists, so the runs of the PIs and of eq 48 fill the
 /// other threads while the designs solve, and a matched PI's runs follow its design. The runs are
-/// started longest first (see [`run_cost`]). The results do not depend on the order: every run is
+/// started longest first (see `run_cost`). The results do not depend on the order: every run is
 /// independent and comes back in job order. The CSV files are written by `opts.threads` writer
 /// threads beside the workers, and none before every controller is built and analysed: a study
 /// whose design fails writes nothing.

@@ -22,8 +22,9 @@
 //!   (negative if a pole is unstable);
 //! * **settling time** (s), per channel: after a unit step of that channel's command, the last time
 //!   the commanded rate is outside 2 % of its final value (`inf` if not settled within
-//!   [`SETTLE_HORIZON`] or unstable); computed by the exact zero-order-hold solution on a time grid
-//!   whose step grows with t (0.2 % of t, never coarser), so it resolves fast and slow modes alike.
+//!   `SETTLE_HORIZON`, 1000 s, or unstable); computed by the exact zero-order-hold solution on a
+//!   time grid whose step grows with t (0.2 % of t, never coarser), so it resolves fast and slow
+//!   modes alike.
 
 use nalgebra::{Complex, Matrix2, Matrix2x4, Matrix4, Matrix4x2, SMatrix};
 

@@ -17,7 +17,7 @@
 //!   certificate's lambdas), `c2_lyapunov` (the bound the Lyapunov certificate proves directly), `alpha_used`, `min_margin`, `gain_norm_max` (largest
 //!   `||K_j||_2`), `k_pitch_rate_mean`, `k_yaw_rate_mean` (mean over the vertices of `-K_j[0][1]`
 //!   and `-K_j[1][3]`, the rate gains, N m s/rad);
-//! * the frozen-vertex figures (worst vertex for each, see [`super::figures`]):
+//! * the frozen-vertex figures (worst vertex for each, see [`super::figures`](mod@super::figures)):
 //!   `bandwidth_pitch_hz`, `bandwidth_yaw_hz` (smallest), `rejection_db` (largest), `min_damping`,
 //!   `max_real`, `settling_pitch_s`, `settling_yaw_s` (largest);
 //! * with `figures.experiments = true`, the paper's experiments (paper-pitch, paper-yaw, the full

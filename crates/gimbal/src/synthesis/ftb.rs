@@ -72,8 +72,8 @@ impl FtbDesign {
         SchedulingBox::fixed_theta(PAPER_OMEGA0, PAPER_OMEGA0, 0.0)
     }
 
-    /// The paper's published design: the gains of eq 48 ([`crate::paper::EQ48_GAINS`]) on the
-    /// paper's design model ([`LpvForm::Paper`]) over [`FtbDesign::paper_box`] with the exact
+    /// The paper's published design: the gains of eq 48 ([`crate::paper::eq48_gains`]) on the
+    /// paper's design model ([`LpvForm::Paper`]) over `FtbDesign::paper_box` with the exact
     /// weights, claiming the settings of sec. 3 (c1 = 1, c2 = 165, T = 13 s, d = 1; the paper prints
     /// no R, taken as the identity). The paper publishes no certificate.
     pub fn paper_eq48() -> Self {

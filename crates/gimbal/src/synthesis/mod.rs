@@ -1,5 +1,5 @@
 //! Finite-time bounded (FTB) state-feedback synthesis for a polytopic LPV model (paper sec. 3,
-//! eqs 35-48; ref. [23], Amato, Ariola, Dorato 2001).
+//! eqs 35-48; ref. \[23\], Amato, Ariola, Dorato 2001).
 //!
 //! The theorem, its proof sketch and how each LMI maps to this code are in `docs/synthesis.md`.
 //!

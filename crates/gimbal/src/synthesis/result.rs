@@ -282,7 +282,7 @@ pub struct PaperComparison {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Design {
-    /// Always [`FORMAT`].
+    /// Always `FORMAT` (`"gimbal-design"`).
     pub format: String,
     /// Always [`VERSION`].
     pub version: u32,

@@ -52,7 +52,7 @@ pub struct FtbSpec {
 }
 
 impl FtbSpec {
-    /// The paper's setting with our alpha ([`PAPER_ALPHA`]), `R = I` (4 x 4).
+    /// The paper's setting with our alpha (`PAPER_ALPHA`, 0.2 1/s), `R = I` (4 x 4).
     pub fn paper() -> Self {
         FtbSpec {
             c1: PAPER_C1,
@@ -156,7 +156,7 @@ pub enum Mode {
     /// LMI Lab `feasp`-like: maximise the smallest eigenvalue margin `t` of all strict inequalities
     /// of (39)-(45) (every unknown bounded by [`SolverOptions::radius`] so the problem stays finite).
     MaxMargin,
-    /// Ref. [23]'s optimisation: for fixed alpha minimise `c2^2` (linear in (41)), then a line search
+    /// Ref. \[23\]'s optimisation: for fixed alpha minimise `c2^2` (linear in (41)), then a line search
     /// over alpha for the smallest certified c2. Needs a gain bound to be meaningful.
     MinC2,
     /// For given gains `K_j`: decide whether the closed loop satisfies the FTB conditions with only

@@ -19,7 +19,7 @@
 //!   or the run's own operating point), the input of energy `d^2` that maximises the terminal
 //!   `x(T)' R x(T)`, computed exactly for the zero-order-hold grid (see [`worst_case`]).
 //!
-//! Initial states ([`initial_state`]) are `x0 = c1 R^{-1/2} u` with `u` uniform on the unit sphere,
+//! Initial states (`initial_state`) are `x0 = c1 R^{-1/2} u` with `u` uniform on the unit sphere,
 //! so `x0' R x0 = c1^2` exactly (or, for [`InitialSet::Ball`], scaled by `U^{1/n}` to be uniform
 //! in the ellipsoid).
 
@@ -365,7 +365,7 @@ pub(crate) fn zoh(a: &Matrix4<f64>, g: &Matrix4x2<f64>, dt: f64) -> (Matrix4<f64
 ///
 /// The sign of `v` is chosen so that the forced response adds to the free response from `x0`
 /// (`(Phi^N x0)' R x_N >= 0`). The signal is returned at unit scale (call
-/// [`SampledDisturbance::scale_to`]); the description gives `lambda`.
+/// `SampledDisturbance::scale_to`); the description gives `lambda`.
 pub fn worst_case(
     lp: &LinearLoop,
     r: &Matrix4<f64>,

@@ -234,8 +234,8 @@ impl Prepared {
     }
 
     /// Runs the runs with global indices `gs`, [`LANES`] at a time in lockstep
-    /// ([`rk4_step_lanes`]); the results, in the order of `gs`, are bit-identical to
-    /// [`Prepared::run`] of each index (each lane's arithmetic is that of a run alone).
+    /// ([`crate::model::rk4_step_lanes`]); the results, in the order of `gs`, are bit-identical
+    /// to [`Prepared::run`] of each index (each lane's arithmetic is that of a run alone).
     pub fn run_batch(&self, gs: &[usize]) -> Vec<Result<RunResult>> {
         let mut out: Vec<Option<Result<RunResult>>> = (0..gs.len()).map(|_| None).collect();
         let mut ready: Vec<(usize, RunDraws)> = Vec::with_capacity(gs.len());
