@@ -125,24 +125,11 @@ pub trait Controller: Send + Sync {
         (self.output(xc, m, cmd), self.schedule(m))
     }
 
-    /// [`Controller::output`] given `psi_sc = Some(m.psi.sin_cos())` when the caller has them: the
-    /// closed loop has them from the plant's own trigonometry when the azimuth encoder reads psi
-    /// exactly, and a scheduled controller then projects the base rate (eqs 53-54) without a
-    /// sin/cos of its own. The same bits as `output`; the default ignores `psi_sc`.
-    #[inline]
-    fn output_sc(
-        &self,
-        xc: &ControllerState,
-        m: &Measurement,
-        cmd: &RateCommand,
-        psi_sc: Option<(f64, f64)>,
-    ) -> Torques {
-        let _ = psi_sc;
-        self.output(xc, m, cmd)
-    }
-
-    /// [`Controller::output_scheduled`] given `psi_sc = Some(m.psi.sin_cos())` (see
-    /// [`Controller::output_sc`]).
+    /// [`Controller::output_scheduled`] given `psi_sc = Some(m.psi.sin_cos())` when the caller has
+    /// them: the closed loop has them from the plant's own trigonometry when the azimuth encoder
+    /// reads psi exactly, and a scheduled controller then projects the base rate (eqs 53-54)
+    /// without a sin/cos of its own. The same bits as `output_scheduled`; the default ignores
+    /// `psi_sc`.
     #[inline]
     fn output_scheduled_sc(
         &self,
@@ -155,7 +142,7 @@ pub trait Controller: Send + Sync {
         self.output_scheduled(xc, m, cmd)
     }
 
-    /// [`Controller::schedule`] given `psi_sc = Some(m.psi.sin_cos())` (see [`Controller::output_sc`]).
+    /// [`Controller::schedule`] given `psi_sc = Some(m.psi.sin_cos())` (see [`Controller::output_scheduled_sc`]).
     #[inline]
     fn schedule_sc(&self, m: &Measurement, psi_sc: Option<(f64, f64)>) -> Option<Schedule> {
         let _ = psi_sc;

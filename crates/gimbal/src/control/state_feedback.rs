@@ -336,17 +336,6 @@ impl Controller for ScheduledStateFeedback {
     }
 
     #[inline]
-    fn output_sc(
-        &self,
-        xc: &ControllerState,
-        m: &Measurement,
-        cmd: &RateCommand,
-        psi_sc: Option<(f64, f64)>,
-    ) -> Torques {
-        self.output_at(xc, m, cmd, psi_sc).0
-    }
-
-    #[inline]
     fn output_scheduled_sc(
         &self,
         xc: &ControllerState,

@@ -290,7 +290,7 @@ fn plant_of(x: &ClosedLoopState) -> JointState {
 }
 
 /// The plant's sine and cosine of psi when the encoder reads psi exactly (the same bits a
-/// controller's own `m.psi.sin_cos()` would give), for [`Controller::output_sc`].
+/// controller's own `m.psi.sin_cos()` would give), for [`Controller::output_scheduled_sc`].
 #[inline]
 fn psi_trig(m: &Measurement, plant: &JointState, trig: &JointTrig) -> Option<(f64, f64)> {
     (m.psi.to_bits() == plant[PSI].to_bits()).then_some((trig.sin_psi, trig.cos_psi))
@@ -394,7 +394,7 @@ impl Loop<'_> {
             let m = self.measure(x, &plant, &w, &inp.base, n);
             let xc = xc_of(x);
             dx.fixed_rows_mut::<4>(XC).copy_from(&self.c.state_derivative(&xc, &m, &inp.cmd));
-            let u = self.c.output_sc(&xc, &m, &inp.cmd, psi_trig(&m, &plant, &trig));
+            let (u, _) = self.c.output_scheduled_sc(&xc, &m, &inp.cmd, psi_trig(&m, &plant, &trig));
             self.exp.hardware.motor_limit.apply(u)
         };
         self.plant_derivative(dx, inp, x, &plant, &trig, &w, &u).0
