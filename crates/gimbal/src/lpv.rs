@@ -77,6 +77,24 @@ impl SchedulingPoint {
         SchedulingPoint { omega_ax, omega_ay, theta }
     }
 
+    /// The coordinates in the order (omega_ax, omega_ay, theta), that of [`SchedulingBox::sides`].
+    #[inline]
+    pub(crate) fn coords(&self) -> [f64; 3] {
+        [self.omega_ax, self.omega_ay, self.theta]
+    }
+
+    /// An [`Error::Input`] naming the first coordinate that is not finite.
+    pub(crate) fn check_finite(&self) -> Result<()> {
+        match self.coords().iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(k) => Err(Error::input(
+                None,
+                COORD_NAMES[k],
+                format!("{} must be finite, got {}", COORD_NAMES[k], self.coords()[k]),
+            )),
+        }
+    }
+
     /// The point seen by a gimbal at azimuth `psi` and elevation `theta` (rad) on a base turning at
     /// `omega_b = (p, q, r)` (rad/s), eqs 53-54.
     pub fn from_base(psi: f64, theta: f64, omega_b: &Vector3<f64>) -> Self {
@@ -557,18 +575,12 @@ impl Polytope {
     }
 
     fn weights(&self, pt: &SchedulingPoint, clamp: bool) -> Result<Weights> {
-        let coords = [pt.omega_ax, pt.omega_ay, pt.theta];
+        pt.check_finite()?;
+        let coords = pt.coords();
         let sides = self.bounds.sides();
         for k in 0..3 {
             let v = coords[k];
             let (lo, hi) = sides[k];
-            if !v.is_finite() {
-                return Err(Error::input(
-                    None,
-                    COORD_NAMES[k],
-                    format!("{} must be finite, got {v}", COORD_NAMES[k]),
-                ));
-            }
             if !clamp && outside(v, lo, hi) {
                 return Err(Error::input(
                     None,
@@ -591,12 +603,9 @@ impl Polytope {
     /// the per-stage use of a scheduled controller (no `Result`, no branch to an error message).
     #[inline]
     pub(crate) fn multilinear_weights(&self, pt: &SchedulingPoint) -> Weights {
-        let [fx, fy, ft] = [
-            (pt.omega_ax, -self.bounds.omega_ax0, self.bounds.omega_ax0),
-            (pt.omega_ay, -self.bounds.omega_ay0, self.bounds.omega_ay0),
-            (pt.theta, self.bounds.theta.min, self.bounds.theta.max),
-        ]
-        .map(|(v, lo, hi)| side_factors(v, lo, hi));
+        let (v, sides) = (pt.coords(), self.bounds.sides());
+        let [fx, fy, ft]: [([f64; 2], usize); 3] =
+            std::array::from_fn(|k| side_factors(v[k], sides[k].0, sides[k].1));
         let mut w = Weights::default();
         for t in &ft.0[..ft.1] {
             for y in &fy.0[..fy.1] {

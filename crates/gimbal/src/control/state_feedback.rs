@@ -118,8 +118,8 @@ impl GainForm {
                 terms[0] = g(1.0, 1.0, 1.0, 1.0);
                 terms[1] = g(-1.0, -1.0, 1.0, 1.0);
                 terms[2] = g(-1.0, 1.0, -1.0, 1.0);
-                coords[1] = 1;
-                // terms[3] (omega_ax omega_ay) stays zero
+                // terms[3] (omega_ax omega_ay) stays zero; the factors are omega_ax, omega_ay
+                coords = [0, 1, 2];
                 2
             }
         };
@@ -129,7 +129,7 @@ impl GainForm {
     /// The factors at a point of the box.
     #[inline]
     fn factors(&self, pt: &SchedulingPoint) -> [f64; 3] {
-        let v = [pt.omega_ax, pt.omega_ay, pt.theta];
+        let v = pt.coords();
         std::array::from_fn(|i| {
             let (lo, inv) = self.scale[i];
             let f = (v[self.coords[i]] - lo) * inv;
@@ -252,11 +252,7 @@ impl ScheduledStateFeedback {
     /// The scheduled gain K(p) = sum_j p_j K_j at a scheduling point (clamped onto the box first).
     /// Allocation-free with every weight rule.
     pub fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
-        let coords = [pt.omega_ax, pt.omega_ay, pt.theta];
-        if let Some(i) = coords.iter().position(|v| !v.is_finite()) {
-            let name = ["omega_ax", "omega_ay", "theta"][i];
-            return Err(Error::input(None, name, format!("{name} must be finite, got {}", coords[i])));
-        }
+        pt.check_finite()?;
         Ok(self.weighted_gain(pt))
     }
 
@@ -544,16 +540,16 @@ mod tests {
                 }
             }
         }
-        assert!(k_nan_is_nan());
     }
 
-    fn k_nan_is_nan() -> bool {
+    /// A NaN measurement gives NaN torques (which the closed loop reports), a NaN point an error.
+    #[test]
+    fn nan_stays_nan() {
         let k = ScheduledStateFeedback::paper_eq48(Scheduling::Exact);
         let m = Measurement { base_omega: nalgebra::Vector3::new(f64::NAN, 0.0, 0.0), ..Default::default() };
         let u = k.output(&ControllerState::new(0.1, 0.0, 0.1, 0.0), &m, &RateCommand::default());
-        u.elevation.is_nan()
-            && u.azimuth.is_nan()
-            && k.gain_at(&SchedulingPoint::new(f64::NAN, 0.0, 0.0)).is_err()
+        assert!(u.elevation.is_nan() && u.azimuth.is_nan());
+        assert!(k.gain_at(&SchedulingPoint::new(f64::NAN, 0.0, 0.0)).is_err());
     }
 
     #[test]
