@@ -75,6 +75,7 @@ pub mod sim;
 pub mod study;
 pub mod sweep;
 pub mod synthesis;
+pub mod tune;
 pub mod verify;
 
 pub use control::{Channel, Pi, ScheduledStateFeedback};

@@ -20,6 +20,10 @@ pub const MAX_MATRIX_DIM: usize = 16;
 /// 1000 s to 10 MHz, beyond which the integration step would shrink below what any run can afford.
 pub const SAMPLE_RATE_HZ: (f64, f64) = (1e-3, 1e7);
 
+/// The longest computation delay of a sampled controller, samples (the closed loop keeps the
+/// delayed torques in a fixed array: no allocation per step).
+pub const MAX_DELAY_SAMPLES: u32 = 8;
+
 /// The threads this machine can run at once (1 if the system does not say).
 pub fn available_threads() -> usize {
     std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)

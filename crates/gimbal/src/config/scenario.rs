@@ -391,8 +391,14 @@ pub fn experiment_from(
     let command = f.command.clone().unwrap_or_default().validate(file)?;
     let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
     let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
-    let exp =
-        Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
+    let exp = Experiment {
+        scenario,
+        command,
+        hardware,
+        sampling,
+        computation_delay_samples: 0,
+        certificate: Some(FtbDesign::paper_eq48()),
+    };
     exp.check().map_err(|e| in_file(e, file))?;
     Ok((exp, request))
 }

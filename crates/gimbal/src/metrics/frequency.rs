@@ -269,9 +269,15 @@ impl LinearLoop {
         (Matrix2::identity() - p * k).try_inverse().map(|m| m * p)
     }
 
-    /// The closed-loop state matrix (continuous, or the sampled loop's one-step map including the
-    /// delay line) and whether it is stable.
+    /// The closed-loop poles: the eigenvalues of [`LinearLoop::closed_loop_matrix`].
     pub fn closed_loop_poles(&self) -> Vec<C64> {
+        self.closed_loop_matrix().complex_eigenvalues().iter().copied().collect()
+    }
+
+    /// The closed-loop state matrix: continuous, or the sampled loop's one-step map
+    /// `[x, xc, q_1 .. q_d][k+1] = Phi [x, xc, q_1 .. q_d][k]` (ZOH plant state, Euler controller
+    /// state, the delay line of the last `d` torques; `q_d` is the torque applied).
+    pub fn closed_loop_matrix(&self) -> DMatrix<f64> {
         let (p, k) = self.systems();
         let (np, nk) = (p.a.nrows(), k.a.nrows());
         let d = if self.period().is_some() { self.delay_samples as usize } else { 0 };
@@ -301,7 +307,7 @@ impl LinearLoop {
         }
         acl.view_mut((np, 0), (nk, np)).copy_from(&(&k.b * &p.c));
         acl.view_mut((np, np), (nk, nk)).copy_from(&k.a);
-        acl.complex_eigenvalues().iter().copied().collect()
+        acl
     }
 
     /// Whether every closed-loop pole is stable (continuous: Re < 0; sampled: |z| < 1).
@@ -689,6 +695,8 @@ fn linearise_controller(c: &dyn Controller, point: &SchedulingPoint) -> Result<S
         d: dc,
     })
 }
+
+pub mod rule;
 
 #[cfg(test)]
 mod tests;

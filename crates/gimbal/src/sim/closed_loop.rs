@@ -27,7 +27,10 @@
 //! the period, and its state advances by forward Euler (`control::sampled_update`) with
 //! the sample period `Ts = 1/rate` itself (the constant an exported controller carries, see
 //! [`crate::export`]). [`run_experiment_observed`] reports every sample instant (what the controller
-//! read and commanded): the golden vectors of an export.
+//! read and commanded): the golden vectors of an export. With
+//! [`Experiment::computation_delay_samples`] `= d` the torque computed at sample `k` is applied
+//! from sample `k + d` on (zero before), the timing of an embedded controller that computes during
+//! the period; `metrics::frequency` analyses the same loop with `Options::delay_samples = d`.
 //!
 //! Recorded and measured signals (every integration step feeds the metrics; every
 //! `output_every`-th step is written): the open-loop columns, then
@@ -105,6 +108,10 @@ pub struct Experiment {
     pub hardware: Hardware,
     /// Continuous-time or sampled-data controller.
     pub sampling: Sampling,
+    /// Whole samples of computation delay of a sampled-data controller (0: its torque is applied
+    /// at the sample instant it reads the sensors). At most [`crate::limits::MAX_DELAY_SAMPLES`]; must be 0 for a
+    /// continuous-time controller.
+    pub computation_delay_samples: u32,
     /// The FTB design whose claim `(c1, c2, T, R, d)` the run is measured against (x'Rx, the
     /// disturbance energy on its design model and box): the design the run's controller comes from.
     pub certificate: Option<FtbDesign>,
@@ -725,6 +732,21 @@ impl Experiment {
                 ));
             }
         }
+        let d = self.computation_delay_samples;
+        if d > crate::limits::MAX_DELAY_SAMPLES {
+            return Err(Error::input(
+                None,
+                "controller.computation_delay_samples",
+                format!("must be at most {}, got {d}", crate::limits::MAX_DELAY_SAMPLES),
+            ));
+        }
+        if d > 0 && matches!(self.sampling, Sampling::Continuous) {
+            return Err(Error::input(
+                None,
+                "controller.computation_delay_samples",
+                format!("{d} samples of delay need a sampled controller (a sample rate)"),
+            ));
+        }
         if let Some(c) = &self.certificate {
             c.polytope.bounds.validate()?;
             for (f, v) in [("certificate.c1", c.c1), ("certificate.c2", c.c2), ("certificate.d", c.d)] {
@@ -857,6 +879,10 @@ pub fn run_experiment_observed(
     let mut ns = noise.draw();
     let mut held = Torques::default();
     let mut raw = Torques::default();
+    // the computation delay line: the torques computed at the last d samples, oldest at `next_out`
+    let delay = exp.computation_delay_samples as usize;
+    let mut line = [Torques::default(); crate::limits::MAX_DELAY_SAMPLES as usize];
+    let mut next_out = 0usize;
     // The loop at grid instant k: the sensors, the controller's torque (sampled runs update at
     // sample instants), and the full derivative there, which is RK4's first stage of step k and
     // what the meter reads (nothing is evaluated twice).
@@ -884,6 +910,13 @@ pub fn run_experiment_observed(
                     state: xc,
                     torque: u,
                 });
+                let u = if delay == 0 {
+                    u
+                } else {
+                    let out = std::mem::replace(&mut line[next_out], u);
+                    next_out = (next_out + 1) % delay;
+                    out
+                };
                 *raw = u;
                 *held = exp.hardware.motor_limit.apply(u);
                 x.fixed_rows_mut::<4>(XC).copy_from(&next);

@@ -60,6 +60,7 @@ pub fn paper_experiment(channel: Channel) -> Experiment {
         command: paper_command(channel),
         hardware: Hardware::paper(),
         sampling: Sampling::Continuous,
+        computation_delay_samples: 0,
         certificate: Some(FtbDesign::paper_eq48()),
     }
 }

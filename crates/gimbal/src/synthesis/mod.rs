@@ -9,7 +9,9 @@
 
 pub mod budget;
 pub mod ftb;
+pub mod loop_spec;
 pub mod result;
+pub mod sampled;
 pub mod scaling;
 pub mod solve;
 pub mod spec;

@@ -60,3 +60,35 @@ fn continuous_time_run_is_converged_in_dt() {
     let d = rel(&a.pitch, &b.pitch).max(rel(&a.yaw, &b.yaw));
     assert!(d < 1e-3, "a quarter of dt changes the metrics by {d:.2e}");
 }
+
+/// One sample of computation delay: the torque applied over sample period k is the one computed
+/// at sample k - 1 (zero over the first), what `metrics::frequency` analyses with
+/// `delay_samples = 1`; two samples shift it by two. A continuous-time controller takes none.
+#[test]
+fn computation_delay_applies_the_torque_of_an_earlier_sample() {
+    use gimbal::sim::run_experiment_observed;
+    let pi = Pi::new("pi", [120.0, 300.0], [80.0, 80.0]).unwrap();
+    let mut e = paper_experiment(Channel::Pitch);
+    e.scenario.timing = Timing::new(0.2, 2e-4, 5).unwrap();
+    e.sampling = Sampling::Sampled { rate_hz: 1000.0 };
+    for d in [1u32, 2] {
+        e.computation_delay_samples = d;
+        let mut computed = Vec::new();
+        let r = run_experiment_observed(&e, &pi, &mut |s| computed.push(s.torque)).unwrap();
+        let u = &r.trajectory.u_el;
+        assert_eq!(u.len(), computed.len(), "a row per sample");
+        for k in 0..u.len() {
+            let want = if k < d as usize { 0.0 } else { computed[k - d as usize].elevation };
+            assert_eq!(u[k], want, "delay {d}, sample {k}");
+        }
+        assert!(computed.iter().any(|t| t.elevation != 0.0));
+    }
+    e.sampling = Sampling::Continuous;
+    e.computation_delay_samples = 1;
+    let err = run_experiment(&e, &pi).unwrap_err().to_string();
+    assert!(err.contains("computation_delay_samples") && err.contains("sampled"), "{err}");
+    e.sampling = Sampling::Sampled { rate_hz: 1000.0 };
+    e.computation_delay_samples = 9;
+    let err = run_experiment(&e, &pi).unwrap_err().to_string();
+    assert!(err.contains("at most 8"), "{err}");
+}

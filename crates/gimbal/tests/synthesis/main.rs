@@ -4,5 +4,6 @@ mod support;
 
 mod modes;
 mod paper;
+mod pi_best;
 mod simulation;
 mod tables;
