@@ -81,8 +81,10 @@ fn pi_best_is_within_5_percent_of_a_dense_grid_per_axis() {
     }
 }
 
-/// The full paper experiments (what `gimbal reproduce` runs): prints the tuned gains, the four
-/// cells and the search's cost.
+/// The full paper experiments (what `gimbal reproduce` runs), margins at the four vertices of the
+/// paper's design box: the frontier PI of the project's notes (kp about 120 / 310 N m s/rad, zero
+/// 80-90 rad/s, crossover near 60 Hz), the rule met at every vertex, the sampled loop certified.
+/// Prints the gains, the four cells and the search's cost.
 /// `cargo test --release -p gimbal --test synthesis pi_best_on_the_paper_experiments -- --ignored --nocapture`
 #[test]
 #[ignore]
@@ -106,6 +108,15 @@ fn pi_best_on_the_paper_experiments() {
             );
         }
     }
+    for a in &best.analyses {
+        assert!(rule::meets(a, &spec));
+        for ax in &a.axes {
+            assert!((40.0..75.0).contains(&ax.crossover_hz.unwrap()), "{ax:?}");
+        }
+    }
+    assert!((100.0..140.0).contains(&best.kp[0]) && (260.0..340.0).contains(&best.kp[1]), "{:?}", best.kp);
+    assert!(best.zero.iter().all(|z| (60.0..120.0).contains(z)), "{:?}", best.zero);
+    assert!(best.certificate.certified && best.certificate.rho < 1.0);
     let runs = as_run(&exps, &spec);
     let pi = best.pi("pi-best").unwrap();
     for e in &runs {
