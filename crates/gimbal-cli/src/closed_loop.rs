@@ -1,8 +1,7 @@
 //! The closed-loop part of `gimbal simulate`: builds the experiment and the controller, runs it,
 //! writes the CSV (and optionally the metrics as JSON) and prints a summary.
 
-use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
-use gimbal::control::{Controller, Pi, ScheduledStateFeedback, Scheduling};
+use gimbal::control::{Against, BuiltController, ControllerKind, ControllerSpec, PlantPolicy};
 use gimbal::error::{Error, Result};
 use gimbal::metrics::{Metrics, MetricsRecord};
 use gimbal::model::GimbalParams;
@@ -10,41 +9,41 @@ use gimbal::report::{num, qty};
 use gimbal::sim::{Experiment, run_experiment};
 use gimbal::synthesis::FtbDesign;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
-/// What the command line says about the controller (each overrides the scenario file).
-pub struct ControllerFlags {
-    pub kind: Option<ControllerKind>,
-    pub design: Option<PathBuf>,
-    pub weights: Option<Scheduling>,
-    /// `--plant-mismatch allow`: run a design on a plant it was not made for.
-    pub allow_mismatch: bool,
-}
+/// The flag that gives each key of a controller spec.
+const FLAGS: [(&str, &str); 4] = [
+    ("kind", "--controller"),
+    ("design", "--design"),
+    ("weights", "--weights"),
+    ("sample_rate_hz", "--sample-rate-hz"),
+];
 
 /// The controller and where it came from.
 pub struct Built {
-    pub controller: Box<dyn Controller>,
+    pub built: BuiltController,
     /// The design file, `paper eq 48`, or `none`.
     pub design: String,
-    /// The design's gimbal, when it is not the plant (only under `--plant-mismatch allow`).
-    pub plant_mismatch: Option<String>,
-    /// The FTB design whose certificate an FTB run is judged against (its own c1, c2, R, d, box);
-    /// `None` for the PI.
-    pub ftb_design: Option<FtbDesign>,
 }
 
-/// Builds the controller: the flags first, then the file's `[controller]`. A design is refused
-/// on a plant it was not made for (unless allowed), and the paper's eq-48 gains on any gimbal but
-/// the paper's.
+/// Builds the controller of the flags over the file's `[controller]` (the flags take precedence;
+/// a flag's kind over another kind of the file leaves out the file's keys of its kind). A design
+/// is refused on a plant it was not made for, unless `allow_mismatch`.
 pub fn build_controller(
-    flags: &ControllerFlags,
-    file: &ControllerRequest,
+    flags: &ControllerSpec,
+    file: &ControllerSpec,
     plant: &GimbalParams,
+    allow_mismatch: bool,
 ) -> Result<Built> {
     let kind = flags.kind.or(file.kind).ok_or_else(|| {
-        Error::input(None, "controller", "no controller given: use --controller pi|pi-matched|ftb")
+        Error::input(
+            None,
+            "controller",
+            format!("no controller given: use --controller {}", ControllerKind::names().join("|")),
+        )
     })?;
+    let spec = file.as_kind(kind).overridden_by(flags);
     if kind == ControllerKind::Pi {
         // The paper's PI has no design and no scheduling: these flags would be silently ignored.
         if flags.design.is_some() {
@@ -57,69 +56,48 @@ pub fn build_controller(
         if flags.weights.is_some() {
             return Err(Error::input(None, "--weights", "does not apply to --controller pi (no scheduling)"));
         }
-        let controller: Box<dyn Controller> = match (file.kp, file.zero) {
-            (None, None) => Box::new(Pi::paper()),
-            (kp, zero) => Box::new(Pi::new(
-                "pi",
-                [kp.unwrap_or(gimbal::control::PAPER_KP); 2],
-                [zero.unwrap_or(gimbal::control::PAPER_ZERO); 2],
-            )?),
-        };
-        return Ok(Built { controller, design: "none".into(), plant_mismatch: None, ftb_design: None });
     }
-    let field = if flags.design.is_some() { "--design" } else { "controller.design" };
-    let mut plant_mismatch = None;
-    let (ftb_design, design) = match flags.design.as_ref().or(file.design.as_ref()) {
-        // A design file is loaded with its certificate re-verified against its own vertices.
-        Some(d) => {
-            let loaded = gimbal::config::design::read_design_json(d)?;
-            let made_for = &loaded.settings.gimbal_params;
-            if !made_for.same_plant(plant) {
-                if !flags.allow_mismatch {
-                    return Err(Error::input(
-                        None,
-                        field,
-                        format!(
-                            "{} was made for the gimbal {}, but this run's plant is the gimbal {}: a design is \
-                             certified for its own plant only (use --plant-mismatch allow for a study on a \
-                             perturbed plant; the outputs then record it)",
-                            d.display(),
-                            made_for.identity(),
-                            plant.identity()
-                        ),
-                    ));
-                }
-                plant_mismatch = Some(made_for.identity());
-            }
-            (FtbDesign::from_design(&loaded)?, d.display().to_string())
+    // A design file is loaded with its certificate re-verified against its own vertices.
+    let loaded = match &spec.design {
+        Some(d) => Some((
+            FtbDesign::from_design(&gimbal::config::design::read_design_json(d)?)?,
+            d.display().to_string(),
+        )),
+        None => None,
+    };
+    let how = "use --plant-mismatch allow for a study on a perturbed plant; the outputs then record it";
+    let with = Against {
+        design: loaded.as_ref().map(|(d, label)| (d, label.as_str())),
+        mismatch: if allow_mismatch { PlantPolicy::Allow } else { PlantPolicy::Refuse(how) },
+        ..Against::plant(plant)
+    };
+    let built = spec.build(kind.name(), &with).map_err(|e| flag_field(e, flags, file))?;
+    let design = match (&built.design, &loaded) {
+        (_, Some((_, label))) => label.clone(),
+        (Some(_), None) => "paper eq 48".to_string(),
+        (None, None) => "none".to_string(),
+    };
+    Ok(Built { built, design })
+}
+
+/// A spec key in an error as the user gave it: `controller.KEY` when the scenario file gave it,
+/// else its flag (which is also how to give a missing one).
+fn flag_field(e: Error, flags: &ControllerSpec, file: &ControllerSpec) -> Error {
+    match e {
+        Error::Input { file: None, field, reason } => {
+            let from_file = |key: &str| {
+                let f = file.given().iter().any(|(k, g)| *k == key && *g);
+                let o = flags.given().iter().any(|(k, g)| *k == key && *g);
+                f && !o
+            };
+            let field = match FLAGS.iter().find(|(k, _)| *k == field) {
+                Some((k, flag)) if !from_file(k) => flag.to_string(),
+                _ => format!("controller.{field}"),
+            };
+            Error::input(None, field, reason)
         }
-        None => {
-            if !plant.same_plant(&GimbalParams::paper()) {
-                return Err(Error::input(
-                    None,
-                    "--design",
-                    format!(
-                        "--controller {} without a design uses the paper's eq-48 gains, made for the paper's \
-                         gimbal (Table 1), not for the gimbal {}: design one for it (`gimbal design --config` \
-                         with its `gimbal`) and give it with --design",
-                        kind.name(),
-                        plant.identity()
-                    ),
-                ));
-            }
-            (FtbDesign::paper_eq48(), "paper eq 48".to_string())
-        }
-    };
-    let ftb = ScheduledStateFeedback::from_design("ftb", &ftb_design)?;
-    let ftb = match flags.weights.or(file.weights) {
-        Some(rule) => ftb.with_rule(rule)?,
-        None => ftb,
-    };
-    let controller: Box<dyn Controller> = match kind {
-        ControllerKind::PiMatched => Box::new(Pi::matched_to(&ftb)?),
-        _ => Box::new(ftb),
-    };
-    Ok(Built { controller, design, plant_mismatch, ftb_design: Some(ftb_design) })
+        other => other,
+    }
 }
 
 /// Runs the experiment, writes the outputs and prints the summary.
@@ -130,7 +108,7 @@ pub fn run(
     metrics_out: Option<&Path>,
     plot: Option<&Path>,
 ) -> Result<()> {
-    let c = built.controller.as_ref();
+    let c = built.built.controller();
     let started = Instant::now();
     let run = gimbal::progress::on_this_thread(|| run_experiment(exp, c))?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -143,7 +121,7 @@ pub fn run(
             gimbal_hash: plant.param_hash(),
             controller: &run.controller,
             design: &built.design,
-            plant_mismatch: built.plant_mismatch.as_deref(),
+            plant_mismatch: built.built.plant_mismatch.as_deref(),
             metrics: &run.metrics,
         };
         let json = record.to_json_pretty();
@@ -169,11 +147,11 @@ pub fn run(
         run.trajectory.len(),
         out.display()
     );
-    if let Some(m) = &built.plant_mismatch {
+    if let Some(m) = &built.built.plant_mismatch {
         let _ = writeln!(so, "  plant mismatch (allowed): the design was made for the gimbal {m}");
     }
     let _ = write!(so, "{}", summary(&run.metrics));
-    if let Some(d) = &built.ftb_design {
+    if let Some(d) = &built.built.design {
         let _ = writeln!(so, "{}", peak_line(d, &run.metrics));
     }
     Ok(())

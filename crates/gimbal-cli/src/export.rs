@@ -1,8 +1,9 @@
 //! `gimbal export`: a design as a C99 module and a no_std Rust crate, with golden vectors.
 
 use gimbal::config::scenario::experiment_named;
+use gimbal::control::ControllerSpec;
 use gimbal::error::Result;
-use gimbal::export::{ExportOptions, LawChoice, Precision, export};
+use gimbal::export::{ExportOptions, Precision, export};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -28,11 +29,14 @@ pub struct Args {
     /// Arithmetic of the exported code
     #[arg(long, value_name = "P", default_value = "f64", value_parser = ["f64", "f32"])]
     precision: String,
-    /// Which controller: the design's gain-scheduled state feedback, or the paper's PI (eq 55)
-    #[arg(long, value_name = "KIND", default_value = "ftb", value_parser = ["ftb", "pi"])]
-    controller: String,
+    /// Which controller: the design's gain-scheduled state feedback (`ftb`, the default unless the
+    /// scenario's [controller] gives a kind), a PI (`pi`: the scenario's kp and zero, else the
+    /// paper's eq 55) or a PI matched to the design
+    #[arg(long, value_name = "KIND", value_parser = crate::controller_kinds())]
+    controller: Option<String>,
     /// The closed-loop run the golden vectors come from: a built-in experiment (paper-pitch,
-    /// paper-yaw) or a scenario file
+    /// paper-yaw) or a scenario file, whose [controller] (kind, kp, zero, weights) is the one
+    /// exported unless --controller says otherwise
     #[arg(long, value_name = "NAME|FILE.toml", default_value = "paper-pitch")]
     scenario: PathBuf,
 }
@@ -40,13 +44,18 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     gimbal::io::check_output_tree(&args.out)?;
     let design = gimbal::config::design::read_design_json(&args.design)?;
-    let Some((experiment, _)) = experiment_named(&args.scenario, true)? else {
+    let Some((experiment, file_spec)) = experiment_named(&args.scenario, true)? else {
         unreachable!("a required experiment is given or refused")
     };
+    let spec = match args.controller.as_deref().map(crate::controller_kind).transpose()? {
+        Some(kind) => file_spec.as_kind(kind),
+        None => file_spec,
+    };
+    let controller_name = spec.kind.unwrap_or(gimbal::control::ControllerKind::Ftb).name();
     let opts = ExportOptions {
         sample_rate_hz: args.sample_rate_hz,
         precision: Precision::parse(&args.precision)?,
-        law: LawChoice::parse(&args.controller)?,
+        controller: ControllerSpec { sample_rate_hz: None, ..spec },
         design_file: Some(args.design.clone()),
     };
     let e = export(&design, &experiment, &opts)?;
@@ -57,7 +66,7 @@ pub fn run(args: Args) -> Result<()> {
         so,
         "exported `{}` ({}, {} Hz) to {}: {} golden vectors from {}; per step {} mul, {} add, {} div, {} cmp; \
          state {} B, constants {} B",
-        args.controller,
+        controller_name,
         args.precision,
         args.sample_rate_hz,
         args.out.display(),

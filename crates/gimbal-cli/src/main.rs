@@ -110,6 +110,20 @@ fn in_pool<T: Send>(
     }
 }
 
+/// `--controller`'s values: every kind of the library's one controller specification, with its
+/// help.
+fn controller_kinds() -> clap::builder::PossibleValuesParser {
+    clap::builder::PossibleValuesParser::new(
+        gimbal::control::KINDS.iter().map(|d| clap::builder::PossibleValue::new(d.name).help(d.about)),
+    )
+}
+
+/// A `--controller` value (one of [`controller_kinds`]).
+fn controller_kind(s: &str) -> gimbal::error::Result<gimbal::control::ControllerKind> {
+    gimbal::control::ControllerKind::parse(s)
+        .map_err(|e| gimbal::error::Error::input(None, "--controller", e))
+}
+
 fn exit_code(code: i32) -> ExitCode {
     ExitCode::from(u8::try_from(code).unwrap_or(1))
 }

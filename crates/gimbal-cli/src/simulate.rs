@@ -1,9 +1,8 @@
 //! `gimbal simulate`: an open-loop run of the full nonlinear model, written as CSV.
 
-use crate::closed_loop::{self, ControllerFlags, build_controller};
-use gimbal::config::closed_loop::{ControllerKind, ControllerRequest};
+use crate::closed_loop::{self, build_controller};
 use gimbal::config::scenario::{experiment_named, load_scenario};
-use gimbal::control::{Sampling, Scheduling};
+use gimbal::control::{ControllerSpec, Scheduling};
 use gimbal::error::{Error, Result};
 use gimbal::report::qty;
 use gimbal::sim::Experiment;
@@ -30,12 +29,11 @@ pub struct Args {
     /// Output CSV file (its directory is created if missing; nothing is written on error)
     #[arg(long, value_name = "FILE.csv")]
     out: PathBuf,
-    /// Close the loop with this controller: the paper's PI (eq 55), a PI matched to the FTB design's
-    /// rate gains, or the gain-scheduled FTB state feedback. Closed-loop runs add the columns e_y, e_z,
+    /// Close the loop with this controller (one of the kinds below). Closed-loop runs add the columns e_y, e_z,
     /// cmd_y, cmd_z, u_el, u_az, xRx (errors cmd - true rate in rad/s, commands in rad/s, motor
     /// torques in N m, x'Rx of the tracking state). A scenario file with [command], [controller] or
     /// [sensors] is closed-loop too.
-    #[arg(long, value_name = "KIND", value_parser = ["pi", "pi-matched", "ftb"])]
+    #[arg(long, value_name = "KIND", value_parser = crate::controller_kinds())]
     controller: Option<String>,
     /// Design file of the FTB controller (default: the paper's published eq-48 gains)
     #[arg(long, value_name = "FILE.json")]
@@ -146,29 +144,27 @@ fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
     }
 }
 
-fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerRequest)) -> Result<()> {
-    if let Some(rate) = args.sample_rate_hz {
-        let (lo, hi) = gimbal::limits::SAMPLE_RATE_HZ;
-        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, lo, hi)?;
-        exp.sampling = Sampling::Sampled { rate_hz: rate };
-    }
-    let flags = ControllerFlags {
-        kind: args.controller.as_deref().map(ControllerKind::parse).transpose()?,
+fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerSpec)) -> Result<()> {
+    let flags = ControllerSpec {
+        kind: args.controller.as_deref().map(crate::controller_kind).transpose()?,
         design: args.design.clone(),
         weights: args.weights.map(|w| match w {
             WeightsArg::Exact => Scheduling::Exact,
             WeightsArg::Paper => Scheduling::Paper,
         }),
-        allow_mismatch: args.plant_mismatch.as_deref() == Some("allow"),
+        sample_rate_hz: args.sample_rate_hz,
+        ..ControllerSpec::default()
     };
-    let built = build_controller(&flags, &request, &exp.scenario.gimbal.params)?;
-    // An FTB run is judged against the FTB settings of the design it runs (its own c1, c2, R, d);
-    // the certificate speaks of the FTB controller only: no FTB check for a PI run.
-    exp.certificate = if flags.kind.or(request.kind) == Some(ControllerKind::Ftb) {
-        built.ftb_design.clone()
-    } else {
-        None
-    };
+    if let Some(rate) = args.sample_rate_hz {
+        let (lo, hi) = gimbal::limits::SAMPLE_RATE_HZ;
+        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, lo, hi)?;
+        exp.sampling = gimbal::control::Sampling::Sampled { rate_hz: rate };
+    }
+    let allow_mismatch = args.plant_mismatch.as_deref() == Some("allow");
+    let built = build_controller(&flags, &request, &exp.scenario.gimbal.params, allow_mismatch)?;
+    // A state feedback's run is judged against the FTB settings of the design it runs (its own c1,
+    // c2, R, d); the certificate speaks of the state feedback only: no FTB check for a PI run.
+    exp.certificate = built.built.state_feedback().map(|(_, d)| d.clone());
     // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(m) = &args.metrics {

@@ -102,3 +102,32 @@ pub fn symmetric_positive_definite(file: Option<&Path>, field: &str, m: &DMatrix
     }
     Ok(())
 }
+
+/// The closest of `candidates` to a mistyped `word`, if one is close enough to be a likely typo
+/// (case, `-` for `_`, a letter or two wrong, missing or doubled).
+pub(crate) fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+    let norm = |s: &str| s.to_lowercase().replace('-', "_");
+    let w = norm(word);
+    let mut best: Option<(f64, usize, &'a str)> = None;
+    for &c in candidates {
+        let n = norm(c);
+        if n == w {
+            return Some(c);
+        }
+        let jw = strsim::jaro_winkler(&w, &n);
+        let lev = strsim::damerau_levenshtein(&w, &n);
+        // Short names score low on Jaro-Winkler for a single slip, so accept one edit for them.
+        let close = jw >= 0.8 || (lev <= 1 && n.chars().count() >= 2);
+        if !close {
+            continue;
+        }
+        let better = match best {
+            None => true,
+            Some((bjw, blev, _)) => jw > bjw || (jw == bjw && lev < blev),
+        };
+        if better {
+            best = Some((jw, lev, c));
+        }
+    }
+    best.map(|(_, _, c)| c)
+}

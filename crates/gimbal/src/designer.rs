@@ -18,8 +18,7 @@
 //! Nothing here panics on any input; a panic would be a bug, and the page reports it as one.
 
 use crate::config::design::parse_design;
-use crate::control::ScheduledStateFeedback;
-use crate::control::{Channel, Pi};
+use crate::control::{Against, Channel, ControllerKind, ControllerSpec};
 use crate::error::Error;
 use crate::metrics::{ErrorStats, FtbMetrics};
 use crate::sim::{paper_experiment, run_experiment};
@@ -285,14 +284,16 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
     let d = crate::config::design::parse_design_json(design_json, Some(Path::new("design JSON")))?;
     // The run is judged against this design's own certificate, as `gimbal reproduce` does.
     let cert = FtbDesign::from_design(&d)?;
-    let ftb = ScheduledStateFeedback::from_design("ftb", &cert)?;
-    let pi = Pi::paper();
     let pick = |v: &[f64]| v.iter().step_by(SERIES_EVERY_ROWS).map(|&x| x as f32).collect::<Vec<f32>>();
-    for (ctl, c) in [("ftb", &ftb as &dyn crate::control::Controller), ("pi", &pi)] {
+    for kind in [ControllerKind::Ftb, ControllerKind::Pi] {
         let mut x = paper_experiment(channel);
-        x.certificate = (ctl == "ftb").then(|| cert.clone());
+        let with =
+            Against { design: Some((&cert, "the design JSON")), ..Against::plant(&x.scenario.gimbal.params) };
+        let built = ControllerSpec::of(kind).build(kind.name(), &with)?;
+        let ctl = kind.name();
+        x.certificate = built.state_feedback().map(|(_, d)| d.clone());
         let t0 = Instant::now();
-        let run = run_experiment(&x, c)?;
+        let run = run_experiment(&x, built.controller())?;
         let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
         let tr = &run.trajectory;
         let (e_track, e_couple, cmd) = match channel {

@@ -11,7 +11,7 @@
 //! # or a piecewise-linear profile: { kind = "piecewise-linear", t_s = [0, 1, 5], deg_s = [0, 6, 6] }
 //!
 //! [controller]            # all optional; the command line's --controller etc. take precedence
-//! kind = "ftb"            # "pi" (eq 55), "pi-matched" or "ftb" (eq 48)
+//! kind = "ftb"            # any kind of crate::control::KINDS: "pi" (eq 55), "pi-matched", "ftb" (eq 48), ...
 //! weights = "exact"       # ftb scheduling weights: "exact" or "paper" (eqs 49-52)
 //! sample_rate_hz = 20000  # sampled-data controller with zero-order hold; absent = continuous
 //! # kp = 18.0            # pi only: proportional gain, N m s/rad (both axes)
@@ -32,11 +32,12 @@
 
 use super::check;
 use crate::control::{
-    CommandProfile, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile, Sampling, Scheduling,
+    Against, CommandProfile, ControllerSpec, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile,
+    Sampling,
 };
 use crate::error::{Error, Result};
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// One channel of `[command]`.
 #[derive(Debug, Clone, Deserialize, Default)]
@@ -78,57 +79,6 @@ pub struct CommandFile {
     pub yaw: RateProfileFile,
 }
 
-/// Which controller.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerKind {
-    /// The paper's PI, eq 55.
-    Pi,
-    /// A PI matched to the FTB design's rate gains ([`crate::control::Pi::matched`]).
-    PiMatched,
-    /// The gain-scheduled FTB state feedback.
-    Ftb,
-}
-
-impl ControllerKind {
-    /// The name as written on the command line: `pi`, `pi-matched` or `ftb`.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Pi => "pi",
-            ControllerKind::PiMatched => "pi-matched",
-            ControllerKind::Ftb => "ftb",
-        }
-    }
-
-    /// Parses `pi`, `pi-matched` or `ftb`.
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "pi" => Ok(ControllerKind::Pi),
-            "pi-matched" => Ok(ControllerKind::PiMatched),
-            "ftb" => Ok(ControllerKind::Ftb),
-            _ => Err(Error::input(None, "controller", format!("`{s}` is not one of pi, pi-matched, ftb"))),
-        }
-    }
-}
-
-/// `[controller]`.
-#[derive(Debug, Clone, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerFile {
-    /// Which controller.
-    pub kind: Option<ControllerKind>,
-    /// A design file, relative to the scenario file.
-    pub design: Option<String>,
-    /// Scheduling weights of the FTB controller.
-    pub weights: Option<Scheduling>,
-    /// Sample rate of a sampled-data controller, Hz.
-    pub sample_rate_hz: Option<f64>,
-    /// PI proportional gain, N m s/rad, both axes.
-    pub kp: Option<f64>,
-    /// PI zero, rad/s, both axes.
-    pub zero: Option<f64>,
-}
-
 /// `[sensors]`.
 #[derive(Debug, Clone, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -158,21 +108,6 @@ pub struct SensorsFile {
     /// Noise seed.
     #[serde(default)]
     pub noise_seed: u64,
-}
-
-/// The controller a scenario file asks for, before the command line overrides it.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct ControllerRequest {
-    /// Which controller, if the file says.
-    pub kind: Option<ControllerKind>,
-    /// A design file (resolved against the scenario file's directory).
-    pub design: Option<PathBuf>,
-    /// FTB weight rule, if the file says.
-    pub weights: Option<Scheduling>,
-    /// PI gain override, N m s/rad.
-    pub kp: Option<f64>,
-    /// PI zero override, rad/s.
-    pub zero: Option<f64>,
 }
 
 fn deg_per_h(v: f64) -> f64 {
@@ -249,33 +184,38 @@ impl SensorsFile {
     }
 }
 
-impl ControllerFile {
-    pub(crate) fn validate(&self, file: Option<&Path>) -> Result<(Sampling, ControllerRequest)> {
-        let sampling = match self.sample_rate_hz {
-            None => Sampling::Continuous,
-            Some(r) => {
-                let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
-                Sampling::Sampled { rate_hz: check::in_range(file, "controller.sample_rate_hz", r, lo, hi)? }
-            }
-        };
-        let kp = self.kp.map(|v| check::positive(file, "controller.kp", v)).transpose()?;
-        let zero = self.zero.map(|v| check::non_negative(file, "controller.zero", v)).transpose()?;
-        let design = self.design.as_ref().map(|d| {
-            let p = Path::new(d);
-            match file.and_then(Path::parent) {
-                Some(dir) if p.is_relative() && !dir.as_os_str().is_empty() => dir.join(p),
-                _ => p.to_path_buf(),
-            }
-        });
-        Ok((sampling, ControllerRequest { kind: self.kind, design, weights: self.weights, kp, zero }))
+/// A scenario's `[controller]`: the values checked, its design file taken from the scenario
+/// file's directory. A scenario has one controller: `name` and `to` (a study's) do not apply.
+pub(crate) fn scenario_controller(
+    spec: &ControllerSpec,
+    file: Option<&Path>,
+) -> Result<(Sampling, ControllerSpec)> {
+    let plant = crate::model::GimbalParams::paper();
+    let with = Against { at: "controller", file, ..Against::plant(&plant) };
+    for (key, given) in [("name", spec.name.is_some()), ("to", spec.to.is_some())] {
+        if given {
+            return Err(Error::input(
+                file,
+                format!("controller.{key}"),
+                "does not apply to a scenario's [controller] (a scenario has one controller; `to` names another \
+                 controller of a study)",
+            ));
+        }
     }
+    spec.check(&with)?;
+    let mut spec = spec.clone();
+    spec.design = spec.design.map(|p| match file.and_then(Path::parent) {
+        Some(dir) if p.is_relative() && !dir.as_os_str().is_empty() => dir.join(p),
+        _ => p,
+    });
+    Ok((spec.sampling(&with)?, spec))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::config::scenario::experiment_from;
-    use crate::control::Channel;
+    use crate::control::{Channel, ControllerKind, Scheduling};
     use crate::sim::Experiment;
 
     const FILE: &str = r#"
@@ -299,7 +239,7 @@ mod tests {
         [sensors]
     "#;
 
-    fn parse(text: &str) -> Result<(Experiment, ControllerRequest)> {
+    fn parse(text: &str) -> Result<(Experiment, ControllerSpec)> {
         let f: super::super::scenario::ScenarioFile = super::super::parse_toml(text, None)?;
         experiment_from(&f, None, "t")
     }

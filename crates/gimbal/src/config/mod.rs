@@ -180,35 +180,6 @@ pub(crate) fn describe_value_error(table: &str, message: &str) -> String {
     explain(&one_line(message), &Hit { path, kind: HitKind::Value }, false, false)
 }
 
-/// The closest of `candidates` to a mistyped `word`, if one is close enough to be a likely typo
-/// (case, `-` for `_`, a letter or two wrong, missing or doubled).
-pub(crate) fn closest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
-    let norm = |s: &str| s.to_lowercase().replace('-', "_");
-    let w = norm(word);
-    let mut best: Option<(f64, usize, &'a str)> = None;
-    for &c in candidates {
-        let n = norm(c);
-        if n == w {
-            return Some(c);
-        }
-        let jw = strsim::jaro_winkler(&w, &n);
-        let lev = strsim::damerau_levenshtein(&w, &n);
-        // Short names score low on Jaro-Winkler for a single slip, so accept one edit for them.
-        let close = jw >= 0.8 || (lev <= 1 && n.chars().count() >= 2);
-        if !close {
-            continue;
-        }
-        let better = match best {
-            None => true,
-            Some((bjw, blev, _)) => jw > bjw || (jw == bjw && lev < blev),
-        };
-        if better {
-            best = Some((jw, lev, c));
-        }
-    }
-    best.map(|(_, _, c)| c)
-}
-
 fn one_line(s: &str) -> String {
     s.trim().lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ")
 }
@@ -438,6 +409,7 @@ pub(crate) fn in_file(e: Error, file: Option<&Path>) -> Error {
 
 /// The validation helpers, re-exported for the file readers (they live in the leaf [`crate::check`]).
 pub use crate::check;
+pub(crate) use crate::check::closest;
 
 #[cfg(test)]
 mod tests;

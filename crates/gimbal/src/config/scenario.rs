@@ -36,8 +36,8 @@
 //! Each section is its own structure with its own validation, so a section is added by adding an
 //! optional field to [`ScenarioFile`] and a matching field to the domain type.
 
-use super::closed_loop::ControllerRequest;
 use super::{check, in_file};
+use crate::control::ControllerSpec;
 use crate::error::{Error, Result};
 use crate::model::{CoulombModel, Effects, Gimbal, JointState};
 use crate::sim::{BUILTIN_EXPERIMENTS, BaseMotion, Experiment, MAX_SINES, Scenario, Signal, Sine, Timing};
@@ -75,7 +75,7 @@ pub struct ScenarioFile {
     pub command: Option<super::closed_loop::CommandFile>,
     /// Closed loop: the controller ([`super::closed_loop`]).
     #[serde(default)]
-    pub controller: Option<super::closed_loop::ControllerFile>,
+    pub controller: Option<ControllerSpec>,
     /// Closed loop: sensors and motor limits ([`super::closed_loop`]).
     #[serde(default)]
     pub sensors: Option<super::closed_loop::SensorsFile>,
@@ -356,7 +356,7 @@ pub fn is_closed_loop(f: &ScenarioFile) -> bool {
 /// The run is measured against the paper's design ([`FtbDesign::paper_eq48`]); `gimbal simulate`
 /// replaces it by the design the controller comes from. Returns the experiment and what
 /// the file asks of the controller.
-pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
+pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerSpec)> {
     let f: ScenarioFile = super::read_toml(path)?;
     experiment_from(&f, Some(path), &stem(path))
 }
@@ -366,13 +366,13 @@ pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerRequest)> {
 /// [`load_experiment`] does. With `required` false (`gimbal simulate` without `--controller`), a
 /// missing path or a file without closed-loop sections gives `None`: an open-loop run, which
 /// reports a missing file itself. With `required` true the answer is an experiment or an error.
-pub fn experiment_named(scenario: &Path, required: bool) -> Result<Option<(Experiment, ControllerRequest)>> {
+pub fn experiment_named(scenario: &Path, required: bool) -> Result<Option<(Experiment, ControllerSpec)>> {
     let name = scenario.to_string_lossy();
     if !scenario.exists() {
         if !required && !BUILTIN_EXPERIMENTS.contains(&name.as_ref()) {
             return Ok(None);
         }
-        return Ok(Some((builtin_experiment(&name)?, ControllerRequest::default())));
+        return Ok(Some((builtin_experiment(&name)?, ControllerSpec::default())));
     }
     let f: ScenarioFile = super::read_toml(scenario)?;
     if !required && !is_closed_loop(&f) {
@@ -386,11 +386,12 @@ pub fn experiment_from(
     f: &ScenarioFile,
     file: Option<&Path>,
     name: &str,
-) -> Result<(Experiment, ControllerRequest)> {
+) -> Result<(Experiment, ControllerSpec)> {
     let scenario = f.validate(file, name)?;
     let command = f.command.clone().unwrap_or_default().validate(file)?;
     let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
-    let (sampling, request) = f.controller.clone().unwrap_or_default().validate(file)?;
+    let (sampling, request) =
+        super::closed_loop::scenario_controller(&f.controller.clone().unwrap_or_default(), file)?;
     let exp =
         Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
     exp.check().map_err(|e| in_file(e, file))?;

@@ -43,31 +43,11 @@
 //! The study's gimbal is the plant of every experiment: a scenario file's own `gimbal` is replaced
 //! by it (its friction switches are kept), and a design made for another gimbal is refused.
 
-use super::{check, read_toml};
-use crate::control::Scheduling;
+use super::read_toml;
+use crate::control::{Against, ControllerKind, ControllerSpec};
 use crate::error::{Error, Result};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-
-/// A number for both axes, or `[elevation, azimuth]`.
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(untagged)]
-pub enum PerAxis {
-    /// The same value on both axes.
-    Both(f64),
-    /// `[elevation, azimuth]`.
-    Each([f64; 2]),
-}
-
-impl PerAxis {
-    /// `[elevation, azimuth]`.
-    pub fn pair(self) -> [f64; 2] {
-        match self {
-            PerAxis::Both(v) => [v, v],
-            PerAxis::Each(p) => p,
-        }
-    }
-}
 
 /// One `[[experiment]]`.
 #[derive(Debug, Clone, Deserialize)]
@@ -77,28 +57,6 @@ pub struct ExperimentEntry {
     pub builtin: Option<String>,
     /// A scenario file, relative to the study file.
     pub file: Option<String>,
-}
-
-/// One `[[controller]]` as written.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerEntry {
-    /// Name in tables, figures and file names (default: the kind).
-    pub name: Option<String>,
-    /// `pi`, `pi-matched`, `design` or `paper-eq48`.
-    pub kind: String,
-    /// PI proportional gain(s), N m s/rad.
-    pub kp: Option<PerAxis>,
-    /// PI zero(s), rad/s.
-    pub zero: Option<PerAxis>,
-    /// `pi-matched`: the design controller to match.
-    pub to: Option<String>,
-    /// `design`: a design TOML or JSON, relative to the study file.
-    pub design: Option<String>,
-    /// Scheduling weights of a design.
-    pub weights: Option<Scheduling>,
-    /// Sampled-data controller at this rate, Hz.
-    pub sample_rate_hz: Option<f64>,
 }
 
 /// The study file as written.
@@ -114,7 +72,7 @@ pub struct StudyFile {
     pub experiment: Vec<ExperimentEntry>,
     /// The controllers.
     #[serde(default)]
-    pub controller: Vec<ControllerEntry>,
+    pub controller: Vec<ControllerSpec>,
     /// The paper-only parts.
     pub paper: Option<PaperEntry>,
 }
@@ -177,46 +135,28 @@ pub enum ExperimentSource {
     File(PathBuf),
 }
 
-/// What a controller is.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ControllerSpec {
-    /// PI with per-axis gains (elevation, azimuth), N m s/rad and rad/s.
-    Pi {
-        /// Proportional gains.
-        kp: [f64; 2],
-        /// Zeros.
-        zero: [f64; 2],
-    },
-    /// A PI matched to the rate gains of the named design controller.
-    PiMatched {
-        /// The design controller's name.
-        to: String,
-    },
-    /// A design file: TOML (synthesised) or JSON (loaded and re-verified).
-    Design {
-        /// The file (for a built-in study, its name).
-        path: PathBuf,
-        /// The file's contents, for a built-in study's embedded file (else read from `path`).
-        text: Option<&'static str>,
-        /// Weight rule (default: the design's own).
-        weights: Option<Scheduling>,
-    },
-    /// The paper's published eq-48 gains (paper's gimbal only).
-    PaperEq48 {
-        /// Weight rule (default exact).
-        weights: Scheduling,
-    },
-}
-
 /// One controller of a study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSetup {
     /// Its name.
     pub name: String,
-    /// What it is.
+    /// What it is: the entry as written, checked (its kind always given).
     pub spec: ControllerSpec,
-    /// Sample rate, Hz, if sampled.
-    pub sample_rate_hz: Option<f64>,
+    /// The file of its `design`: where it is (for a built-in study, its name) and, for a built-in
+    /// study's embedded file, its contents.
+    pub design: Option<(PathBuf, Option<&'static str>)>,
+}
+
+impl ControllerSetup {
+    /// Its kind.
+    pub fn kind(&self) -> ControllerKind {
+        self.spec.kind.expect("a study's controllers have a kind")
+    }
+
+    /// Its sample rate, Hz, if sampled.
+    pub fn sample_rate_hz(&self) -> Option<f64> {
+        self.spec.sample_rate_hz
+    }
 }
 
 /// A checked study file: paths resolved, names unique, every referenced file present.
@@ -244,8 +184,6 @@ impl StudySetup {
         self.controllers.iter().enumerate().find(|(_, c)| c.name == name)
     }
 }
-
-const KINDS: [&str; 4] = ["pi", "pi-matched", "design", "paper-eq48"];
 
 /// Reads and checks a study file.
 pub fn load_study(path: &Path) -> Result<StudySetup> {
@@ -357,7 +295,13 @@ impl StudyFile {
         let mut controllers: Vec<ControllerSetup> = Vec::new();
         for (i, c) in self.controller.iter().enumerate() {
             let field = format!("controller[{i}]");
-            let name = c.name.clone().unwrap_or_else(|| c.kind.clone());
+            let kind = c.kind.ok_or_else(|| {
+                err(
+                    format!("{field}.kind"),
+                    format!("give the controller's kind: one of {}", ControllerKind::names().join(", ")),
+                )
+            })?;
+            let name = c.name.clone().unwrap_or_else(|| kind.name().to_string());
             if name.is_empty() || !name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
             {
                 return Err(err(
@@ -368,101 +312,42 @@ impl StudyFile {
             if controllers.iter().any(|x| x.name == name) {
                 return Err(err(format!("{field}.name"), format!("two controllers are named `{name}`")));
             }
-            let unused = |key: &str, present: bool| -> Result<()> {
-                if present {
-                    Err(err(
-                        format!("{field}.{key}"),
-                        format!("`{key}` does not apply to kind = \"{}\"", c.kind),
-                    ))
-                } else {
-                    Ok(())
-                }
-            };
-            let spec = match c.kind.as_str() {
-                "pi" => {
-                    unused("to", c.to.is_some())?;
-                    unused("design", c.design.is_some())?;
-                    unused("weights", c.weights.is_some())?;
-                    let kp = c
-                        .kp
-                        .ok_or_else(|| {
-                            err(
-                                format!("{field}.kp"),
-                                "a PI needs its proportional gain kp, N m s/rad (one number or [elevation, azimuth]): \
-                                 the paper's 18 fits only the paper's gimbal"
-                                    .into(),
-                            )
-                        })?
-                        .pair();
-                    let zero = c.zero.map(PerAxis::pair).unwrap_or([crate::control::PAPER_ZERO; 2]);
-                    for (j, axis) in ["elevation", "azimuth"].iter().enumerate() {
-                        check::positive(file, &format!("{field}.kp ({axis})"), kp[j])?;
-                        check::non_negative(file, &format!("{field}.zero ({axis})"), zero[j])?;
-                    }
-                    ControllerSpec::Pi { kp, zero }
-                }
-                "pi-matched" => {
-                    unused("kp", c.kp.is_some())?;
-                    unused("design", c.design.is_some())?;
-                    let to = c.to.clone().ok_or_else(|| {
-                        err(
-                            format!("{field}.to"),
-                            "name the design controller to match: to = \"NAME\"".into(),
-                        )
-                    })?;
-                    ControllerSpec::PiMatched { to }
-                }
-                "design" => {
-                    unused("kp", c.kp.is_some())?;
-                    unused("zero", c.zero.is_some())?;
-                    unused("to", c.to.is_some())?;
-                    let p = c.design.as_ref().ok_or_else(|| {
-                        err(
-                            format!("{field}.design"),
-                            "give the design file: design = \"FILE.toml|FILE.json\"".into(),
-                        )
-                    })?;
-                    let (path, text) = locate(format!("{field}.design"), "design", p)?;
-                    ControllerSpec::Design { path, text, weights: c.weights }
-                }
-                "paper-eq48" => {
-                    unused("kp", c.kp.is_some())?;
-                    unused("zero", c.zero.is_some())?;
-                    unused("to", c.to.is_some())?;
-                    unused("design", c.design.is_some())?;
-                    if gimbal_params != crate::model::GimbalParams::paper() {
+            let with = Against { at: &field, file, ..Against::plant(&gimbal_params) };
+            c.check(&with)?;
+            // A study's matched PI takes the gains of another of its controllers, by name, with
+            // that controller's design and weights.
+            if kind == ControllerKind::PiMatched {
+                for (key, given) in [("design", c.design.is_some()), ("weights", c.weights.is_some())] {
+                    if given {
                         return Err(err(
-                            format!("{field}.kind"),
+                            format!("{field}.{key}"),
                             format!(
-                                "the paper's eq-48 gains are for the paper's gimbal; this study's gimbal is `{}`",
-                                gimbal_params.name
+                                "`{key}` does not apply to kind = \"pi-matched\" in a study: it is `to`'s"
                             ),
                         ));
                     }
-                    ControllerSpec::PaperEq48 { weights: c.weights.unwrap_or_default() }
                 }
-                other => {
-                    let hint = super::closest(other, &KINDS)
-                        .map(|k| format!("; did you mean `{k}`?"))
-                        .unwrap_or_default();
+                if c.to.is_none() {
                     return Err(err(
-                        format!("{field}.kind"),
-                        format!("unknown controller kind `{other}`: one of {}{hint}", KINDS.join(", ")),
+                        format!("{field}.to"),
+                        "name the design controller to match: to = \"NAME\"".into(),
                     ));
                 }
-            };
-            if let Some(r) = c.sample_rate_hz {
-                let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
-                check::in_range(file, &format!("{field}.sample_rate_hz"), r, lo, hi)?;
             }
-            controllers.push(ControllerSetup { name, spec, sample_rate_hz: c.sample_rate_hz });
+            let design = match &c.design {
+                Some(p) => Some(locate(format!("{field}.design"), "design", &p.to_string_lossy())?),
+                None => None,
+            };
+            // What needs no design file is built now, so that a bad value stops the study before
+            // it starts (the paper's gains or PI gain on another gimbal).
+            if design.is_none() && kind != ControllerKind::PiMatched {
+                c.build(&name, &with)?;
+            }
+            controllers.push(ControllerSetup { name, spec: c.clone(), design });
         }
         for (i, c) in controllers.iter().enumerate() {
-            if let ControllerSpec::PiMatched { to } = &c.spec
-                && !controllers.iter().any(|d| {
-                    &d.name == to
-                        && matches!(d.spec, ControllerSpec::Design { .. } | ControllerSpec::PaperEq48 { .. })
-                })
+            if let Some(to) = &c.spec.to
+                && !controllers.iter().any(|d| &d.name == to && d.kind().is_state_feedback())
             {
                 return Err(err(
                     format!("controller[{i}].to"),
@@ -522,26 +407,28 @@ impl PaperEntry {
                 "a study with [paper] runs exactly the paper's experiments: builtin = \"paper-pitch\" and \"paper-yaw\"",
             ));
         }
-        let pick = |field: &str, given: &Option<String>, default: &str, kind: &str| -> Result<String> {
-            let name = given.clone().unwrap_or_else(|| default.to_string());
-            match controllers.iter().find(|c| c.name == name) {
-                None => Err(err(field, format!("no controller of this study is named `{name}`"))),
-                Some(c) if kind_of(&c.spec) != kind => Err(err(
-                    field,
-                    format!(
-                        "`{name}` is of kind `{}`; the paper's part `{field}` needs kind = \"{kind}\"",
-                        kind_of(&c.spec)
-                    ),
-                )),
-                Some(_) => Ok(name),
-            }
-        };
-        let pi = pick("pi", &self.pi, "pi", "pi")?;
-        let ftb = pick("ftb", &self.ftb, "ftb", "design")?;
-        let eq48 = pick("eq48", &self.eq48, "ftb-eq48", "paper-eq48")?;
-        let matched = pick("matched", &self.matched, "pi-matched", "pi-matched")?;
+        let pick =
+            |field: &str, given: &Option<String>, default: &str, kind: ControllerKind| -> Result<String> {
+                let name = given.clone().unwrap_or_else(|| default.to_string());
+                match controllers.iter().find(|c| c.name == name) {
+                    None => Err(err(field, format!("no controller of this study is named `{name}`"))),
+                    Some(c) if c.kind() != kind => Err(err(
+                        field,
+                        format!(
+                            "`{name}` is of kind `{}`; the paper's part `{field}` needs kind = \"{}\"",
+                            c.kind().name(),
+                            kind.name()
+                        ),
+                    )),
+                    Some(_) => Ok(name),
+                }
+            };
+        let pi = pick("pi", &self.pi, "pi", ControllerKind::Pi)?;
+        let ftb = pick("ftb", &self.ftb, "ftb", ControllerKind::Design)?;
+        let eq48 = pick("eq48", &self.eq48, "ftb-eq48", ControllerKind::PaperEq48)?;
+        let matched = pick("matched", &self.matched, "pi-matched", ControllerKind::PiMatched)?;
         if let Some(c) = controllers.iter().find(|c| c.name == matched)
-            && c.spec != (ControllerSpec::PiMatched { to: ftb.clone() })
+            && c.spec.to.as_ref() != Some(&ftb)
         {
             return Err(err(
                 "matched",
@@ -559,7 +446,7 @@ impl PaperEntry {
         }
         let tuned = match &self.tuned {
             None => None,
-            Some(_) => Some(pick("tuned", &self.tuned, "", "design")?),
+            Some(_) => Some(pick("tuned", &self.tuned, "", ControllerKind::Design)?),
         };
         let tuned_matched = match (&self.tuned_matched, &tuned) {
             (None, _) => None,
@@ -567,9 +454,9 @@ impl PaperEntry {
                 return Err(err("tuned_matched", "needs `tuned`, the design it is matched to".into()));
             }
             (Some(_), Some(t)) => {
-                let m = pick("tuned_matched", &self.tuned_matched, "", "pi-matched")?;
+                let m = pick("tuned_matched", &self.tuned_matched, "", ControllerKind::PiMatched)?;
                 if let Some(c) = controllers.iter().find(|c| c.name == m)
-                    && c.spec != (ControllerSpec::PiMatched { to: t.clone() })
+                    && c.spec.to.as_ref() != Some(t)
                 {
                     return Err(err(
                         "tuned_matched",
@@ -580,16 +467,6 @@ impl PaperEntry {
             }
         };
         Ok(PaperSetup { pi, ftb, eq48, matched, no_coulomb, tuned, tuned_matched })
-    }
-}
-
-/// The `kind` of a controller, as written.
-pub fn kind_of(s: &ControllerSpec) -> &'static str {
-    match s {
-        ControllerSpec::Pi { .. } => "pi",
-        ControllerSpec::PiMatched { .. } => "pi-matched",
-        ControllerSpec::Design { .. } => "design",
-        ControllerSpec::PaperEq48 { .. } => "paper-eq48",
     }
 }
 

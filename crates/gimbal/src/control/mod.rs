@@ -26,12 +26,17 @@
 mod command;
 mod hardware;
 mod pi;
+mod spec;
 mod state_feedback;
 
 pub use crate::lpv::Scheduling;
 pub use command::{Channel, CommandProfile, RateProfile};
 pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
+pub use spec::{
+    Against, BuiltController, ControllerKind, ControllerSpec, DesignUse, KEYS, KINDS, KindDef, Law, PerAxis,
+    PlantPolicy, check_plant,
+};
 pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 
 use crate::model::Torques;

@@ -18,13 +18,14 @@
 //! ```
 //!
 //! ```no_run
-//! use gimbal::export::{ExportOptions, LawChoice, Precision, export};
+//! use gimbal::control::{ControllerKind, ControllerSpec};
+//! use gimbal::export::{ExportOptions, Precision, export};
 //! use gimbal::sim::paper_experiment;
 //! let design = gimbal::config::design::read_design_json("design.json".as_ref())?;
 //! let opts = ExportOptions {
 //!     sample_rate_hz: 1000.0,
 //!     precision: Precision::F64,
-//!     law: LawChoice::Ftb,
+//!     controller: ControllerSpec::of(ControllerKind::Ftb),
 //!     design_file: Some("design.json".into()),
 //! };
 //! let e = export(&design, &paper_experiment(gimbal::control::Channel::Pitch), &opts)?;
@@ -38,7 +39,7 @@ mod rust;
 
 pub use law::{ExportedController, LawKind, Precision, Real, SampledLaw, Side, inputs_of};
 
-use crate::control::{Controller, Pi};
+use crate::control::{Against, ControllerKind, ControllerSpec, DesignUse, Law, Pi, PlantPolicy};
 use crate::error::{Error, Result};
 use crate::metrics::Metrics;
 use crate::sim::{ControllerSample, Experiment, run_experiment, run_experiment_observed};
@@ -61,27 +62,6 @@ pub const F32_TORQUE_BOUND: f64 = 1.0e-4;
 /// largest x'Rx within this relative tolerance of the f64 run's.
 pub const F32_METRICS_TOLERANCE: f64 = 1.0e-3;
 
-/// Which controller to export.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LawChoice {
-    /// The design's gain-scheduled state feedback.
-    #[default]
-    Ftb,
-    /// The paper's PI, eq 55.
-    Pi,
-}
-
-impl LawChoice {
-    /// From `ftb` / `pi`.
-    pub fn parse(s: &str) -> Result<Self> {
-        match s {
-            "ftb" => Ok(LawChoice::Ftb),
-            "pi" => Ok(LawChoice::Pi),
-            _ => Err(Error::input(None, "--controller", format!("must be ftb or pi, got `{s}`"))),
-        }
-    }
-}
-
 /// What to export.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportOptions {
@@ -89,8 +69,10 @@ pub struct ExportOptions {
     pub sample_rate_hz: f64,
     /// Arithmetic of the exported code.
     pub precision: Precision,
-    /// The controller.
-    pub law: LawChoice,
+    /// The controller ([`crate::control::ControllerSpec`]; no kind: `ftb`): its state feedback on
+    /// the design, or a PI (its `kp`, `zero`, or matched to the design). Its `design` key, if any,
+    /// must be the design exported.
+    pub controller: ControllerSpec,
     /// The design's file: named in the generated files and in error messages.
     pub design_file: Option<PathBuf>,
 }
@@ -282,16 +264,11 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
         ));
     }
     let ts = 1.0 / rate;
-    let ftb = crate::control::ScheduledStateFeedback::from_design(
-        "ftb",
-        &crate::synthesis::FtbDesign::from_design(design)?,
-    )?;
-    let (law, reference, gains): (SampledLaw, Box<dyn Controller>, Vec<Matrix2x4<f64>>) = match opts.law {
-        LawChoice::Ftb => (SampledLaw::scheduled(&ftb, ts)?, Box::new(ftb.clone()), ftb.gains().to_vec()),
-        LawChoice::Pi => {
-            let p = Pi::paper();
-            (SampledLaw::pi(&p, ts), Box::new(p.clone()), vec![pi_gain(&p)])
-        }
+    let built = export_controller(design, experiment, opts)?;
+    let reference = built.controller();
+    let (law, gains): (SampledLaw, Vec<Matrix2x4<f64>>) = match &built.law {
+        Law::StateFeedback(k) => (SampledLaw::scheduled(k, ts)?, k.gains().to_vec()),
+        Law::Pi(p) => (SampledLaw::pi(p, ts), vec![pi_gain(p)]),
     };
     let (vertices, min_rate_hz) = check_rate(design, &gains, rate)?;
 
@@ -299,7 +276,7 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
     let mut exp = experiment.clone();
     exp.sampling = crate::control::Sampling::Sampled { rate_hz: rate };
     let mut samples: Vec<ControllerSample> = Vec::new();
-    let run64 = run_experiment_observed(&exp, reference.as_ref(), &mut |s| samples.push(*s))?;
+    let run64 = run_experiment_observed(&exp, reference, &mut |s| samples.push(*s))?;
     let rows = replay(&law, opts.precision, &samples)?;
 
     let (mut f32_deviation, mut f32_metrics_change) = (None, None);
@@ -355,6 +332,50 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
     ];
     files.extend(rust::crate_files(&law, opts.precision, &meta, &summary));
     Ok(Export { law, precision: opts.precision, files, summary })
+}
+
+/// The controller of `opts` built on `design` for the plant of `experiment` (the one plant rule:
+/// the golden vectors run the design on the gimbal it was made for).
+fn export_controller(
+    design: &Design,
+    experiment: &Experiment,
+    opts: &ExportOptions,
+) -> Result<crate::control::BuiltController> {
+    let file = opts.design_file.as_deref();
+    let spec = &opts.controller;
+    let kind = spec.kind.unwrap_or(ControllerKind::Ftb);
+    if kind.def().design == DesignUse::Eq48 {
+        return Err(input(
+            "controller.kind",
+            format!(
+                "`{}` has no certificate: the export writes the state feedback of the certified design given, or \
+                 a PI",
+                kind.name()
+            ),
+        ));
+    }
+    if let (Some(named), Some(given)) = (&spec.design, file)
+        && std::fs::canonicalize(named).ok() != std::fs::canonicalize(given).ok()
+    {
+        return Err(input(
+            "controller.design",
+            format!(
+                "names {}, but the design exported is {}: the exported law is the given design's",
+                named.display(),
+                given.display()
+            ),
+        ));
+    }
+    let ftb = crate::synthesis::FtbDesign::from_design(design)?;
+    let label = file.map(|f| f.display().to_string()).unwrap_or_else(|| "the design".into());
+    let with = Against {
+        design: Some((&ftb, &label)),
+        mismatch: PlantPolicy::Refuse(
+            "the golden vectors run the design on its own gimbal: give a scenario of it",
+        ),
+        ..Against::plant(&experiment.scenario.gimbal.params)
+    };
+    ControllerSpec { kind: Some(kind), design: None, ..spec.clone() }.build(kind.name(), &with)
 }
 
 /// Where the generated files say they come from.

@@ -420,7 +420,7 @@ mod convergence {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::study::{ControllerSpec, ExperimentSource, kind_of, load_study};
+    use crate::config::study::{ExperimentSource, load_study};
 
     fn examples() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
@@ -449,16 +449,9 @@ mod tests {
         );
         assert_eq!(built_in.controllers.len(), shipped.controllers.len());
         for (a, b) in built_in.controllers.iter().zip(&shipped.controllers) {
-            assert_eq!(
-                (&a.name, kind_of(&a.spec), a.sample_rate_hz),
-                (&b.name, kind_of(&b.spec), b.sample_rate_hz)
-            );
-            match (&a.spec, &b.spec) {
-                (
-                    ControllerSpec::Design { path: pa, text: Some(t), weights: wa },
-                    ControllerSpec::Design { path: pb, text: None, weights: wb },
-                ) => {
-                    assert_eq!(wa, wb);
+            assert_eq!((&a.name, &a.spec), (&b.name, &b.spec));
+            match (&a.design, &b.design) {
+                (Some((pa, Some(t))), Some((pb, None))) => {
                     assert_eq!(pb.file_name(), pa.file_name());
                     assert_eq!(*t, std::fs::read_to_string(pb).unwrap());
                 }

@@ -2,8 +2,8 @@
 //! of a controller as soon as it exists (a PI or eq 48 at once, a design when its synthesis ends,
 //! a matched PI right after the design it matches).
 
-use crate::config::study::{ControllerSetup, ControllerSpec, StudySetup};
-use crate::control::{Controller, Pi, ScheduledStateFeedback};
+use crate::config::study::{ControllerSetup, StudySetup};
+use crate::control::{Against, Controller, ScheduledStateFeedback};
 use crate::error::{Error, Result};
 use crate::synthesis::{Design, FtbDesign};
 use std::path::Path;
@@ -39,12 +39,13 @@ pub(crate) enum Needs {
 
 /// What controller `i` of `setup` waits for.
 pub(crate) fn needs(setup: &StudySetup, i: usize) -> Needs {
-    match &setup.controllers[i].spec {
-        ControllerSpec::Pi { .. } | ControllerSpec::PaperEq48 { .. } => Needs::Nothing,
-        ControllerSpec::Design { .. } => Needs::Design,
-        ControllerSpec::PiMatched { to } => Needs::Controller(
+    let c = &setup.controllers[i];
+    match (&c.spec.to, &c.design) {
+        (Some(to), _) => Needs::Controller(
             setup.controllers.iter().position(|d| &d.name == to).expect("checked by the config"),
         ),
+        (None, Some(_)) => Needs::Design,
+        (None, None) => Needs::Nothing,
     }
 }
 
@@ -52,10 +53,11 @@ pub(crate) fn needs(setup: &StudySetup, i: usize) -> Needs {
 /// eq 48, then the matched PIs, then the PIs): of two failures, the one earlier in this order is
 /// reported, as it was.
 pub(crate) fn error_rank(setup: &StudySetup, i: usize) -> (u8, usize) {
-    let phase = match &setup.controllers[i].spec {
-        ControllerSpec::Design { .. } | ControllerSpec::PaperEq48 { .. } => 0,
-        ControllerSpec::PiMatched { .. } => 1,
-        ControllerSpec::Pi { .. } => 2,
+    let c = &setup.controllers[i];
+    let phase = match (c.kind().is_state_feedback(), c.spec.to.is_some()) {
+        (true, _) => 0,
+        (false, true) => 1,
+        (false, false) => 2,
     };
     (phase, i)
 }
@@ -68,115 +70,55 @@ pub(crate) fn build(
     matched: Option<&StudyController>,
 ) -> Result<StudyController> {
     let c = &setup.controllers[i];
-    Ok(match &c.spec {
-        ControllerSpec::Design { path, text, weights } => {
-            let (k, cert, d) = design_controller(setup, c, path, *text, *weights)?;
-            let description = format!(
-                "gain-scheduled state feedback from {} ({} vertices, {:?} weights)",
-                path.display(),
-                k.gains().len(),
-                k.rule()
-            );
-            StudyController {
-                setup: c.clone(),
-                controller: Box::new(k.clone()),
-                design: Some((k, cert)),
-                design_json: Some(d.to_json()?),
-                synthesis: Some(d),
-                pi_gains: None,
-                description,
+    let field = format!("controller[{i}]");
+    let with = Against { at: &field, file: setup.file.as_deref(), ..Against::plant(&setup.gimbal_params) };
+    let (built, synthesis) = match &c.design {
+        Some((path, text)) => {
+            let d = load_design(path, *text)?;
+            let cert = FtbDesign::from_design(&d)?;
+            let label = path.display().to_string();
+            let built = c.spec.build(&c.name, &Against { design: Some((&cert, &label)), ..with })?;
+            if !is_json(path) && !d.certificate.certified {
+                return Err(Error::Numerical(format!(
+                    "the design `{}` for controller `{}` is not certified: its LMIs failed the independent check",
+                    path.display(),
+                    c.name
+                )));
             }
+            (built, Some(d))
         }
-        ControllerSpec::PaperEq48 { weights } => {
-            let k = ScheduledStateFeedback::paper_eq48(*weights).named(c.name.clone());
-            StudyController {
-                setup: c.clone(),
-                controller: Box::new(k.clone()),
-                design: Some((k, FtbDesign::paper_eq48())),
-                design_json: None,
-                synthesis: None,
-                pi_gains: None,
-                description: format!("the paper's published gains, eq 48 ({weights:?} weights)"),
-            }
+        None => {
+            let to = matched.and_then(|d| d.design.as_ref());
+            let with = match to {
+                Some((k, cert)) => Against { design: Some((cert, "")), matched_to: Some(k), ..with },
+                None => with,
+            };
+            (c.spec.build(&c.name, &with)?, None)
         }
-        ControllerSpec::Pi { kp, zero } => StudyController {
-            setup: c.clone(),
-            controller: Box::new(Pi::new(c.name.clone(), *kp, *zero)?),
-            design: None,
-            design_json: None,
-            synthesis: None,
-            pi_gains: Some((*kp, *zero)),
-            description: format!(
-                "PI kp (s + z) / s: kp = {} / {} N m s/rad, z = {} / {} rad/s (elevation / azimuth)",
-                crate::report::num(kp[0]),
-                crate::report::num(kp[1]),
-                crate::report::num(zero[0]),
-                crate::report::num(zero[1])
-            ),
-        },
-        ControllerSpec::PiMatched { to } => {
-            let (k, _) = matched.and_then(|d| d.design.as_ref()).expect("built after the design it matches");
-            let m = Pi::matched_to(k)?;
-            let pi = Pi::new(c.name.clone(), m.kp(), m.zero())?;
-            let description = format!(
-                "PI matched to `{to}`'s rate gains: kp = {} / {} N m s/rad, z = {} / {} rad/s",
-                crate::report::num(pi.kp()[0]),
-                crate::report::num(pi.kp()[1]),
-                crate::report::num(pi.zero()[0]),
-                crate::report::num(pi.zero()[1])
-            );
-            StudyController {
-                setup: c.clone(),
-                pi_gains: Some((pi.kp(), pi.zero())),
-                controller: Box::new(pi),
-                design: None,
-                design_json: None,
-                synthesis: None,
-                description,
-            }
-        }
+    };
+    Ok(StudyController {
+        setup: c.clone(),
+        controller: built.boxed(),
+        design: built.state_feedback().map(|(k, d)| (k.clone(), d.clone())),
+        design_json: synthesis.as_ref().map(Design::to_json).transpose()?,
+        synthesis,
+        pi_gains: built.pi_gains(),
+        description: built.description,
     })
 }
 
-/// A design controller: the design synthesised from a design TOML (refused unless certified) or
-/// loaded from a design JSON, for the study's gimbal only, with its controller and certificate.
-fn design_controller(
-    setup: &StudySetup,
-    c: &ControllerSetup,
-    path: &Path,
-    text: Option<&str>,
-    weights: Option<crate::control::Scheduling>,
-) -> Result<(ScheduledStateFeedback, FtbDesign, Design)> {
-    let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let d = match (is_json, text) {
+fn is_json(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"))
+}
+
+/// A design file: synthesised from a design TOML or loaded from a design JSON (re-verified).
+fn load_design(path: &Path, text: Option<&str>) -> Result<Design> {
+    Ok(match (is_json(path), text) {
         (true, None) => crate::config::design::read_design_json(path)?,
         (true, Some(t)) => crate::config::design::parse_design_json(t, Some(path))?,
         (false, None) => crate::synthesis::design(&crate::config::design::load_design(path)?)?,
         (false, Some(t)) => {
             crate::synthesis::design(&crate::config::design::parse_design(t, Some(path), None)?)?
         }
-    };
-    if d.settings.gimbal_params != setup.gimbal_params {
-        return Err(Error::input(
-            Some(path),
-            "gimbal",
-            format!(
-                "the design is for the gimbal `{}`, the study's gimbal is `{}` (controller `{}`)",
-                d.settings.gimbal_params.name, setup.gimbal_params.name, c.name
-            ),
-        ));
-    }
-    if !is_json && !d.certificate.certified {
-        return Err(Error::Numerical(format!(
-            "the design `{}` for controller `{}` is not certified: its LMIs failed the independent check",
-            path.display(),
-            c.name
-        )));
-    }
-    let cert = FtbDesign::from_design(&d)?;
-    let mut k = ScheduledStateFeedback::from_design(c.name.clone(), &cert)?;
-    if let Some(w) = weights {
-        k = k.with_rule(w)?;
-    }
-    Ok((k, cert, d))
+    })
 }

@@ -14,7 +14,7 @@ pub mod report;
 
 pub use controllers::StudyController;
 
-use crate::config::study::{ControllerSpec, ExperimentSource, StudySetup};
+use crate::config::study::{ExperimentSource, StudySetup};
 use crate::control::Sampling;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
@@ -375,8 +375,7 @@ fn jobs(setup: &StudySetup, opts: &RunOptions, experiments: usize) -> Vec<Job> {
 fn run_cost(setup: &StudySetup, experiments: &[StudyExperiment], (e, c, variant): Job) -> f64 {
     let t = experiments[e].experiment.scenario.timing;
     let steps = t.duration() / t.dt();
-    let state_feedback =
-        !matches!(setup.controllers[c].spec, ControllerSpec::Pi { .. } | ControllerSpec::PiMatched { .. });
+    let state_feedback = setup.controllers[c].kind().is_state_feedback();
     steps * if state_feedback { 1.3 } else { 1.0 } * if variant == Variant::NoCoulomb { 0.9 } else { 1.0 }
 }
 
@@ -524,7 +523,7 @@ impl<'a> Work<'a> {
         // state-feedback runs only, each against its own design: they cost as much as the rest of
         // the run.
         x.certificate = ctl.design.as_ref().map(|(_, cert)| cert.clone());
-        x.sampling = match ctl.setup.sample_rate_hz {
+        x.sampling = match ctl.setup.sample_rate_hz() {
             Some(rate_hz) => Sampling::Sampled { rate_hz },
             None => Sampling::Continuous,
         };
@@ -610,7 +609,7 @@ fn frequency_view(
     let opts = FrequencyOptions::default();
     let mut frequency = Vec::new();
     for c in controllers {
-        let sampling = match c.setup.sample_rate_hz {
+        let sampling = match c.setup.sample_rate_hz() {
             Some(rate_hz) => Sampling::Sampled { rate_hz },
             None => Sampling::Continuous,
         };

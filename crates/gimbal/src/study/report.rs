@@ -73,9 +73,9 @@ pub fn summary(s: &Study) -> Value {
         })).collect::<Vec<_>>(),
         "controllers": s.controllers.iter().map(|c| json!({
             "name": c.setup.name,
-            "kind": crate::config::study::kind_of(&c.setup.spec),
+            "kind": c.setup.kind().name(),
             "description": c.description,
-            "sample_rate_hz": c.setup.sample_rate_hz,
+            "sample_rate_hz": c.setup.sample_rate_hz(),
         })).collect::<Vec<_>>(),
         "runs": runs,
         "frequency": freq,
@@ -289,9 +289,9 @@ pub fn build(s: &Study) -> Result<Report> {
     for c in &s.controllers {
         t = t.row(vec![
             Cell::text(c.setup.name.as_str()),
-            Cell::text(crate::config::study::kind_of(&c.setup.spec)),
+            Cell::text(c.setup.kind().name()),
             Cell::text(c.description.as_str()),
-            Cell::text(match c.setup.sample_rate_hz {
+            Cell::text(match c.setup.sample_rate_hz() {
                 Some(f) => format!("sampled at {}, ZOH", crate::report::qty(f, "Hz")),
                 None => "continuous".to_string(),
             }),

@@ -1,0 +1,273 @@
+//! The whole design process ([`design`]): the setup's combined checks, the polytope, the
+//! synthesis, the spectra, warnings and notes, and the [`Design`] record written as the design JSON.
+
+use super::result::{
+    self, CertificateJson, DesignSettings, PaperComparison, SolverReport, VertexJson, to_rows,
+};
+use super::spec::{self, DesignSetup, FtbSpec, Mode, Scheduling, SynthesisOptions};
+use super::{Design, budget, max_gain_norm, plant_vertices, spectrum, synthesize};
+use crate::error::{Error, Result};
+use crate::format::sig_trim;
+use crate::lpv::SchedulingBox;
+use nalgebra::DMatrix;
+
+/// The number of vertices of the polytope of a box (1, 2, 4 or 8).
+pub(crate) fn vertex_count(bounds: &SchedulingBox) -> usize {
+    bounds.sides().iter().map(|&(lo, hi)| if hi > lo { 2 } else { 1 }).product()
+}
+
+/// Checks the combination of box, specification and options that the individual validations
+/// cannot: the paper's scheduling rule needs the paper's 4-vertex box with non-negative weights,
+/// and analysis gains must come one per vertex.
+pub(crate) fn check_setup(bounds: &SchedulingBox, spec: &FtbSpec, options: &SynthesisOptions) -> Result<()> {
+    spec.validate()?;
+    options.validate()?;
+    bounds.validate()?;
+    let n = vertex_count(bounds);
+    if options.scheduling == Scheduling::Paper {
+        if !bounds.theta.is_fixed() || bounds.omega_ax0 <= 0.0 || bounds.omega_ay0 <= 0.0 {
+            return Err(Error::input(
+                None,
+                "scheduling",
+                format!(
+                    "\"paper\" (eqs 49-52) is defined for the paper's 4-vertex box only (fixed theta, \
+                     omega_ax0 > 0, omega_ay0 > 0); this box has {n} vertices. Use \"exact\""
+                ),
+            ));
+        }
+        if bounds.omega_ax0 + bounds.omega_ay0 > 1.0 {
+            return Err(Error::input(
+                None,
+                "scheduling",
+                format!(
+                    "\"paper\": the weights of eqs 49-52 are negative where |omega_ax| + |omega_ay| > 1 \
+                     rad/s, and this box reaches omega_ax0 + omega_ay0 = {} rad/s. Use \"exact\"",
+                    bounds.omega_ax0 + bounds.omega_ay0
+                ),
+            ));
+        }
+    }
+    if options.mode == Mode::Analysis
+        && let Some(g) = &options.gains
+    {
+        if g.len() != n {
+            return Err(Error::input(
+                None,
+                "gains",
+                format!("{} gains given, but the box has {n} vertices (one gain per vertex)", g.len()),
+            ));
+        }
+        if let Some((j, k)) = g.iter().enumerate().find(|(_, k)| k.shape() != (2, 4)) {
+            return Err(Error::input(
+                None,
+                format!("gains[{j}]"),
+                format!("is {} x {}, expected 2 x 4 (inputs x states)", k.nrows(), k.ncols()),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn is_paper_box(bounds: &SchedulingBox) -> bool {
+    bounds.theta.is_fixed() && bounds.omega_ax0 > 0.0 && bounds.omega_ay0 > 0.0
+}
+
+/// The whole design process for a design problem: polytope, synthesis, independent check,
+/// closed-loop spectra, warnings, and the [`Design`] written to the design JSON.
+pub fn design(setup: &DesignSetup) -> Result<Design> {
+    check_setup(&setup.bounds, &setup.spec, &setup.options)?;
+    let model = setup.model();
+    let poly = model.polytope(&setup.bounds)?;
+    let vertices = plant_vertices(&poly);
+    let syn = synthesize(&vertices, &setup.spec, &setup.options)?;
+    let spectra =
+        spectrum::closed_loop_spectra(&model, &poly, &syn.solution.gains, setup.options.scheduling)?;
+    let opts = &setup.options;
+    let mut warnings = Vec::new();
+    if !spectra.hurwitz {
+        warnings.push(format!(
+            "closed-loop poles with non-negative real part (largest {:.4e} 1/s): the design is FTB on \
+             [0, T] but not stable (FTB only places the vertex poles left of alpha/2 = {:.4}); enable \
+             [stability]",
+            spectra.max_real,
+            syn.spec.alpha / 2.0
+        ));
+    }
+    if opts.mode == Mode::MinC2 && opts.gain_bound.is_none() {
+        warnings.push(format!(
+            "min-c2 without a gain bound: with G = B the minimum is degenerate (c2 tends to c1 e^(alpha \
+             T/2) while the gains grow without limit; here max ||K_j|| = {:.3e}); set gain_bound",
+            max_gain_norm(&syn.solution.gains)
+        ));
+    }
+    if opts.mode == Mode::MinC2 && syn.solution.c2 > setup.spec.c2 {
+        warnings.push(format!(
+            "the smallest certified c2 = {} exceeds the configured c2 = {}",
+            sig_trim(syn.solution.c2, 6),
+            setup.spec.c2
+        ));
+    }
+    let cap = setup.spec.alpha_cap();
+    if matches!(opts.mode, Mode::Feasibility | Mode::MaxMargin) && setup.spec.alpha > 0.9 * cap {
+        warnings.push(format!(
+            "alpha = {} is within 10% of its cap ln(c2^2/c1^2)/T = {cap:.4}: the gains grow steeply there",
+            setup.spec.alpha
+        ));
+    }
+    if !setup.bounds.theta.is_fixed() {
+        warnings.push(
+            "A is not affine in theta: the certificate covers the 8-vertex polytope, which only \
+             approximates the model between theta_min and theta_max; the closed-loop spectrum is \
+             checked on a theta grid with the model's own matrices"
+                .into(),
+        );
+    }
+    if opts.scheduling == Scheduling::Paper {
+        warnings.push(
+            "scheduling = paper: eqs 49-52 do not reproduce A(p) from the vertices, so every \
+             Theta_ij < 0 (all ordered pairs) is imposed; the certificate then holds for any \
+             weights, the paper's included"
+                .into(),
+        );
+    }
+    if let Some(tl) = opts.solver.time_limit_s
+        && syn.solve_time_s > tl
+    {
+        warnings.push(format!("the solves took {:.3} s in all (limit {tl} s per solve)", syn.solve_time_s));
+    }
+    if let Some(b) = &setup.budget {
+        let g = budget::guaranteed_peak(&setup.spec.r, syn.solution.c2);
+        if g[0] > b.error_bound[0] * (1.0 + 1e-9) || g[1] > b.error_bound[1] * (1.0 + 1e-9) {
+            warnings.push(format!(
+                "the certificate guarantees |e_y| <= {} and |e_z| <= {} deg/s, more than the {} and {} deg/s \
+                 the disturbance budget assumed for the model residual: d does not cover runs with such \
+                 errors (lower the tolerance's demand, or raise the gains)",
+                sig_trim(g[0].to_degrees(), 4),
+                sig_trim(g[1].to_degrees(), 4),
+                sig_trim(b.error_bound[0].to_degrees(), 4),
+                sig_trim(b.error_bound[1].to_degrees(), 4)
+            ));
+        }
+    }
+    let paper_comparison = (is_paper_box(&setup.bounds) && poly.len() == 4).then(|| {
+        let pg: Vec<DMatrix<f64>> = crate::paper::eq48_gains().iter().map(spec::gain_to_dmatrix).collect();
+        PaperComparison {
+            paper_gains: pg.iter().map(to_rows).collect(),
+            relative_difference: syn
+                .solution
+                .gains
+                .iter()
+                .zip(&pg)
+                .map(|(k, p)| (k - p).norm() / p.norm())
+                .collect(),
+        }
+    });
+    let mut notes = Vec::new();
+    if setup.bounds.theta.is_fixed()
+        && (setup.bounds.theta.min - spec::PAPER_THETA_DEG.to_radians()).abs() < 1e-12
+    {
+        notes.push(format!(
+            "theta = {} deg is this project's choice: the paper does not state it (docs/synthesis.md)",
+            spec::PAPER_THETA_DEG
+        ));
+    }
+    if matches!(opts.mode, Mode::Feasibility | Mode::MaxMargin) && setup.spec.alpha == spec::PAPER_ALPHA {
+        notes.push(format!(
+            "alpha = {} 1/s is this project's choice: the paper does not state it (docs/synthesis.md)",
+            spec::PAPER_ALPHA
+        ));
+    }
+    if setup.gains_are_paper {
+        notes.push("the analysed gains are the paper's published eq 48 gains".into());
+    }
+    let s = &setup.spec;
+    let settings = DesignSettings {
+        c1: s.c1,
+        c2: s.c2,
+        t: s.t,
+        d: s.d,
+        alpha: syn.spec.alpha,
+        alpha_cap: cap,
+        r: to_rows(&s.r),
+        mode: opts.mode,
+        scheduling: opts.scheduling,
+        theta_min: setup.bounds.theta.min,
+        theta_max: setup.bounds.theta.max,
+        omega_ax0: setup.bounds.omega_ax0,
+        omega_ay0: setup.bounds.omega_ay0,
+        form: setup.form,
+        gimbal: setup.gimbal_ref.clone(),
+        gimbal_params: setup.params.clone(),
+        gain_bound: opts.gain_bound,
+        stability: opts.stability,
+        alpha_search: matches!(opts.mode, Mode::MinC2 | Mode::Analysis).then_some(opts.alpha_search),
+        solver: opts.solver,
+        pole_region: opts.pole_region,
+        hinf: opts.hinf.clone(),
+        decay_search: (opts.mode == Mode::MaxDecay).then_some(opts.decay_search),
+        notes,
+    };
+    let vertices_json = poly
+        .vertices
+        .iter()
+        .zip(&vertices)
+        .map(|(v, pv)| VertexJson {
+            omega_ax: v.point.omega_ax,
+            omega_ay: v.point.omega_ay,
+            theta: v.point.theta,
+            a: to_rows(&pv.a),
+            b: to_rows(&pv.b),
+            g: to_rows(&pv.g),
+        })
+        .collect();
+    let sol = &syn.solution;
+    let ver = &syn.verification;
+    Ok(Design {
+        format: result::FORMAT.into(),
+        version: result::VERSION,
+        settings,
+        vertices: vertices_json,
+        gains: sol.gains.iter().map(to_rows).collect(),
+        certificate: CertificateJson {
+            q1: to_rows(&sol.q1),
+            q2: to_rows(&sol.q2),
+            l: sol.l.iter().map(to_rows).collect(),
+            x: to_rows(&sol.x),
+            lambda1: sol.lambda1,
+            lambda2: sol.lambda2,
+            lambda3: sol.lambda3,
+            c2: sol.c2,
+            c2_lmi: ver.c2_lmi,
+            c2_lyapunov: ver.c2_lyapunov,
+            min_margin: ver.min_margin,
+            conditions: ver.checks.clone(),
+            lmi_layer_certified: sol.layer_certified,
+            certified: ver.passed,
+            gamma: sol.gamma,
+            gamma_min: syn.gamma_min,
+            decay_rate_max: syn.decay_rate_max,
+            pole_region: result::PoleRegionClaim::of(syn.options.stability, syn.options.pole_region),
+        },
+        tmin: ver.tmin,
+        solver: SolverReport {
+            status: sol.status.clone(),
+            iterations: sol.iterations,
+            solve_time_s: syn.solve_time_s,
+            solves: syn.solves,
+        },
+        spectra,
+        alpha_search: syn.alpha_search,
+        decay_search: syn.decay_search,
+        paper_comparison,
+        warnings,
+        budget: setup.budget.clone(),
+        tolerance: setup.tolerance.map(|tol| {
+            let deg = |v: [f64; 2]| [v[0].to_degrees(), v[1].to_degrees()];
+            result::ToleranceReport {
+                peak_error_deg_s: deg(tol.peak_error),
+                integral_deg: deg(tol.integral),
+                guaranteed_peak_deg_s: deg(budget::guaranteed_peak(&setup.spec.r, sol.c2)),
+            }
+        }),
+    })
+}
