@@ -58,6 +58,8 @@ pub struct PiBest {
     pub zero: [f64; 2],
     /// The final pair's runs.
     pub trial: PiTrial,
+    /// The design points the margins were checked at.
+    pub points: Vec<SchedulingPoint>,
     /// The loop of the final pair at each design point, as the spec says it runs.
     pub analyses: Vec<LoopAnalysis>,
     /// The discrete-time certificate of the final pair's loop on the design points.
@@ -365,6 +367,7 @@ pub fn tune_pi(
     s.count(&s.checks, points.len());
     let certificate = rule::sampled_certificate(model, &pi, points, spec)?;
     Ok(PiBest {
+        points: points.to_vec(),
         certificate,
         kp,
         zero,

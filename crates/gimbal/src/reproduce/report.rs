@@ -70,6 +70,7 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
     if let Some(t) = super::tuned::tuned(rep) {
         t.section(&mut r);
     }
+    super::yardstick::section(&mut r, rep);
     crate::study::report::frequency_section(&mut r, &rep.study)?;
     discussion_section(&mut r, rep, &findings);
     files_section(&mut r, rep);

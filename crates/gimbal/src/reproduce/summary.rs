@@ -21,6 +21,9 @@
 //!                matched_iae, of_pi, of_matched, target_met} ], coverage: [ {experiment, residual,
 //!                physical, d2, hypotheses_hold, within_c2, peak_deg_s} ], guaranteed_peak_deg_s, d2, c2,
 //!                budget, integral_zero, matched_zero, rate_gain, peak_torque, findings }
+//! pi_best:     with a `pi-best` controller: { tuning: {kp, zero, trial, points, analyses, certificate,
+//!                spec, runs, margin_checks, seconds, run_seconds}, yardstick: [ {controller, runs, iae,
+//!                of_pi_best} ] } (cells: pitch tracking, yaw coupling, yaw tracking, pitch coupling)
 //! ```
 
 use super::design::DesignView;
@@ -159,6 +162,12 @@ pub fn summary(rep: &Reproduction) -> Value {
     });
     if let Some(t) = super::tuned::tuned(rep) {
         v["tuned"] = serde_json::to_value(t).unwrap_or(Value::Null);
+    }
+    if let Some((_, t)) = super::yardstick::pi_best(rep) {
+        v["pi_best"] = json!({
+            "tuning": t,
+            "yardstick": super::yardstick::rows(rep),
+        });
     }
     v
 }

@@ -14,7 +14,7 @@ pub mod report;
 
 pub use controllers::StudyController;
 
-use crate::config::study::{ControllerSpec, ExperimentSource, StudySetup};
+use crate::config::study::{ExperimentSource, StudySetup};
 use crate::control::Sampling;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
@@ -231,11 +231,14 @@ fn build_experiments(setup: &StudySetup, opts: &RunOptions) -> Result<Vec<StudyE
 /// The design points of a controller: a scheduled design's vertices, else the centre of the first
 /// design's box of the study (or the level gimbal at rest when there is none).
 fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, SchedulingPoint)> {
-    match &c.design {
-        Some((k, _)) => {
+    match (&c.design, &c.tuning) {
+        (Some((k, _)), _) => {
             k.polytope().vertices.iter().enumerate().map(|(j, v)| (format!("V{}", j + 1), v.point)).collect()
         }
-        None => vec![("centre".to_string(), centre)],
+        (None, Some(t)) if t.points.len() > 1 => {
+            t.points.iter().enumerate().map(|(j, p)| (format!("V{}", j + 1), *p)).collect()
+        }
+        _ => vec![("centre".to_string(), centre)],
     }
 }
 
@@ -266,9 +269,17 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     order.sort_by(|&a, &b| {
         run_cost(setup, &experiments, jobs[b]).total_cmp(&run_cost(setup, &experiments, jobs[a]))
     });
+    let tune_model = LpvModel::new(setup.gimbal_params.clone(), LpvForm::Derived);
+    let tune_experiments: Vec<Experiment> = experiments.iter().map(|e| e.experiment.clone()).collect();
+    let tune = controllers::TuneOn {
+        model: &tune_model,
+        points: controllers::tuning_points(setup, &tune_model),
+        experiments: &tune_experiments,
+    };
     let work = Work {
         setup,
         opts,
+        tune,
         experiments: &experiments,
         order,
         started,
@@ -375,8 +386,7 @@ fn jobs(setup: &StudySetup, opts: &RunOptions, experiments: usize) -> Vec<Job> {
 fn run_cost(setup: &StudySetup, experiments: &[StudyExperiment], (e, c, variant): Job) -> f64 {
     let t = experiments[e].experiment.scenario.timing;
     let steps = t.duration() / t.dt();
-    let state_feedback =
-        !matches!(setup.controllers[c].spec, ControllerSpec::Pi { .. } | ControllerSpec::PiMatched { .. });
+    let state_feedback = setup.controllers[c].kind().is_state_feedback();
     steps * if state_feedback { 1.3 } else { 1.0 } * if variant == Variant::NoCoulomb { 0.9 } else { 1.0 }
 }
 
@@ -385,6 +395,8 @@ struct Work<'a> {
     setup: &'a StudySetup,
     opts: &'a RunOptions,
     experiments: &'a [StudyExperiment],
+    /// What `pi-best` is tuned on.
+    tune: controllers::TuneOn<'a>,
     jobs: Vec<Job>,
     /// Job indices, longest first.
     order: Vec<usize>,
@@ -442,7 +454,7 @@ impl<'a> Work<'a> {
             Needs::Controller(j) => self.controllers[j].get(),
             _ => None,
         };
-        match controllers::build(self.setup, i, matched) {
+        match controllers::build(self.setup, i, matched, &self.tune) {
             Ok(c) => {
                 let _ = self.controllers[i].set(c);
             }
@@ -524,10 +536,8 @@ impl<'a> Work<'a> {
         // state-feedback runs only, each against its own design: they cost as much as the rest of
         // the run.
         x.certificate = ctl.design.as_ref().map(|(_, cert)| cert.clone());
-        x.sampling = match ctl.setup.sample_rate_hz {
-            Some(rate_hz) => Sampling::Sampled { rate_hz },
-            None => Sampling::Continuous,
-        };
+        x.sampling = ctl.sampling;
+        x.computation_delay_samples = ctl.delay_samples;
         let t0 = Instant::now();
         match run_experiment(&x, ctl.controller.as_ref()) {
             Ok(run) => {
@@ -610,18 +620,17 @@ fn frequency_view(
     let opts = FrequencyOptions::default();
     let mut frequency = Vec::new();
     for c in controllers {
-        let sampling = match c.setup.sample_rate_hz {
-            Some(rate_hz) => Sampling::Sampled { rate_hz },
-            None => Sampling::Continuous,
-        };
+        let sampling = c.sampling;
+        // `analysis`: the loop as it runs (its own delay); `with_delay`: with at least one sample
+        let own = FrequencyOptions { delay_samples: c.delay_samples, ..opts };
         let mut points = Vec::new();
         for (label, pt) in design_points(c, centre) {
-            let lp = LinearLoop::at_point(&model, c.controller.as_ref(), &pt, sampling, &opts)?;
-            let analysis = lp.analyse(&disturbance, &opts)?;
+            let lp = LinearLoop::at_point(&model, c.controller.as_ref(), &pt, sampling, &own)?;
+            let analysis = lp.analyse(&disturbance, &own)?;
             let with_delay = match sampling {
                 Sampling::Continuous => None,
                 Sampling::Sampled { .. } => {
-                    let o = FrequencyOptions { delay_samples: 1, ..opts };
+                    let o = FrequencyOptions { delay_samples: c.delay_samples.max(1), ..opts };
                     Some(
                         LinearLoop::at_point(&model, c.controller.as_ref(), &pt, sampling, &o)?
                             .analyse(&disturbance, &o)?,
