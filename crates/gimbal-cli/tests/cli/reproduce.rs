@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
-const CONTROLLERS: [&str; 6] = ["pi", "pi-matched", "ftb", "ftb-eq48", "ftb-tuned", "pi-matched-tuned"];
+const CONTROLLERS: [&str; 7] =
+    ["pi", "pi-matched", "ftb", "ftb-eq48", "ftb-tuned", "pi-matched-tuned", "pi-best"];
 
 /// One `gimbal reproduce` run shared by the tests of this file: (output dir, stdout).
 fn reproduced() -> &'static (PathBuf, String) {
@@ -248,7 +249,7 @@ fn without_timing(mut v: Value) -> Value {
     fn walk(v: &mut Value) {
         match v {
             Value::Object(m) => {
-                for k in ["timing", "seconds", "solve_time_s", "gimbal_version"] {
+                for k in ["timing", "seconds", "run_seconds", "solve_time_s", "gimbal_version"] {
                     m.remove(k);
                 }
                 m.values_mut().for_each(walk);
@@ -300,5 +301,5 @@ fn the_paper_study_writes_what_reproduce_writes() {
             assert_eq!(json(&a), json(&b), "{f} differs");
         }
     }
-    assert_eq!(csvs, 16, "12 of the paper's parts, 4 of ftb-tuned and its matched PI");
+    assert_eq!(csvs, 18, "12 of the paper's parts, 4 of ftb-tuned and its matched PI, 2 of pi-best");
 }

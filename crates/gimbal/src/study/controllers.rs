@@ -91,7 +91,7 @@ pub(crate) fn build(
         let pi = best.pi(&c.name)?;
         let description = format!(
             "the best PI for the study's experiments at {} Hz with {} sample(s) of delay, PM >= {} deg, GM >= {} dB, \
-             peak torque <= {} / {} N m: kp = {} / {} N m s/rad, z = {} / {} rad/s ({})",
+             peak torque <= {} / {} N m: kp = {} / {} N m s/rad, z = {} / {} rad/s (found with {} closed-loop runs)",
             crate::format::num(spec.sample_rate_hz),
             spec.computation_delay_samples,
             spec.phase_margin_deg,
@@ -102,7 +102,7 @@ pub(crate) fn build(
             crate::format::num(pi.kp()[1]),
             crate::format::num(pi.zero()[0]),
             crate::format::num(pi.zero()[1]),
-            best.summary()
+            best.runs
         );
         return Ok(StudyController {
             setup: c.clone(),
