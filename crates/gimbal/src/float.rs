@@ -250,6 +250,7 @@ pub(crate) fn push_f64(out: &mut String, x: f64) {
 }
 
 /// Reads a float written by [`fmt_f64`].
+#[cfg_attr(not(feature = "apps"), allow(dead_code))]
 pub(crate) fn parse_f64(s: &str) -> Option<f64> {
     match s {
         "NaN" => Some(f64::NAN),

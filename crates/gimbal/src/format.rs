@@ -69,6 +69,7 @@ pub fn percent(fraction: f64) -> String {
 /// The tick step a plot axis over `lo..hi` uses when it may show at most `max_ticks` ticks: the
 /// smallest step of the 1-2-5 sequence whose multiples inside the range are no more than
 /// `max_ticks`. Returns 0 for an empty or non-finite range.
+#[cfg_attr(not(feature = "apps"), allow(dead_code))]
 pub(crate) fn nice_step(lo: f64, hi: f64, max_ticks: usize) -> f64 {
     let (lo, hi) = (lo.min(hi), lo.max(hi));
     let span = hi - lo;
@@ -101,6 +102,7 @@ pub(crate) fn nice_step(lo: f64, hi: f64, max_ticks: usize) -> f64 {
 /// the decimals of the tick step (so neighbouring labels differ and share a precision),
 /// scientific for magnitudes below 1e-3 or from 1e5, never `-0` and never floating-point noise
 /// like `0.30000000000000004`.
+#[cfg_attr(not(feature = "apps"), allow(dead_code))]
 pub(crate) fn tick_formatter(lo: f64, hi: f64, max_ticks: usize) -> impl Fn(&f64) -> String {
     let step = nice_step(lo, hi, max_ticks);
     let mag = lo.abs().max(hi.abs());

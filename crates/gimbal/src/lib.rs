@@ -56,6 +56,7 @@ pub mod config;
 pub mod control;
 pub mod designer;
 pub mod error;
+#[cfg(feature = "apps")]
 pub mod export;
 pub mod float;
 pub mod format;
@@ -66,15 +67,22 @@ pub mod metrics;
 pub mod model;
 pub mod paper;
 pub mod progress;
+#[cfg(feature = "apps")]
 pub mod quicklook;
+#[cfg(feature = "apps")]
 pub mod report;
+#[cfg(feature = "apps")]
 pub mod reproduce;
 pub mod rng;
+#[cfg(feature = "apps")]
 pub mod shard;
 pub mod sim;
+#[cfg(feature = "apps")]
 pub mod study;
+#[cfg(feature = "apps")]
 pub mod sweep;
 pub mod synthesis;
+#[cfg(feature = "apps")]
 pub mod verify;
 
 pub use control::{Channel, Pi, ScheduledStateFeedback};

@@ -7,7 +7,29 @@
 
 use std::cell::Cell;
 
+/// The bar: indicatif's with the applications (feature `apps`), else one that is never shown.
+#[cfg(feature = "apps")]
+pub(crate) type ProgressBar = indicatif::ProgressBar;
+
+/// Without the applications (feature `apps`) no bar is ever made: this type has no value.
+#[cfg(not(feature = "apps"))]
+pub(crate) enum ProgressBar {}
+
+#[cfg(not(feature = "apps"))]
+impl ProgressBar {
+    pub(crate) fn inc(&self, _: u64) {}
+    pub(crate) fn set_position(&self, _: u64) {}
+    pub(crate) fn finish_and_clear(&self) {}
+}
+
+/// No terminal bars without the applications' indicatif.
+#[cfg(not(feature = "apps"))]
+pub(crate) fn bar(_len: u64, _label: Option<&str>) -> Option<ProgressBar> {
+    None
+}
+
 /// A progress bar on stderr if stderr is a terminal (and a label is given), else `None`.
+#[cfg(feature = "apps")]
 pub(crate) fn bar(len: u64, label: Option<&str>) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     let label = label?;
@@ -43,9 +65,12 @@ pub fn on_this_thread<T>(f: impl FnOnce() -> T) -> T {
 
 /// A bar of `len` units for a loop of this thread, if [`on_this_thread`] turned them on and
 /// stderr is a terminal.
-pub(crate) fn here(len: u64, label: &str) -> Option<indicatif::ProgressBar> {
+pub(crate) fn here(len: u64, label: &str) -> Option<ProgressBar> {
     // dropped early (an error ends the loop), the bar clears its line
-    let finish = |b: indicatif::ProgressBar| b.with_finish(indicatif::ProgressFinish::AndClear);
+    #[cfg(feature = "apps")]
+    let finish = |b: ProgressBar| b.with_finish(indicatif::ProgressFinish::AndClear);
+    #[cfg(not(feature = "apps"))]
+    let finish = |b: ProgressBar| b;
     if ON.with(Cell::get) { bar(len, Some(label)).map(finish) } else { None }
 }
 
@@ -56,7 +81,7 @@ pub(crate) const STEP_CHUNK: u64 = 1 << 16;
 pub(crate) const MIN_STEPS: u64 = 1 << 20;
 
 /// The bar of a simulation of `steps` RK4 steps: see [`here`] and [`MIN_STEPS`].
-pub(crate) fn steps(steps: u64, label: &str) -> Option<indicatif::ProgressBar> {
+pub(crate) fn steps(steps: u64, label: &str) -> Option<ProgressBar> {
     if steps < MIN_STEPS { None } else { here(steps, label) }
 }
 

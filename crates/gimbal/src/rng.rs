@@ -44,11 +44,13 @@ pub fn run_seed(seed: u64, index: u64) -> u64 {
 
 /// xoshiro256**: a fast generator with 256 bits of state, period 2^256 - 1.
 #[derive(Debug, Clone)]
+#[cfg_attr(not(feature = "apps"), allow(dead_code))]
 pub struct Rng {
     s: [u64; 4],
     spare_normal: Option<f64>,
 }
 
+#[cfg_attr(not(feature = "apps"), allow(dead_code))]
 impl Rng {
     /// A generator whose state is expanded from `seed` by SplitMix64 (never the all-zero state).
     pub fn from_seed(seed: u64) -> Self {

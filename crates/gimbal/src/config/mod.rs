@@ -171,6 +171,7 @@ fn json_path(p: &serde_path_to_error::Path) -> Vec<Seg> {
 /// `table` is the dotted path of the table the value came from (`""` for the top level), so
 /// `unknown field `alpah`, expected one of ...` under `base` becomes
 /// `unknown field `alpah` in table `base`; did you mean `alpha`? (allowed: ...)`.
+#[cfg_attr(not(feature = "apps"), allow(dead_code))]
 pub(crate) fn describe_value_error(table: &str, message: &str) -> String {
     let path = if table.is_empty() {
         Vec::new()

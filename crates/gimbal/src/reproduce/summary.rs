@@ -17,6 +17,8 @@
 //! sensitivity: { no-coulomb: { paper-pitch | paper-yaw: { pi | ftb: { same as above } } } }
 //! published:   { paper-pitch | paper-yaw: { tracking | coupling: { pi | ftb: {iae, ise, max_deg_s, source} } } }
 //! timing:      { design_s, simulation_s, simulation_sequential_s, threads, report_s }
+//! frequency:   the study's section ([`crate::study::summary`]): { CONTROLLER: [ { label, point,
+//!                analysis, with_delay } ] }
 //! tuned:       with `[paper] tuned`: { controller, matched, cells: [ {experiment, role, iae, pi_iae,
 //!                matched_iae, of_pi, of_matched, target_met} ], coverage: [ {experiment, residual,
 //!                physical, d2, hypotheses_hold, within_c2, peak_deg_s} ], guaranteed_peak_deg_s, d2, c2,
@@ -27,6 +29,7 @@ use super::design::DesignView;
 use super::paper_results::{Ctl, Exp, Role, published};
 use super::{Reproduction, Variant};
 use crate::study::StudyRun;
+use crate::study::summary::{PaperPart, StudySummary};
 use serde_json::{Map, Value, json};
 
 fn stats(s: Option<&crate::metrics::ErrorStats>) -> Value {
@@ -137,28 +140,26 @@ pub fn summary(rep: &Reproduction) -> Value {
     if nc.as_object().is_some_and(|o| !o.is_empty()) {
         sens.insert("no-coulomb".into(), nc);
     }
-    let mut v = json!({
-        "format": "gimbal-reproduce-summary",
-        "version": 1,
-        "gimbal_version": env!("CARGO_PKG_VERSION"),
-        "paper": "Chen, Chu, Sun, Guo, Zhang: Two-axis gimbal platform controller design in finite time application occasions: LMI approach",
-        "units": "SI; errors in rad/s (eq 56): iae in rad, ise in rad^2/s, max_abs in rad/s (max_abs_deg_s in deg/s); w_energy in N^2 m^2 s",
-        "settings": {
+    let paper = PaperPart {
+        format: "gimbal-reproduce-summary",
+        version: 1,
+        gimbal_version: env!("CARGO_PKG_VERSION"),
+        paper: "Chen, Chu, Sun, Guo, Zhang: Two-axis gimbal platform controller design in finite time application occasions: LMI approach",
+        units: "SI; errors in rad/s (eq 56): iae in rad, ise in rad^2/s, max_abs in rad/s (max_abs_deg_s in deg/s); w_energy in N^2 m^2 s",
+        settings: json!({
             "c1": d.ftb.c1,
             "c2": d.ftb.c2,
             "t": d.ftb.t,
             "d": d.ftb.d,
             "items": d.settings,
-        },
-        "design": design_json(d),
-        "controllers": pi_gains(rep),
-        "experiments": experiments(rep, Variant::Paper),
-        "sensitivity": Value::Object(sens),
-        "published": paper(),
-        "timing": rep.timing(),
-    });
-    if let Some(t) = super::tuned::tuned(rep) {
-        v["tuned"] = serde_json::to_value(t).unwrap_or(Value::Null);
-    }
-    v
+        }),
+        design: design_json(d),
+        controllers: pi_gains(rep),
+        experiments: experiments(rep, Variant::Paper),
+        sensitivity: Value::Object(sens),
+        published: paper(),
+        timing: *rep.timing(),
+        tuned: super::tuned::tuned(rep).map(|t| serde_json::to_value(t).unwrap_or(Value::Null)),
+    };
+    StudySummary::with_paper(&rep.study, paper).to_value()
 }

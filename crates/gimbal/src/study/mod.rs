@@ -11,8 +11,10 @@
 
 pub mod controllers;
 pub mod report;
+pub mod summary;
 
 pub use controllers::StudyController;
+pub use summary::StudySummary;
 
 use crate::config::study::{ExperimentSource, StudySetup};
 use crate::control::Sampling;
@@ -668,7 +670,7 @@ impl Study {
         let (mut written, html, report_s) =
             write_files_and_build(&csv, &designs, csv_written, || report::build(this))?;
         self.timing.report_s = report_s;
-        written.extend(write_summary_and_report(dir, &report::summary(self), &html)?);
+        written.extend(write_summary_and_report(dir, &StudySummary::of(self).to_value(), &html)?);
         Ok(written)
     }
 }

@@ -1,85 +1,13 @@
-//! The study's `summary.json` and `report.html`.
-//!
-//! summary.json layout (SI units; errors in rad/s, IAE in rad, ISE in rad^2/s):
-//!
-//! ```text
-//! format, gimbal_version, study, study_file
-//! gimbal:      { name, source, params }
-//! experiments: [ { name, source, duration, dt, commanded, plant, base_frequencies_hz } ]
-//! controllers: [ { name, kind, description, sample_rate_hz } ]
-//! runs:        { EXPERIMENT: { CONTROLLER: { pitch, yaw: {iae, ise, max_abs, max_abs_time},
-//!                tracking, coupling, ftb (certificate quantities, if any), csv } } }
-//! frequency:   { CONTROLLER: [ { label, point, analysis: { sample_rate_hz, delay_samples, stable,
-//!                axes: [ { axis, crossover_hz, phase_margin_deg, phase_crossover_hz,
-//!                gain_margin_db (null: infinite), bandwidth_hz, peak_sensitivity_db,
-//!                sensitivity: [ {frequency_hz, sensitivity_db} ] } ] }, with_delay } ] }
-//! ```
+//! The study's `report.html` (its `summary.json` is [`super::summary`]).
 
 use super::Study;
 use crate::control::Channel;
 use crate::error::Result;
 use crate::report::plot::{Dash, Figure, PALETTE, Panel, Range, Series};
 use crate::report::{Cell, Report, Table, num};
-use serde_json::{Map, Value, json};
 
 fn opt(v: Option<f64>) -> String {
     v.map(num).unwrap_or_else(|| "inf".to_string())
-}
-
-/// The summary as JSON.
-pub fn summary(s: &Study) -> Value {
-    let mut runs = Map::new();
-    for (ei, e) in s.experiments.iter().enumerate() {
-        let mut per = Map::new();
-        for r in s.runs.iter().filter(|r| r.experiment == ei) {
-            let m = &r.run.metrics;
-            let mut o = Map::new();
-            o.insert("pitch".into(), serde_json::to_value(m.pitch).unwrap_or(Value::Null));
-            o.insert("yaw".into(), serde_json::to_value(m.yaw).unwrap_or(Value::Null));
-            o.insert("tracking".into(), serde_json::to_value(m.tracking()).unwrap_or(Value::Null));
-            o.insert("coupling".into(), serde_json::to_value(m.coupling()).unwrap_or(Value::Null));
-            if let Some(f) = &m.ftb {
-                o.insert(
-                    "ftb".into(),
-                    json!({
-                        "max_xRx": f.max_xrx, "c2_sq": f.c2_sq, "w_energy": f.w_energy,
-                        "within_c2": f.state_within_c2(), "hypotheses_hold": f.hypotheses_hold(),
-                    }),
-                );
-            }
-            o.insert("csv".into(), json!(r.csv_name(s)));
-            per.insert(s.controllers[r.controller].setup.name.clone(), Value::Object(o));
-        }
-        runs.insert(e.name.clone(), Value::Object(per));
-    }
-    let mut freq = Map::new();
-    for (c, pts) in s.controllers.iter().zip(&s.frequency) {
-        freq.insert(c.setup.name.clone(), serde_json::to_value(pts).unwrap_or(Value::Null));
-    }
-    json!({
-        "format": "gimbal-study",
-        "gimbal_version": env!("CARGO_PKG_VERSION"),
-        "study": s.setup.name,
-        "study_file": s.setup.file.as_ref().map(|p| p.display().to_string()),
-        "gimbal": { "name": s.setup.gimbal_params.name, "source": s.setup.gimbal, "params": s.setup.gimbal_params },
-        "experiments": s.experiments.iter().map(|e| json!({
-            "name": e.name,
-            "source": e.source,
-            "duration": e.experiment.scenario.timing.duration(),
-            "dt": e.experiment.scenario.timing.dt(),
-            "commanded": e.experiment.command.commanded_channel(),
-            "plant": e.experiment.scenario.describe_plant(),
-            "base_frequencies_hz": e.base_frequencies_hz,
-        })).collect::<Vec<_>>(),
-        "controllers": s.controllers.iter().map(|c| json!({
-            "name": c.setup.name,
-            "kind": c.setup.kind().name(),
-            "description": c.description,
-            "sample_rate_hz": c.setup.sample_rate_hz(),
-        })).collect::<Vec<_>>(),
-        "runs": runs,
-        "frequency": freq,
-    })
 }
 
 fn deg(v: &[f64]) -> Vec<f64> {
