@@ -54,11 +54,13 @@ pub fn run(args: Args) -> Result<()> {
     let controller_name = spec.kind.unwrap_or(gimbal::control::ControllerKind::Ftb).name();
     let opts = ExportOptions {
         sample_rate_hz: args.sample_rate_hz,
-        precision: Precision::parse(&args.precision)?,
+        precision: Precision::parse(&args.precision)
+            .map_err(|e| crate::flag_named(e, &[("precision", "--precision")]))?,
         controller: ControllerSpec { sample_rate_hz: None, ..spec },
         design_file: Some(args.design.clone()),
     };
-    let e = export(&design, &experiment, &opts)?;
+    let e = export(&design, &experiment, &opts)
+        .map_err(|e| crate::flag_named(e, &[("sample_rate_hz", "--sample-rate-hz")]))?;
     e.write(&args.out)?;
     let s = &e.summary;
     let mut so = std::io::stdout().lock();

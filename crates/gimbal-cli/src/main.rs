@@ -110,6 +110,20 @@ fn in_pool<T: Send>(
     }
 }
 
+/// A library error about a value the command line gave, its field named by its flag: `flags`
+/// pairs the library's field (`sample_rate_hz`) with the flag (`--sample-rate-hz`). The library
+/// speaks of fields and values; the command line of flags.
+fn flag_named(e: gimbal::error::Error, flags: &[(&str, &str)]) -> gimbal::error::Error {
+    use gimbal::error::Error;
+    match e {
+        Error::Input { file: None, field, reason } => match flags.iter().find(|(f, _)| *f == field) {
+            Some((_, flag)) => Error::input(None, *flag, reason),
+            None => Error::Input { file: None, field, reason },
+        },
+        other => other,
+    }
+}
+
 /// `--controller`'s values: every kind of the library's one controller specification, with its
 /// help.
 fn controller_kinds() -> clap::builder::PossibleValuesParser {

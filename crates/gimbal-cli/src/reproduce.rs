@@ -44,7 +44,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut opts = run_options(args.threads, &args.out, args.dt, args.csv_every)?;
     gimbal::io::check_output_dir(&args.out)?;
     opts.sensitivity = !args.no_sensitivity;
-    let mut finished = gimbal::reproduce::run(&paper_study()?, &opts)?;
+    let mut finished = gimbal::reproduce::run(&paper_study()?, &opts)
+        .map_err(|e| crate::flag_named(e, &[("dt", "--dt"), ("output_every", "--csv-every")]))?;
     let written = finished.write(&args.out, true)?;
     let Finished::Paper(rep) = &finished else { unreachable!("the paper study has [paper]") };
     print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());

@@ -43,7 +43,8 @@ pub fn run(args: Args) -> Result<()> {
     let setup = gimbal::config::study::load_study(&args.config)?;
     gimbal::io::check_output_dir(&args.out)?;
     let opts = crate::reproduce::run_options(args.threads, &args.out, args.dt, args.csv_every)?;
-    let mut finished = gimbal::reproduce::run(&setup, &opts)?;
+    let mut finished = gimbal::reproduce::run(&setup, &opts)
+        .map_err(|e| crate::flag_named(e, &[("dt", "--dt"), ("output_every", "--csv-every")]))?;
     let written = finished.write(&args.out, true)?;
     if let gimbal::reproduce::Finished::Paper(rep) = &finished {
         crate::reproduce::print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());

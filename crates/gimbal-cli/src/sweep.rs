@@ -41,7 +41,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let threads = crate::threads(args.threads)?;
     let shard = match &args.shard {
-        Some(s) => Shard::parse(s)?,
+        Some(s) => Shard::parse(s).map_err(|e| crate::flag_named(e, &[("shard", "--shard")]))?,
         None => Shard::WHOLE,
     };
     gimbal::io::note_input(&args.config);

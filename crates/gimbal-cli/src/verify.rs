@@ -118,7 +118,7 @@ pub fn verdict(s: &Summary) -> Result<()> {
 pub fn run(args: Args) -> Result<()> {
     let threads = crate::threads(args.threads)?;
     let shard = match &args.shard {
-        Some(s) => Shard::parse(s)?,
+        Some(s) => Shard::parse(s).map_err(|e| crate::flag_named(e, &[("shard", "--shard")]))?,
         None => Shard::WHOLE,
     };
     if args.runs == 0 || args.runs > MAX_RUNS {

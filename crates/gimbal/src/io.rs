@@ -345,16 +345,22 @@ pub fn write_tree(dir: &Path, files: &[(PathBuf, &[u8])]) -> Result<()> {
     result
 }
 
+/// A fresh, empty directory for one unit test's files, named after the calling file, the process
+/// and `name` (the library's one scratch helper; the test binaries share `tests/common/scratch.rs`).
+#[cfg(test)]
+#[track_caller]
+pub(crate) fn scratch(name: &str) -> PathBuf {
+    let file = Path::new(std::panic::Location::caller().file());
+    let module = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = std::env::temp_dir().join(format!("gimbal-{module}-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("gimbal-io-test-{name}-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).unwrap();
-        dir
-    }
 
     #[test]
     fn failed_fill_leaves_previous_file() {
@@ -421,8 +427,7 @@ mod tests {
 
     #[test]
     fn tree_appears_whole() {
-        let root = std::env::temp_dir().join(format!("gimbal-io-tree-{}", std::process::id()));
-        let _ = fs::remove_dir_all(&root);
+        let root = scratch("tree").join("root");
         let dir = root.join("a/b");
         check_output_tree(&dir).unwrap_or_else(|e| panic!("{e}"));
         assert!(!root.exists(), "the check creates nothing");

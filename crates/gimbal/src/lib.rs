@@ -40,11 +40,27 @@
 //! * [`control`]: controllers ([`Pi`], [`ScheduledStateFeedback`]), commands and hardware;
 //! * [`sim`]: open- and closed-loop simulation ([`simulate`], [`run_experiment`]);
 //! * [`metrics`]: the error integrals of eq 56 and the FTB quantities ([`Metrics`]);
-//! * [`report`]: HTML notes and SVG figures.
 //!
 //! Around them: [`paper`] (the paper's published data and equations), [`config`] (files to
-//! domain types: the edge, imported by no pipeline module), [`verify`], [`sweep`] and
-//! [`reproduce`] (batch work), and the leaves [`error`], [`check`], [`format`](mod@format), [`io`], [`rng`].
+//! domain types: the edge, imported by no pipeline module), and the leaves [`error`], [`check`],
+//! [`limits`], [`io`], [`float`], [`format`](mod@format), [`progress`] and [`rng`].
+//!
+//! On top, the applications (cargo feature `apps`, on by default; without it the crate is the
+//! core and the designer's engine, as `crates/gimbal-wasm` builds it, with neither rayon, plotters
+//! nor indicatif):
+//!
+//! * [`verify`]: grid and Monte-Carlo checks of a design;
+//! * [`sweep`]: sweeps over design settings;
+//! * [`study`]: a user's gimbal, experiments and controllers, run and analysed, with its report
+//!   and [`study::StudySummary`];
+//! * [`reproduce`]: the paper's sec. 4 as one study;
+//! * [`export`]: a design as C99 and `no_std` Rust code with golden vectors;
+//! * [`shard`]: batch work split, merged and hashed;
+//! * [`report`]: HTML notes and SVG figures; [`quicklook`]: the figure of one run.
+//!
+//! [`designer`] (the browser designer's engine, one JSON request in and one out) is in the core.
+//! Controllers are built from one specification, [`control::ControllerSpec`] (every kind in
+//! [`control::KINDS`]).
 //!
 //! SI units throughout (rad, rad/s, N m, kg m^2, s); configuration files accept degrees where
 //! their field names say so (`*_deg`, `*_deg_s`).

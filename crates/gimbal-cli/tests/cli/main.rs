@@ -1,9 +1,10 @@
 //! The `gimbal` binary end to end: each subcommand on the shipped examples, the bad-input corpus,
-//! sharded runs merged, and `reproduce` with its report.
+//! sharded runs merged, `reproduce` with its report, and `export`'s code compiled and replayed.
 
 mod bad_inputs;
 mod closed_loop;
 mod design;
+mod export;
 mod reproduce;
 mod scenarios;
 mod shard;
@@ -27,17 +28,9 @@ pub fn workspace() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// A fresh, empty directory for one test's output: `CARGO_TARGET_TMPDIR/<calling file>-<name>`,
-/// so that the test modules' directories never collide.
-#[track_caller]
-pub fn scratch(name: &str) -> std::path::PathBuf {
-    let file = std::path::Path::new(std::panic::Location::caller().file());
-    let module = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{module}-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+#[path = "../../../gimbal/tests/common/scratch.rs"]
+mod scratch;
+pub use scratch::scratch;
 
 /// The headless browser on PATH (`chromium`, `chromium-browser` or `google-chrome`), or `None`,
 /// said on stderr, where none is installed (the caller then skips). Under `CI=true` a missing

@@ -174,8 +174,7 @@ fn json_errors_have_line_column_path_and_suggestion() {
 
 #[test]
 fn binary_and_oversized_files_are_refused() {
-    let dir = std::env::temp_dir().join(format!("gimbal-config-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = crate::io::scratch("binary");
     let bin = dir.join("garbage.toml");
     std::fs::write(&bin, b"name = \"x\"\n\xff\xfe\x00\x01").unwrap();
     let e = read_toml::<Doc>(&bin).unwrap_err().to_string();

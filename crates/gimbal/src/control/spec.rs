@@ -532,7 +532,7 @@ impl ControllerSpec {
                             "design",
                             format!(
                                 "kind `{}` without a design uses the paper's eq-48 gains, made for the paper's gimbal \
-                             (Table 1), not for the gimbal {}: design one for it (`gimbal design --config` with its \
+                             (Table 1), not for the gimbal {}: design one for it (a design file with its \
                              `gimbal`) and give it as its design",
                                 kind.name(),
                                 with.plant.identity()

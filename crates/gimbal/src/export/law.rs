@@ -238,7 +238,7 @@ impl Precision {
         match s {
             "f64" => Ok(Precision::F64),
             "f32" => Ok(Precision::F32),
-            _ => Err(Error::input(None, "--precision", format!("must be f64 or f32, got `{s}`"))),
+            _ => Err(Error::input(None, "precision", format!("must be f64 or f32, got `{s}`"))),
         }
     }
 }

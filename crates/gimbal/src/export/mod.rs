@@ -213,7 +213,7 @@ fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(V
     let worst = loops.iter().map(|l| l.spectral_radius).fold(0.0, f64::max);
     if rate < min_rate || worst >= 1.0 {
         return Err(input(
-            "--sample-rate-hz",
+            "sample_rate_hz",
             format!(
                 "{rate} Hz is too low for the closed-loop poles: the fastest pole of the design model's closed \
                  loop, |lambda| = {fastest:.4} 1/s at vertex {} ({:.4} Hz), needs at least {MIN_SAMPLES_PER_POLE} \
@@ -239,7 +239,7 @@ fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(V
 pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) -> Result<Export> {
     let rate = opts.sample_rate_hz;
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(input("--sample-rate-hz", format!("must be a finite rate > 0 Hz, got {rate}")));
+        return Err(input("sample_rate_hz", format!("must be a finite rate > 0 Hz, got {rate}")));
     }
     let file = opts.design_file.as_deref();
     if !design.certificate.certified {

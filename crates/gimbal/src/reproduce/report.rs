@@ -2,6 +2,10 @@
 //! figures in the manner of Figs. 3-5, the certificate against the runs, the no-Coulomb check,
 //! and a discussion of where and why this project's numbers differ from the paper's.
 //!
+//! It is the study's report with the paper's sections: the study's setup tables
+//! ([`crate::study::report`]'s `setup_tables`) and frequency-domain section, around the paper's
+//! Tables 2-3, certificate, no-Coulomb check and discussion.
+//!
 //! Every number in the text is computed from the runs; statements that depend on the numbers
 //! (a claim confirmed or not, assumptions met or not) are chosen by them.
 
@@ -282,44 +286,21 @@ fn sensitivity_phrase(f: &Findings) -> String {
     }
 }
 
-fn gimbal_row(name: &str, inner: f64, outer: f64, unit: &str) -> Vec<Cell> {
-    vec![
-        Cell::head(name),
-        Cell::num_str(sig_trim(inner, 6)),
-        Cell::num_str(sig_trim(outer, 6)),
-        Cell::text(unit),
-    ]
-}
-
 fn setup_section(r: &mut Report, rep: &Reproduction) {
     r.section("Setup");
     let x = rep.experiment(Exp::Pitch);
-    let g = &x.scenario.gimbal.params;
     r.para(
         "The plant is this project's full nonlinear model of the two-axis gimbal (Newton-Euler in joint \
          coordinates, `docs/model.md`), not the paper's reduced equations: the errata of the paper's sec. 2 (`docs/paper-errata.md`) \
          do not enter the simulation. The gimbal is the paper's Table 1.",
     );
-    r.table(
-        Table::new("The gimbal (the paper's Table 1, read in SI units).")
-            .header(vec![
-                Cell::head(""),
-                Cell::head_num("inner (elevation) gimbal"),
-                Cell::head_num("outer (azimuth) gimbal"),
-                Cell::head("unit"),
-            ])
-            .row(gimbal_row("J_xx", g.inner.xx, g.outer.xx, "kg m\u{b2}"))
-            .row(gimbal_row("J_yy", g.inner.yy, g.outer.yy, "kg m\u{b2}"))
-            .row(gimbal_row("J_zz", g.inner.zz, g.outer.zz, "kg m\u{b2}"))
-            .row(gimbal_row("viscous friction", g.elevation.viscous, g.azimuth.viscous, "N m s/rad"))
-            .row(gimbal_row("Coulomb friction", g.elevation.coulomb, g.azimuth.coulomb, "N m"))
-            .row(gimbal_row("cable restraint", g.elevation.cable, g.azimuth.cable, "N m/rad"))
-            .note(
-                "Friction columns: the elevation joint (between the gimbals) and the azimuth joint (between base and outer \
-                 gimbal). Table 1 prints the friction and restraint units as \u{201c}kg m/rad/s\u{201d} and \u{201c}kg m/rad\u{201d}; \
-                 they are read as above (erratum E14). The inertias violate the rigid-body triangle inequality (E15); \
-                 only their combinations enter, so the model stays well posed.",
-            ),
+    crate::study::report::setup_tables(r, &rep.study);
+    r.para(
+        "The gimbal is the paper's Table 1 in SI units. The joint friction is that of the elevation joint (between \
+         the gimbals) and of the azimuth joint (between base and outer gimbal). Table 1 prints the friction and \
+         restraint units as \u{201c}kg m/rad/s\u{201d} and \u{201c}kg m/rad\u{201d}; they are read as N m s/rad and N m/rad \
+         (erratum E14). The inertias violate the rigid-body triangle inequality (E15); only their combinations \
+         enter, so the model stays well posed.",
     );
     let base = &x.scenario.base;
     let cmd_pts: Vec<String> = x

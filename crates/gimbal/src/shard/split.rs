@@ -44,14 +44,14 @@ impl Shard {
         if count == 0 || count > MAX_SHARDS {
             return Err(Error::input(
                 None,
-                "--shard",
+                "shard",
                 format!("the shard count N in I/N must be in 1..={MAX_SHARDS}, got {count}"),
             ));
         }
         if index == 0 || index > count {
             return Err(Error::input(
                 None,
-                "--shard",
+                "shard",
                 format!(
                     "shards are numbered 1..=N (1-based): the shard index I in I/N must be in 1..={count}, \
                      got {index}"
@@ -66,7 +66,7 @@ impl Shard {
         let bad = || {
             Error::input(
                 None,
-                "--shard",
+                "shard",
                 format!("expected I/N with whole numbers 1 <= I <= N (1-based, e.g. 3/8), got `{s}`"),
             )
         };
@@ -112,7 +112,7 @@ mod tests {
         assert_eq!(Shard::parse(" 1 / 1 ").unwrap(), Shard::WHOLE);
         for bad in ["0/4", "5/4", "1/0", "a/b", "1", "1/2/3", "-1/4", "+1/4", "", "1.0/2"] {
             let e = Shard::parse(bad).unwrap_err().to_string();
-            assert!(e.contains("--shard"), "{bad}: {e}");
+            assert!(e.contains("field `shard`"), "{bad}: {e}");
         }
         assert!(Shard::parse("0/4").unwrap_err().to_string().contains("1-based"));
     }

@@ -159,7 +159,7 @@ impl RunOptions {
     /// `e` on this time grid.
     ///
     /// # Errors
-    /// [`Error::Input`] naming `--dt` or `--csv-every` for a grid [`crate::sim::Timing`] refuses.
+    /// [`Error::Input`] naming `dt` or `output_every` for a grid [`crate::sim::Timing`] refuses.
     pub fn regrid(&self, mut e: Experiment) -> Result<Experiment> {
         if self.dt.is_none() && self.csv_every.is_none() {
             return Ok(e);
@@ -167,10 +167,10 @@ impl RunOptions {
         let t = e.scenario.timing;
         let dt = self.dt.unwrap_or(t.dt());
         let every = self.csv_every.unwrap_or_else(|| ((1e-3 / dt).round() as u64).max(1));
-        crate::check::positive(None, "--dt", dt)?;
+        crate::check::positive(None, "dt", dt)?;
         e.scenario.timing = crate::sim::Timing::new(t.duration(), dt, every).map_err(|err| match err {
             Error::Input { field, reason, .. } => {
-                Error::input(None, if field == "output_every" { "--csv-every" } else { "--dt" }, reason)
+                Error::input(None, if field == "output_every" { "output_every" } else { "dt" }, reason)
             }
             other => other,
         })?;
@@ -726,13 +726,7 @@ pub(crate) fn write_summary_and_report(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn scratch(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("gimbal-study-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
-    }
+    use crate::io::scratch;
 
     /// The runs start in cost order on any number of threads, the designs concurrently with them:
     /// what comes back (runs in job order, controllers, frequency view) and the CSV files written

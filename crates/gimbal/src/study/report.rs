@@ -136,22 +136,10 @@ pub(crate) fn frequency_section(r: &mut Report, s: &Study) -> Result<()> {
     Ok(())
 }
 
-/// The report.
-pub fn build(s: &Study) -> Result<Report> {
+/// The setup's tables: the gimbal, its joints, the experiments and the controllers (also in
+/// `reproduce`'s report, whose Setup is the study's with the paper's setting added).
+pub(crate) fn setup_tables(r: &mut Report, s: &Study) {
     let g = &s.setup.gimbal_params;
-    let mut r = Report::new(format!("Study {}: LOS stabilization of the {} gimbal", s.setup.name, g.name));
-    r.subtitle(format!(
-        "gimbal {} ({}); {} experiment(s): {}; {} controller(s): {}. Written by gimbal {}.",
-        g.name,
-        s.setup.gimbal,
-        s.experiments.len(),
-        s.experiments.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", "),
-        s.controllers.len(),
-        s.controllers.iter().map(|c| c.setup.name.as_str()).collect::<Vec<_>>().join(", "),
-        env!("CARGO_PKG_VERSION")
-    ));
-
-    r.section("Setup");
     r.table(
         Table::new("The gimbal (SI units)")
             .num_columns(&["", "J_xx (kg m^2)", "J_yy (kg m^2)", "J_zz (kg m^2)"])
@@ -226,6 +214,25 @@ pub fn build(s: &Study) -> Result<Report> {
         ]);
     }
     r.table(t.id("tab-controllers"));
+}
+
+/// The report.
+pub fn build(s: &Study) -> Result<Report> {
+    let g = &s.setup.gimbal_params;
+    let mut r = Report::new(format!("Study {}: LOS stabilization of the {} gimbal", s.setup.name, g.name));
+    r.subtitle(format!(
+        "gimbal {} ({}); {} experiment(s): {}; {} controller(s): {}. Written by gimbal {}.",
+        g.name,
+        s.setup.gimbal,
+        s.experiments.len(),
+        s.experiments.iter().map(|e| e.name.as_str()).collect::<Vec<_>>().join(", "),
+        s.controllers.len(),
+        s.controllers.iter().map(|c| c.setup.name.as_str()).collect::<Vec<_>>().join(", "),
+        env!("CARGO_PKG_VERSION")
+    ));
+
+    r.section("Setup");
+    setup_tables(&mut r, s);
 
     r.section("Time domain");
     r.para(

@@ -42,6 +42,31 @@ pub struct Synthesis {
     pub decay_search: Option<Vec<result::DecayPoint>>,
 }
 
+impl Synthesis {
+    /// The result of a final solve after `solves` solves since `start`, without any search's record.
+    fn of(
+        solution: LmiSolution,
+        verification: Verification,
+        spec: FtbSpec,
+        solves: usize,
+        start: Instant,
+        options: SynthesisOptions,
+    ) -> Synthesis {
+        Synthesis {
+            solution,
+            verification,
+            spec,
+            alpha_search: None,
+            solves,
+            solve_time_s: start.elapsed().as_secs_f64(),
+            options,
+            gamma_min: None,
+            decay_rate_max: None,
+            decay_search: None,
+        }
+    }
+}
+
 /// The largest `||K_j||_2`.
 pub fn max_gain_norm(gains: &[DMatrix<f64>]) -> f64 {
     gains.iter().map(|k| k.clone().svd(false, false).singular_values.max()).fold(0.0, f64::max)
@@ -224,18 +249,7 @@ pub fn synthesize(vertices: &[PlantVertex], spec: &FtbSpec, options: &SynthesisO
         Mode::Feasibility | Mode::MaxMargin => {
             let (c2, mm) = lmi_mode(options.mode, spec.c2);
             let (solution, verification) = solve_or_explain(vertices, spec, options, c2, mm, "")?;
-            Ok(Synthesis {
-                solution,
-                verification,
-                spec: spec.clone(),
-                alpha_search: None,
-                solves: 1,
-                solve_time_s: start.elapsed().as_secs_f64(),
-                options: options.clone(),
-                gamma_min: None,
-                decay_rate_max: None,
-                decay_search: None,
-            })
+            Ok(Synthesis::of(solution, verification, spec.clone(), 1, start, options.clone()))
         }
         Mode::MinGamma => min_gamma(vertices, spec, options, start),
         Mode::MaxDecay => max_decay(vertices, spec, options, start),
@@ -362,16 +376,8 @@ fn min_gamma(
         (sol_min, ver_min, minimise_as_certified(&minimise, gamma_min))
     };
     Ok(Synthesis {
-        solution,
-        verification,
-        spec: spec.clone(),
-        alpha_search: None,
-        solves,
-        solve_time_s: start.elapsed().as_secs_f64(),
-        options,
         gamma_min: Some(gamma_min),
-        decay_rate_max: None,
-        decay_search: None,
+        ..Synthesis::of(solution, verification, spec.clone(), solves, start, options)
     })
 }
 
@@ -457,20 +463,12 @@ fn max_decay(
         (best.0, best.1, sigma_max)
     };
     points.sort_by(|p, q| p.decay_rate.total_cmp(&q.decay_rate));
+    let deployed =
+        SynthesisOptions { stability: Some(spec::Stability { decay_rate: sigma }), ..options.clone() };
     Ok(Synthesis {
-        solution,
-        verification,
-        spec: spec.clone(),
-        alpha_search: None,
-        solves,
-        solve_time_s: start.elapsed().as_secs_f64(),
-        options: SynthesisOptions {
-            stability: Some(spec::Stability { decay_rate: sigma }),
-            ..options.clone()
-        },
-        gamma_min: None,
         decay_rate_max: Some(sigma_max),
         decay_search: Some(points),
+        ..Synthesis::of(solution, verification, spec.clone(), solves, start, deployed)
     })
 }
 
@@ -580,16 +578,8 @@ fn line_search(
     let mut s = spec.with_alpha(alpha);
     s.c2 = solution.c2;
     Ok(Synthesis {
-        solution,
-        verification,
-        spec: s,
         alpha_search: Some(points),
-        solves,
-        solve_time_s: start.elapsed().as_secs_f64(),
-        options: options.clone(),
-        gamma_min: None,
-        decay_rate_max: None,
-        decay_search: None,
+        ..Synthesis::of(solution, verification, s, solves, start, options.clone())
     })
 }
 

@@ -267,21 +267,29 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
      -> std::result::Result<Expr, LmiError> {
         if sum { f(i, j)?.try_add(&f(j, i)?) } else { f(i, j) }
     };
+    // one relaxed LMI of a pole-region block per vertex pair, named `(pole region) D_ij` / `C_ij`
+    let pole_region = |p: &mut Problem,
+                       block: &dyn Fn(usize, usize) -> std::result::Result<Expr, LmiError>,
+                       letter: &str|
+     -> std::result::Result<(), LmiError> {
+        for &(i, j, sum) in &pairs {
+            add_lt(
+                p,
+                relaxed(block, i, j, sum)?,
+                eps,
+                t,
+                format!("(pole region) {}", pair_name(letter, i, j, sum)),
+            )?;
+        }
+        Ok(())
+    };
     if let Some(r) = st.pole_region.and_then(|pr| pr.radius()) {
         let disk = |i: usize, j: usize| -> std::result::Result<Expr, LmiError> {
             let ph = ax_bl(i, j)?;
             let rx = x.clone().scale(-r);
             Expr::sym_block(&[&[Some(&rx), Some(&ph)], &[None, Some(&rx)]])
         };
-        for &(i, j, sum) in &pairs {
-            add_lt(
-                &mut p,
-                relaxed(&disk, i, j, sum)?,
-                eps,
-                t,
-                format!("(pole region) {}", pair_name("D", i, j, sum)),
-            )?;
-        }
+        pole_region(&mut p, &disk, "D")?;
     }
     if let Some(z) = st.pole_region.and_then(|pr| pr.min_damping) {
         let (sn, cs) = ((1.0 - z * z).sqrt(), z);
@@ -291,15 +299,7 @@ fn build(st: &LmiSetup) -> std::result::Result<Built, LmiError> {
             let sk = ph.try_sub(&ph.transpose())?.scale(cs);
             Expr::sym_block(&[&[Some(&he), Some(&sk)], &[None, Some(&he)]])
         };
-        for &(i, j, sum) in &pairs {
-            add_lt(
-                &mut p,
-                relaxed(&cone, i, j, sum)?,
-                eps,
-                t,
-                format!("(pole region) {}", pair_name("C", i, j, sum)),
-            )?;
-        }
+        pole_region(&mut p, &cone, "C")?;
     }
     let mut gamma_var = None;
     if let Some(h) = &st.hinf {

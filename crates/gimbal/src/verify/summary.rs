@@ -211,7 +211,7 @@ pub(crate) fn summarize(manifest: &Manifest, grid: &Table, runs: &Table) -> Resu
     if !runs.rows.is_empty() && cov.is_empty() {
         reasons.push(format!(
             "none of the {} runs is in the class the certificate covers: the Monte-Carlo part proves nothing \
-             (use --plant covered)",
+             (run them on the covered plant class)",
             runs.rows.len()
         ));
     }

@@ -7,14 +7,8 @@ use gimbal::report::html::{Block, Cell, Mark, NoteKind, Report, Table, Text, esc
 use gimbal::report::plot::{Dash, Figure, GREY, Legend, PALETTE, Panel, Range, Rgb, Series};
 use gimbal::report::{Histogram, sig};
 use std::fs;
-use std::path::PathBuf;
 
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gimbal-report-html-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).unwrap();
-    d
-}
+use super::scratch as tmpdir;
 
 #[test]
 fn escaping_covers_text_attributes_and_every_block() {

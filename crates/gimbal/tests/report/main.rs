@@ -2,3 +2,7 @@
 
 mod html;
 mod plot;
+
+#[path = "../common/scratch.rs"]
+mod scratch;
+pub use scratch::scratch;

@@ -60,8 +60,7 @@ fn scaled_gimbal_file(dir: &Path, name: &str, inertia: f64, friction: f64) -> St
 /// and a one-line message; never a panic, never a design with a non-finite number.
 #[test]
 fn badly_scaled_gimbals_design_or_fail_clearly() {
-    let dir = std::env::temp_dir().join(format!("gimbal-robust-design-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::scratch("scaled-gimbals");
     for (name, inertia, friction) in
         [("gcm2.toml", 1e4, 1e4), ("tiny.toml", 1e-6, 1e-6), ("tiny-paper-friction.toml", 1e-6, 1.0)]
     {

@@ -9,3 +9,7 @@ mod design_json;
 mod lpv;
 mod parse;
 mod sim;
+
+#[path = "../common/scratch.rs"]
+mod scratch;
+pub use scratch::scratch;

@@ -45,3 +45,7 @@ unsafe impl GlobalAlloc for Counting {
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
+
+#[path = "../common/scratch.rs"]
+mod scratch;
+pub use scratch::scratch;

@@ -113,8 +113,7 @@ fn csv_file_matches_the_trajectory() {
     );
     s.gimbal.effects = Effects::all();
     let tr = simulate(&s).unwrap();
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("sim-csv");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::scratch("csv");
     let path = dir.join("traj.csv");
     tr.write_csv(&path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();

@@ -3,7 +3,7 @@
 //! certified one). Short runs keep the suite quick; the 1,000-run check is `#[ignore]`d:
 //! `cargo test --release -p gimbal --test verify_paper -- --ignored`.
 
-use super::tmp;
+use super::scratch;
 use gimbal::config::design::DesignSetup;
 use gimbal::shard::Shard;
 use gimbal::synthesis::FtbDesign;
@@ -17,7 +17,7 @@ fn paper_target() -> FtbDesign {
 }
 
 fn verify(t: &FtbDesign, runs: usize, dt: f64, name: &str) -> Summary {
-    let dir = tmp(name);
+    let dir = scratch(name);
     let s = VerifySettings {
         mc: McSettings { runs, seed: 2024, dt, ..McSettings::default() },
         grid: GridSettings { per_side: 21, theta_points: 1 },

@@ -1,7 +1,7 @@
 //! Sharding and reproducibility of `verify`: N shards merged equal the single run byte for byte,
 //! the thread count does not change anything, and bad shard sets are refused with a clear error.
 
-use super::tmp;
+use super::scratch;
 use gimbal::shard::{Shard, merge_shards};
 use gimbal::synthesis::FtbDesign;
 use gimbal::verify::grid::GridSettings;
@@ -27,12 +27,12 @@ fn read(p: &Path) -> Vec<u8> {
 fn merged_shards_equal_the_single_run_byte_for_byte() {
     let t = target();
     let s = settings(7);
-    let whole = tmp("whole");
+    let whole = scratch("whole");
     run_verify(&t, &s, Shard::WHOLE, &whole, None).unwrap();
     let n = 3;
     let dirs: Vec<PathBuf> = (1..=n)
         .map(|i| {
-            let d = tmp(&format!("shard{i}"));
+            let d = scratch(&format!("shard{i}"));
             run_verify(&t, &s, Shard::new(i, n).unwrap(), &d, None).unwrap();
             d
         })
@@ -41,7 +41,7 @@ fn merged_shards_equal_the_single_run_byte_for_byte() {
     let mut shuffled = dirs.clone();
     shuffled.reverse();
     let merged = merge_shards(&shuffled).unwrap();
-    let out = tmp("merged");
+    let out = scratch("merged");
     merged.write(&out).unwrap();
     gimbal::verify::run::finish(&out, &merged.manifest, &merged.tables[0], &merged.tables[1]).unwrap();
     for f in ["grid.csv", "runs.csv", "manifest.json", "summary.json", "ratio-histogram.svg", "report.html"] {
@@ -59,8 +59,8 @@ fn merged_shards_equal_the_single_run_byte_for_byte() {
 fn thread_count_does_not_change_results() {
     let t = target();
     let s = settings(3);
-    let one = tmp("threads1");
-    let two = tmp("threads2");
+    let one = scratch("threads1");
+    let two = scratch("threads2");
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -84,9 +84,9 @@ fn thread_count_does_not_change_results() {
 fn bad_shard_sets_are_refused() {
     let t = target();
     let s = settings(5);
-    let d1 = tmp("bad1");
-    let d2 = tmp("bad2");
-    let d3 = tmp("bad3");
+    let d1 = scratch("bad1");
+    let d2 = scratch("bad2");
+    let d3 = scratch("bad3");
     run_verify(&t, &s, Shard::new(1, 2).unwrap(), &d1, None).unwrap();
     run_verify(&t, &s, Shard::new(2, 2).unwrap(), &d2, None).unwrap();
     // Another seed: a different configuration.
@@ -105,7 +105,7 @@ fn bad_shard_sets_are_refused() {
     std::fs::write(&runs, format!("{}\n", cut[..cut.len() - 1].join("\n"))).unwrap();
     let e = merge_shards(&[d1.clone(), d2.clone()]).unwrap_err().to_string();
     assert!(e.contains("missing rows 9"), "{e}");
-    let e = merge_shards(&[tmp("empty")]).unwrap_err().to_string();
+    let e = merge_shards(&[scratch("empty")]).unwrap_err().to_string();
     assert!(e.contains("manifest"), "{e}");
     for d in [d1, d2, d3] {
         let _ = std::fs::remove_dir_all(d);
@@ -116,8 +116,8 @@ fn bad_shard_sets_are_refused() {
 fn runs_do_not_depend_on_the_run_count() {
     // Run g is the same whether 5 or 11 runs are made: its stream depends on (seed, g) only.
     let t = target();
-    let a = tmp("count5");
-    let b = tmp("count11");
+    let a = scratch("count5");
+    let b = scratch("count11");
     let mut s5 = settings(9);
     s5.mc.runs = 5;
     let o5 = run_verify(&t, &s5, Shard::WHOLE, &a, None).unwrap();

@@ -1,6 +1,6 @@
 //! Sharded sweeps: N shards merged equal the single run byte for byte, whatever the thread count.
 
-use super::tmp;
+use super::scratch;
 use gimbal::config::sweep::parse_sweep;
 use gimbal::shard::{Shard, merge_shards};
 use gimbal::sweep::run_sweep;
@@ -12,7 +12,7 @@ const SWEEP: &str =
 #[test]
 fn merged_shards_equal_the_single_run() {
     let sweep = parse_sweep(SWEEP, Some(Path::new("s.toml")), Path::new(".")).unwrap();
-    let whole = tmp("whole");
+    let whole = scratch("whole");
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -21,7 +21,7 @@ fn merged_shards_equal_the_single_run() {
         .unwrap();
     let dirs: Vec<PathBuf> = (1..=3)
         .map(|i| {
-            let d = tmp(&format!("s{i}"));
+            let d = scratch(&format!("s{i}"));
             rayon::ThreadPoolBuilder::new()
                 .num_threads(2)
                 .build()
@@ -32,7 +32,7 @@ fn merged_shards_equal_the_single_run() {
         })
         .collect();
     let merged = merge_shards(&dirs).unwrap();
-    let out = tmp("merged");
+    let out = scratch("merged");
     merged.write(&out).unwrap();
     gimbal::sweep::summary::finish(&out, &merged.manifest, &merged.tables[0]).unwrap();
     for f in ["points.csv", "manifest.json", "summary.json", "c2-bandwidth.svg", "feasibility-alpha-c2.svg"] {
@@ -55,7 +55,7 @@ fn merged_shards_equal_the_single_run() {
 fn a_swept_design_that_fails_the_grid_check_is_not_certified() {
     let text = "[[points]]\ntheta_range_deg = [-89.94, 89.94]\n[[points]]\ntheta_range_deg = [-20.0, 20.0]\n";
     let sweep = parse_sweep(text, Some(Path::new("s.toml")), Path::new(".")).unwrap();
-    let dir = tmp("theta-range");
+    let dir = scratch("theta-range");
     let out = run_sweep(&sweep, Shard::WHOLE, &dir, None).unwrap();
     let status = out.points.column("status").unwrap();
     let message = out.points.column("message").unwrap();

@@ -11,8 +11,7 @@ use gimbal::sweep::run_sweep;
 use std::path::Path;
 
 fn run(text: &str, name: &str) -> gimbal::sweep::SweepSummary {
-    let dir = std::env::temp_dir().join(format!("gimbal-sweep-tradeoff-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = super::scratch(name);
     let sweep = parse_sweep(text, Some(Path::new("test.toml")), Path::new(".")).unwrap();
     let out = run_sweep(&sweep, Shard::WHOLE, &dir, None).unwrap();
     let _ = std::fs::remove_dir_all(&dir);

@@ -6,25 +6,11 @@
 //!
 //! gcc missing: the C tests say so and pass, except under CI=true, where they fail.
 
+use crate::{gimbal, scratch, text};
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::OnceLock;
-
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("cannot run the gimbal binary")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("export-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The paper design, made once by `gimbal design`.
 fn design() -> &'static Path {
@@ -358,7 +344,7 @@ fn bad_inputs_are_refused_without_output() {
 }
 
 /// The generated crate builds for a Cortex-M4F. Needs `rustup target add thumbv7em-none-eabihf`
-/// (not available offline in CI): `cargo test -p gimbal-cli --test export -- --ignored`.
+/// (not available offline in CI): `cargo test -p gimbal-cli --test cli -- --ignored crate_builds_for_thumbv7em`.
 #[test]
 #[ignore]
 fn crate_builds_for_thumbv7em() {
