@@ -81,19 +81,13 @@ use crate::synthesis::spec::{
     AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0,
     PAPER_T, PoleRegion, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
 };
+
 use nalgebra::DMatrix;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The `[stability]` table.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StabilityFile {
-    /// Guaranteed decay rate, 1/s.
-    pub decay_rate: f64,
-}
-
-/// The `[budget]` table: physical bounds in the units people use (deg, deg/s, Hz, N m).
+/// The `[budget]` table: physical bounds in the units people use (deg, deg/s, Hz, N m), turned
+/// into [`PhysicalBounds`] (SI) by [`DesignFile::resolve`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BudgetFile {
@@ -117,7 +111,7 @@ pub struct BudgetFile {
     pub torque_max_nm: [f64; 2],
 }
 
-/// The `[tolerance]` table.
+/// The `[tolerance]` table (deg/s and deg), turned into [`Tolerance`] (SI).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ToleranceFile {
@@ -127,53 +121,10 @@ pub struct ToleranceFile {
     pub integral_deg: Option<[f64; 2]>,
 }
 
-/// The `[alpha_search]` table.
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AlphaSearchFile {
-    /// Lower end, 1/s.
-    pub min: Option<f64>,
-    /// Upper end, 1/s.
-    pub max: Option<f64>,
-    /// Grid points.
-    pub grid: Option<usize>,
-    /// Golden-section steps.
-    pub refine: Option<usize>,
-}
-
-/// The `[decay_search]` table (`max-decay` mode).
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DecaySearchFile {
-    /// Upper end of the bisection, 1/s.
-    pub max: Option<f64>,
-    /// Deploy at this fraction of the largest certified decay rate.
-    pub backoff: Option<f64>,
-    /// Relative width at which the bisection stops.
-    pub rel_tol: Option<f64>,
-}
-
-/// The `[solver]` table.
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SolverFile {
-    /// Margin of the strict inequalities.
-    pub margin: Option<f64>,
-    /// Iteration limit.
-    pub max_iter: Option<u32>,
-    /// Tolerance.
-    pub tol: Option<f64>,
-    /// Time limit per solve, s.
-    pub time_limit_s: Option<f64>,
-    /// Max-margin radius.
-    pub radius: Option<f64>,
-    /// Solver log.
-    pub verbose: Option<bool>,
-    /// Time scale of the scaled coordinates, rad/s.
-    pub bandwidth: Option<f64>,
-}
-
-/// A design file as written (every key optional).
+/// A design file as written (every key optional). The sections that are already in SI units
+/// deserialize straight into the synthesis's own types (missing keys take their defaults); the
+/// rest is checked and converted once, by [`DesignFile::resolve`]. Every key is also a row of
+/// [`design_keys`], the one table the designer's fields come from (a test compares the two).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignFile {
@@ -212,36 +163,344 @@ pub struct DesignFile {
     /// Gain bound, N m s/rad.
     pub gain_bound: Option<f64>,
     /// Stability option.
-    pub stability: Option<StabilityFile>,
+    pub stability: Option<Stability>,
     /// Alpha line search.
-    pub alpha_search: Option<AlphaSearchFile>,
+    pub alpha_search: Option<AlphaSearch>,
     /// Solver settings.
-    pub solver: Option<SolverFile>,
+    pub solver: Option<SolverOptions>,
     /// Analysis gains: `"paper"` or a list of 2 x 4 matrices.
     pub gains: Option<toml::Value>,
     /// Pole region (damping, disk).
     pub pole_region: Option<PoleRegion>,
     /// H-infinity condition.
-    pub hinf: Option<HinfFile>,
+    pub hinf: Option<Hinf>,
     /// The bisection of `max-decay` mode.
-    pub decay_search: Option<DecaySearchFile>,
+    pub decay_search: Option<DecaySearch>,
     /// Physical bounds to derive d from.
     pub budget: Option<BudgetFile>,
     /// Peak-error tolerance to derive R and c2 from.
     pub tolerance: Option<ToleranceFile>,
 }
 
-/// The `[hinf]` table.
-#[derive(Debug, Clone, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HinfFile {
-    /// The bound; absent: minimised.
-    pub gamma: Option<f64>,
-    /// Back-off factor from the minimum.
-    pub backoff: Option<f64>,
-    /// The states that make up z (0-based); default `[1, 3]`, omega_ey and omega_ez.
-    pub outputs: Option<Vec<usize>>,
+/// How a design-file key is written (what kind of field the designer offers for it).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum KeyKind {
+    /// A number.
+    Number,
+    /// A whole number.
+    Integer,
+    /// `true` or `false`.
+    Bool,
+    /// One of the names `options` (`[name, what it means]`).
+    Choice {
+        /// The names and a few words on each.
+        options: Vec<[String; 2]>,
+    },
+    /// A list of `len` numbers (`None`: any length).
+    List {
+        /// The number of entries, if fixed.
+        len: Option<usize>,
+    },
+    /// Text (a name or a path).
+    Text,
+    /// A keyword or a matrix as a list of rows (`R`, `gains`).
+    Matrix,
 }
+
+/// One key of the design file: its dotted name (`stability.decay_rate`), where it belongs, its
+/// unit and what an absent key means. [`design_keys`] lists them all.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignKey {
+    /// The dotted key, as in the file (`c2`, `solver.margin`).
+    pub key: &'static str,
+    /// The group it is shown in (a section of the file, or a part of the problem).
+    pub group: &'static str,
+    /// The unit of its value (SI, or deg where people think in degrees); empty for none.
+    pub unit: &'static str,
+    /// How it is written.
+    #[serde(flatten)]
+    pub kind: KeyKind,
+    /// What an absent key means, as the value's TOML text; `None`: not asked for, or derived
+    /// (`help` says from what).
+    pub default: Option<String>,
+    /// One line on what it does.
+    pub help: &'static str,
+}
+
+/// Every key of the design file, in the order of the module documentation: the one schema of
+/// the design settings, from which the designer's fields are generated. A new key (a new
+/// objective's section, say) is a field of [`DesignFile`] (or of the section type it
+/// deserializes into) and a row here; the test `design_keys_are_the_file_keys` compares the two.
+pub fn design_keys() -> Vec<DesignKey> {
+    use KeyKind::{Bool, Integer, List, Matrix, Number, Text};
+    let n = |x: f64| Some(crate::float::fmt_f64(x));
+    let choice = |opts: Vec<(&str, &str)>| KeyKind::Choice {
+        options: opts.into_iter().map(|(a, b)| [a.to_string(), b.to_string()]).collect(),
+    };
+    let (alpha, solver, decay, hinf) =
+        (AlphaSearch::default(), SolverOptions::default(), DecaySearch::default(), Hinf::default());
+    let paper = DesignSetup::paper();
+    let k = |key, group, unit, kind, default, help| DesignKey { key, group, unit, kind, default, help };
+    const MODEL: &str = "Gimbal and design model";
+    const FTB: &str = "FTB specification (eq 37)";
+    const BOX: &str = "Scheduling box (eqs 29-30)";
+    const SYN: &str = "Synthesis";
+    vec![
+        k("gimbal", MODEL, "", Text, Some("\"paper\"".into()), "\"paper\" (Table 1) or a gimbal file's path"),
+        k(
+            "form",
+            MODEL,
+            "",
+            choice(vec![
+                ("paper", "eqs 23, 25 as printed"),
+                ("derived", "linearised full model, cos theta in B"),
+            ]),
+            Some("\"paper\"".into()),
+            "LPV design model",
+        ),
+        k("omega_ax0", BOX, "rad/s", Number, n(PAPER_OMEGA0), "|omega_ax| <= omega_ax0 (eq 29)"),
+        k("omega_ay0", BOX, "rad/s", Number, n(PAPER_OMEGA0), "|omega_ay| <= omega_ay0 (eq 30)"),
+        k(
+            "theta_deg",
+            BOX,
+            "deg",
+            Number,
+            n(paper.bounds.theta.min.to_degrees()),
+            "fixed design elevation (4 vertices); or theta_min_deg and theta_max_deg",
+        ),
+        k("theta_min_deg", BOX, "deg", Number, None, "lowest elevation of a range (8 vertices)"),
+        k("theta_max_deg", BOX, "deg", Number, None, "highest elevation of a range"),
+        k("c1", FTB, "", Number, n(PAPER_C1), "x(0)'Rx(0) <= c1^2 (0.01 with [tolerance])"),
+        k("c2", FTB, "", Number, n(PAPER_C2), "x(t)'Rx(t) < c2^2 on [0, T] (1 with [tolerance])"),
+        k("T", FTB, "s", Number, n(PAPER_T), "the finite horizon"),
+        k("d", FTB, "", Number, n(PAPER_D), "int_0^T w'w dt <= d^2 (derived with [budget])"),
+        k("alpha", FTB, "1/s", Number, n(PAPER_ALPHA), "growth rate of V, below ln(c2^2/c1^2)/T"),
+        k(
+            "R",
+            FTB,
+            "",
+            Matrix,
+            Some("\"identity\"".into()),
+            "\"identity\" or a 4 x 4 list of rows, symmetric positive definite (derived with [tolerance])",
+        ),
+        k(
+            "mode",
+            SYN,
+            "",
+            choice(Mode::ALL.iter().map(|m| (m.name(), m.summary())).collect()),
+            Some(format!("{:?}", Mode::Feasibility.name())),
+            "what the synthesis computes",
+        ),
+        k(
+            "scheduling",
+            SYN,
+            "",
+            choice(vec![("exact", "the polytope's own weights"), ("paper", "the paper's eqs 49-52")]),
+            Some("\"exact\"".into()),
+            "how K(p) is scheduled",
+        ),
+        k("gain_bound", SYN, "N m s/rad", Number, None, "||K_j||_2 <= gain_bound; absent: none"),
+        k("gains", SYN, "", Matrix, None, "analysis mode: \"paper\" (eq 48) or a list of 2 x 4 matrices"),
+        k("stability.decay_rate", "Decay rate [stability]", "1/s", Number, None, "certified decay rate of V"),
+        k(
+            "pole_region.min_damping",
+            "Pole region [pole_region]",
+            "",
+            Number,
+            None,
+            "every frozen pole's damping",
+        ),
+        k(
+            "pole_region.max_frequency",
+            "Pole region [pole_region]",
+            "rad/s",
+            Number,
+            None,
+            "|lambda| <= max_frequency",
+        ),
+        k(
+            "pole_region.sample_rate_hz",
+            "Pole region [pole_region]",
+            "Hz",
+            Number,
+            None,
+            "the controller's: max_frequency defaults to 2 pi f_s / 20",
+        ),
+        k(
+            "hinf.gamma",
+            "H-infinity [hinf]",
+            "(rad/s)/(N m)",
+            Number,
+            None,
+            "L2 gain bound w -> z; min-gamma: absent",
+        ),
+        k(
+            "hinf.backoff",
+            "H-infinity [hinf]",
+            "",
+            Number,
+            n(hinf.backoff),
+            "min-gamma: deploy at backoff x gamma_min",
+        ),
+        k(
+            "hinf.outputs",
+            "H-infinity [hinf]",
+            "",
+            List { len: None },
+            Some(format!("{:?}", hinf.outputs)),
+            "the states in z (0-based): 1, 3 are omega_ey, omega_ez",
+        ),
+        k(
+            "decay_search.max",
+            "Decay search [decay_search] (max-decay)",
+            "1/s",
+            Number,
+            None,
+            "top of the bisection; absent: the disk radius, else 1000",
+        ),
+        k(
+            "decay_search.backoff",
+            "Decay search [decay_search] (max-decay)",
+            "",
+            Number,
+            n(decay.backoff),
+            "deploy at backoff x sigma_max",
+        ),
+        k(
+            "decay_search.rel_tol",
+            "Decay search [decay_search] (max-decay)",
+            "",
+            Number,
+            n(decay.rel_tol),
+            "relative width where the bisection stops",
+        ),
+        k(
+            "alpha_search.min",
+            "Alpha search [alpha_search] (min-c2, analysis)",
+            "1/s",
+            Number,
+            n(alpha.min),
+            "lower end",
+        ),
+        k(
+            "alpha_search.max",
+            "Alpha search [alpha_search] (min-c2, analysis)",
+            "1/s",
+            Number,
+            None,
+            "upper end; absent: 0.999 ln(c2^2/c1^2)/T",
+        ),
+        k(
+            "alpha_search.grid",
+            "Alpha search [alpha_search] (min-c2, analysis)",
+            "points",
+            Integer,
+            Some(alpha.grid.to_string()),
+            "grid points (one solve each)",
+        ),
+        k(
+            "alpha_search.refine",
+            "Alpha search [alpha_search] (min-c2, analysis)",
+            "steps",
+            Integer,
+            Some(alpha.refine.to_string()),
+            "golden-section steps after the grid",
+        ),
+        k(
+            "budget.elevation_deg",
+            BUDGET,
+            "deg",
+            List { len: Some(2) },
+            None,
+            "elevation range of the runs [min, max]",
+        ),
+        k(
+            "budget.azimuth_deg",
+            BUDGET,
+            "deg",
+            List { len: Some(2) },
+            None,
+            "azimuth range of the runs [min, max]",
+        ),
+        k(
+            "budget.base_rate_deg_s",
+            BUDGET,
+            "deg/s",
+            List { len: Some(3) },
+            None,
+            "amplitude bound of p, q, r",
+        ),
+        k("budget.base_frequency_hz", BUDGET, "Hz", Number, None, "highest base-motion frequency"),
+        k("budget.command_rate_deg_s", BUDGET, "deg/s", List { len: Some(2) }, None, "|cmd_ey|, |cmd_ez|"),
+        k(
+            "budget.command_accel_deg_s2",
+            BUDGET,
+            "deg/s^2",
+            List { len: Some(2) },
+            None,
+            "|d cmd/dt| per channel",
+        ),
+        k("budget.torque_max_nm", BUDGET, "N m", List { len: Some(2) }, None, "the motors' peak torques"),
+        k(
+            "budget.coulomb_nm",
+            BUDGET,
+            "N m",
+            List { len: Some(2) },
+            None,
+            "Coulomb levels; absent: the gimbal's",
+        ),
+        k(
+            "budget.cable_nm_per_rad",
+            BUDGET,
+            "N m/rad",
+            List { len: Some(2) },
+            None,
+            "cable stiffnesses; absent: the gimbal's",
+        ),
+        k(
+            "tolerance.peak_error_deg_s",
+            TOLERANCE,
+            "deg/s",
+            List { len: Some(2) },
+            None,
+            "|e_y|, |e_z| guaranteed while x'Rx <= c2^2 (derives R, c2 = 1)",
+        ),
+        k(
+            "tolerance.integral_deg",
+            TOLERANCE,
+            "deg",
+            List { len: Some(2) },
+            None,
+            "bound on the error integrals; absent: peak x T",
+        ),
+        k("solver.margin", SOLVER, "", Number, n(solver.margin), "strict F > 0 as F >= margin I"),
+        k(
+            "solver.max_iter",
+            SOLVER,
+            "",
+            Integer,
+            Some(solver.max_iter.to_string()),
+            "interior-point iterations",
+        ),
+        k("solver.tol", SOLVER, "", Number, n(solver.tol), "feasibility and gap tolerance"),
+        k("solver.time_limit_s", SOLVER, "s", Number, None, "per solve; absent: none"),
+        k("solver.radius", SOLVER, "", Number, n(solver.radius), "max-margin: ||unknowns||_2 <= radius"),
+        k(
+            "solver.bandwidth",
+            SOLVER,
+            "rad/s",
+            Number,
+            None,
+            "also scale time by it (docs/synthesis.md sec. 12)",
+        ),
+        k("solver.verbose", SOLVER, "", Bool, Some(solver.verbose.to_string()), "print the solver's log"),
+    ]
+}
+
+const BUDGET: &str = "Disturbance budget [budget] (derives d)";
+const TOLERANCE: &str = "Tolerance [tolerance] (derives R and c2)";
+const SOLVER: &str = "Solver [solver]";
 
 pub use crate::synthesis::spec::DesignSetup;
 
@@ -460,26 +719,6 @@ impl DesignFile {
             }
         };
 
-        let mode = self.mode.unwrap_or(Mode::Feasibility);
-        let defaults = AlphaSearch::default();
-        let search = self.alpha_search.clone().unwrap_or_default();
-        let alpha_search = AlphaSearch {
-            min: search.min.unwrap_or(defaults.min),
-            max: search.max,
-            grid: search.grid.unwrap_or(defaults.grid),
-            refine: search.refine.unwrap_or(defaults.refine),
-        };
-        let sd = SolverOptions::default();
-        let sf = self.solver.clone().unwrap_or_default();
-        let solver = SolverOptions {
-            margin: sf.margin.unwrap_or(sd.margin),
-            max_iter: sf.max_iter.unwrap_or(sd.max_iter),
-            tol: sf.tol.unwrap_or(sd.tol),
-            time_limit_s: sf.time_limit_s,
-            radius: sf.radius.unwrap_or(sd.radius),
-            verbose: sf.verbose.unwrap_or(sd.verbose),
-            bandwidth: sf.bandwidth,
-        };
         let mut gains_are_paper = false;
         let gains = match &self.gains {
             None => None,
@@ -510,29 +749,17 @@ impl DesignFile {
             }
         };
         let options = SynthesisOptions {
-            mode,
+            mode: self.mode.unwrap_or(Mode::Feasibility),
             scheduling: self.scheduling.unwrap_or(Scheduling::Exact),
             gain_bound: self.gain_bound,
-            stability: self.stability.as_ref().map(|s| Stability { decay_rate: s.decay_rate }),
-            alpha_search,
+            stability: self.stability,
+            alpha_search: self.alpha_search.unwrap_or_default(),
             gains,
-            solver,
+            solver: self.solver.unwrap_or_default(),
             pole_region: self.pole_region,
-            hinf: self.hinf.as_ref().map(|h| Hinf {
-                gamma: h.gamma,
-                backoff: h.backoff.unwrap_or(Hinf::BACKOFF),
-                outputs: h.outputs.clone().unwrap_or(Hinf::RATE_ERRORS.to_vec()),
-            }),
-            decay_search: {
-                let (d, f) = (DecaySearch::default(), self.decay_search.clone().unwrap_or_default());
-                DecaySearch {
-                    max: f.max,
-                    backoff: f.backoff.unwrap_or(d.backoff),
-                    rel_tol: f.rel_tol.unwrap_or(d.rel_tol),
-                }
-            },
+            hinf: self.hinf.clone(),
+            decay_search: self.decay_search.unwrap_or_default(),
         };
-        options.validate().map_err(|e| in_file(e, file))?;
         let setup = DesignSetup {
             gimbal_ref,
             params,
@@ -545,9 +772,7 @@ impl DesignFile {
             tolerance,
             source: file.map(Path::to_path_buf),
         };
-        crate::synthesis::check_setup(&setup.bounds, &setup.spec, &setup.options)
-            .map_err(|e| in_file(e, file))?;
-        Ok(setup)
+        setup.validated().map_err(|e| in_file(e, file))
     }
 }
 
@@ -720,5 +945,71 @@ mod tests {
         assert_eq!(s.options.gains.as_ref().unwrap().len(), 4);
         let e = err("mode = \"analysis\"\ngains = [[[1, 2, 3, 4], [1, 2, 3]]]");
         assert!(e.contains("gains[0][1]"), "{e}");
+    }
+
+    /// The names serde's message lists after "expected" (the fields of a table, or the variants of
+    /// a name) when `text` holds an unknown one.
+    fn serde_expected(text: &str) -> Vec<String> {
+        let e = toml::from_str::<DesignFile>(text).unwrap_err().message().to_string();
+        let rest = &e[e.find("expected").unwrap_or_else(|| panic!("{text}: {e}"))..];
+        rest.split('`').skip(1).step_by(2).map(String::from).collect()
+    }
+
+    #[test]
+    fn design_keys_are_the_file_keys() {
+        let keys = design_keys();
+        let table: std::collections::BTreeSet<String> = keys.iter().map(|k| k.key.to_string()).collect();
+        assert_eq!(table.len(), keys.len(), "a key listed twice");
+        let mut file = std::collections::BTreeSet::new();
+        for top in serde_expected("zzz_unknown = 1\n") {
+            if table.iter().any(|k| k.starts_with(&format!("{top}."))) {
+                for sub in serde_expected(&format!("[{top}]\nzzz_unknown = 1\n")) {
+                    file.insert(format!("{top}.{sub}"));
+                }
+            } else {
+                file.insert(top);
+            }
+        }
+        assert_eq!(file, table, "the design file's keys (serde) against design_keys()");
+        // The menus offer exactly the names the file accepts.
+        for k in &keys {
+            if let KeyKind::Choice { options } = &k.kind {
+                let names: Vec<&str> = options.iter().map(|o| o[0].as_str()).collect();
+                assert_eq!(serde_expected(&format!("{} = \"zzz\"\n", k.key)), names, "{}", k.key);
+            }
+        }
+    }
+
+    #[test]
+    fn design_key_defaults_are_what_absent_keys_mean() {
+        let keys = design_keys();
+        let default_of = |key: &str| keys.iter().find(|k| k.key == key).unwrap().default.clone();
+        let mut text = String::new();
+        let mut section = "";
+        for k in &keys {
+            let (sec, name) = k.key.split_once('.').unwrap_or(("", k.key));
+            if !["", "alpha_search", "solver", "decay_search"].contains(&sec) {
+                continue;
+            }
+            let Some(d) = &k.default else { continue };
+            if sec != section {
+                text.push_str(&format!("[{sec}]\n"));
+                section = sec;
+            }
+            text.push_str(&format!("{name} = {d}\n"));
+        }
+        let all = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let none = parse("").unwrap();
+        assert_eq!(
+            (&all.spec, &all.bounds, &all.options, &all.params),
+            (&none.spec, &none.bounds, &none.options, &none.params),
+            "{text}"
+        );
+        let hinf = format!(
+            "mode = \"min-gamma\"\n[hinf]\nbackoff = {}\noutputs = {}\n",
+            default_of("hinf.backoff").unwrap(),
+            default_of("hinf.outputs").unwrap()
+        );
+        assert_eq!(parse(&hinf).unwrap().options, parse("mode = \"min-gamma\"\n[hinf]\n").unwrap().options);
     }
 }

@@ -25,8 +25,9 @@
 //! experiments = false        # also run the paper's closed-loop experiments at every point
 //! ```
 //!
-//! Axes: `c1`, `c2`, `alpha`, `T`, `d`, `omega_ax0`, `omega_ay0` (rad/s), `theta_deg` (a fixed
-//! elevation) or `theta_range_deg` (`[min, max]` pairs), `mode`. An axis that the grid or a point
+//! Axes (the one table `AXES`): `c1`, `c2`, `alpha`, `T`, `d`, `omega_ax0`, `omega_ay0` (rad/s),
+//! `theta_deg` (a fixed elevation) or `theta_range_deg` (`[min, max]` pairs), `mode` (any of
+//! `Mode::ALL`). An axis that the grid or a point
 //! sets must not also be set in `[base]` (the theta keys count as one axis).
 //!
 //! Grid order (the global point index): the Cartesian product with the **last** axis of
@@ -42,7 +43,9 @@ use super::check;
 use super::read_toml;
 use crate::error::{Error, Result};
 use crate::float::fmt_f64;
+use crate::synthesis::spec::Mode;
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The largest number of points a sweep may have.
@@ -51,19 +54,64 @@ pub(crate) const MAX_POINTS: usize = 100_000;
 /// The highest frequency of the disturbance-rejection figure, Hz (far above any gimbal loop).
 pub const MAX_REJECTION_HZ: f64 = 1e5;
 
-/// The axis names, slowest-varying first (see the module documentation).
-pub(crate) const AXES: [&str; 9] = ["mode", "theta", "omega_ay0", "omega_ax0", "d", "T", "c1", "alpha", "c2"];
+/// What an axis varies: a design-file number of the same name, the elevation, or the mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum AxisKind {
+    /// A number: the design key of the axis's name.
+    Number,
+    /// The elevation: `theta_deg` (fixed) or `theta_range_deg` (`[min, max]` pairs) in the sweep,
+    /// `theta_deg` or `theta_min_deg` and `theta_max_deg` in the design.
+    Theta,
+    /// A mode name ([`Mode::ALL`]).
+    Mode,
+}
 
-/// A numeric axis as written: one value, a list, or a range.
+/// The one table of the sweep's axes, slowest-varying first (the grid's order, see the module
+/// documentation). A numeric design key becomes an axis by a row here.
+const AXES: [(&str, AxisKind); 9] = [
+    ("mode", AxisKind::Mode),
+    ("theta", AxisKind::Theta),
+    ("omega_ay0", AxisKind::Number),
+    ("omega_ax0", AxisKind::Number),
+    ("d", AxisKind::Number),
+    ("T", AxisKind::Number),
+    ("c1", AxisKind::Number),
+    ("alpha", AxisKind::Number),
+    ("c2", AxisKind::Number),
+];
+
+/// The sweep-file keys of the elevation axis.
+const THETA_KEYS: [&str; 2] = ["theta_deg", "theta_range_deg"];
+
+/// The axis a sweep-file key sets (its index in [`AXES`]).
+fn axis_of(key: &str) -> Option<usize> {
+    let name = if THETA_KEYS.contains(&key) { "theta" } else { key };
+    AXES.iter().position(|(n, k)| *n == name && (*k == AxisKind::Theta) == (name == "theta"))
+}
+
+/// The sweep-file keys, for messages.
+fn file_keys() -> Vec<&'static str> {
+    AXES.iter()
+        .flat_map(|(n, k)| if *k == AxisKind::Theta { THETA_KEYS.to_vec() } else { vec![*n] })
+        .collect()
+}
+
+/// The values of one axis as written in `[grid]`: one value, a list, or a range.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(untagged)]
-pub enum NumAxis {
-    /// A single value.
+pub enum AxisValues {
+    /// A single number.
     One(f64),
-    /// An explicit list.
+    /// A list of numbers (also one `[min, max]` pair of `theta_range_deg`).
     List(Vec<f64>),
     /// `{ start, stop, count, scale }`.
     Range(RangeSpec),
+    /// `[min, max]` pairs (`theta_range_deg`).
+    Pairs(Vec<[f64; 2]>),
+    /// A name (`mode`).
+    Name(String),
+    /// A list of names.
+    Names(Vec<String>),
 }
 
 /// `{ start, stop, count, scale = "lin" | "log" }`: `count` values from `start` to `stop`
@@ -93,78 +141,16 @@ pub enum Scale {
     Log,
 }
 
-/// A string axis: one value or a list.
+/// One value of an entry of `[[points]]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(untagged)]
-pub enum StrAxis {
-    /// A single value.
-    One(String),
-    /// A list.
-    List(Vec<String>),
-}
-
-/// A theta-range axis: one `[min, max]` pair or a list of pairs, deg.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(untagged)]
-pub enum PairAxis {
-    /// One pair.
-    One([f64; 2]),
-    /// A list of pairs.
-    List(Vec<[f64; 2]>),
-}
-
-/// The `[grid]` table.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GridFile {
-    /// `x(0)'Rx(0) <= c1^2`.
-    pub c1: Option<NumAxis>,
-    /// `x'Rx < c2^2`.
-    pub c2: Option<NumAxis>,
-    /// alpha, 1/s.
-    pub alpha: Option<NumAxis>,
-    /// T, s.
-    #[serde(rename = "T")]
-    pub t: Option<NumAxis>,
-    /// d.
-    pub d: Option<NumAxis>,
-    /// rad/s.
-    pub omega_ax0: Option<NumAxis>,
-    /// rad/s.
-    pub omega_ay0: Option<NumAxis>,
-    /// Fixed elevation, deg.
-    pub theta_deg: Option<NumAxis>,
-    /// Elevation ranges, deg.
-    pub theta_range_deg: Option<PairAxis>,
-    /// Design modes.
-    pub mode: Option<StrAxis>,
-}
-
-/// One entry of `[[points]]`.
-#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PointFile {
-    /// c1.
-    pub c1: Option<f64>,
-    /// c2.
-    pub c2: Option<f64>,
-    /// alpha, 1/s.
-    pub alpha: Option<f64>,
-    /// T, s.
-    #[serde(rename = "T")]
-    pub t: Option<f64>,
-    /// d.
-    pub d: Option<f64>,
-    /// rad/s.
-    pub omega_ax0: Option<f64>,
-    /// rad/s.
-    pub omega_ay0: Option<f64>,
-    /// deg.
-    pub theta_deg: Option<f64>,
-    /// `[min, max]`, deg.
-    pub theta_range_deg: Option<[f64; 2]>,
-    /// Design mode.
-    pub mode: Option<String>,
+pub enum PointValue {
+    /// A number.
+    Number(f64),
+    /// `[min, max]` (`theta_range_deg`).
+    Pair([f64; 2]),
+    /// A name (`mode`).
+    Name(String),
 }
 
 /// The `[figures]` table.
@@ -191,10 +177,10 @@ pub struct SweepFile {
     pub name: Option<String>,
     /// Base design settings (design-file keys).
     pub base: Option<toml::Table>,
-    /// A grid.
-    pub grid: Option<GridFile>,
-    /// An explicit list.
-    pub points: Option<Vec<PointFile>>,
+    /// A grid: axis key to its values (the keys of [`AXES`]).
+    pub grid: Option<BTreeMap<String, AxisValues>>,
+    /// An explicit list: each entry sets some axis keys.
+    pub points: Option<Vec<BTreeMap<String, PointValue>>>,
     /// Figures.
     pub figures: Option<FiguresFile>,
 }
@@ -208,57 +194,58 @@ pub enum ThetaSetting {
     Range(f64, f64),
 }
 
+/// One value of one axis.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AxisValue {
+    /// A number of a numeric axis.
+    Number(f64),
+    /// The elevation.
+    Theta(ThetaSetting),
+    /// A mode.
+    Mode(Mode),
+}
+
 /// One point of the design space: the axis values it sets (the rest come from the base).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SweepPoint {
-    /// c1.
-    pub c1: Option<f64>,
-    /// c2.
-    pub c2: Option<f64>,
-    /// alpha, 1/s.
-    pub alpha: Option<f64>,
-    /// T, s.
-    pub t: Option<f64>,
-    /// d.
-    pub d: Option<f64>,
-    /// rad/s.
-    pub omega_ax0: Option<f64>,
-    /// rad/s.
-    pub omega_ay0: Option<f64>,
-    /// Elevation.
-    pub theta: Option<ThetaSetting>,
-    /// Design mode name.
-    pub mode: Option<String>,
+    /// By axis ([`AXES`] order).
+    values: [Option<AxisValue>; AXES.len()],
 }
 
 impl SweepPoint {
+    /// The value of axis `name` (`c2`, `theta`, `mode`), if this point sets it.
+    pub fn get(&self, name: &str) -> Option<&AxisValue> {
+        AXES.iter().position(|(n, _)| *n == name).and_then(|i| self.values[i].as_ref())
+    }
+
+    /// The number this point gives axis `name`, if it sets it.
+    pub fn number(&self, name: &str) -> Option<f64> {
+        match self.get(name) {
+            Some(AxisValue::Number(x)) => Some(*x),
+            _ => None,
+        }
+    }
+
     /// The design-file keys this point sets, as a TOML table (to be laid over the base).
     pub(crate) fn design_keys(&self) -> toml::Table {
         let mut t = toml::Table::new();
-        let mut put = |k: &str, v: Option<f64>| {
-            if let Some(v) = v {
-                t.insert(k.into(), toml::Value::Float(v));
+        for ((name, _), v) in AXES.iter().zip(&self.values) {
+            match v {
+                None => {}
+                Some(AxisValue::Number(x)) => {
+                    t.insert(name.to_string(), toml::Value::Float(*x));
+                }
+                Some(AxisValue::Theta(ThetaSetting::Fixed(x))) => {
+                    t.insert("theta_deg".into(), toml::Value::Float(*x));
+                }
+                Some(AxisValue::Theta(ThetaSetting::Range(lo, hi))) => {
+                    t.insert("theta_min_deg".into(), toml::Value::Float(*lo));
+                    t.insert("theta_max_deg".into(), toml::Value::Float(*hi));
+                }
+                Some(AxisValue::Mode(m)) => {
+                    t.insert(name.to_string(), toml::Value::String(m.name().into()));
+                }
             }
-        };
-        put("c1", self.c1);
-        put("c2", self.c2);
-        put("alpha", self.alpha);
-        put("T", self.t);
-        put("d", self.d);
-        put("omega_ax0", self.omega_ax0);
-        put("omega_ay0", self.omega_ay0);
-        match self.theta {
-            Some(ThetaSetting::Fixed(v)) => {
-                t.insert("theta_deg".into(), toml::Value::Float(v));
-            }
-            Some(ThetaSetting::Range(lo, hi)) => {
-                t.insert("theta_min_deg".into(), toml::Value::Float(lo));
-                t.insert("theta_max_deg".into(), toml::Value::Float(hi));
-            }
-            None => {}
-        }
-        if let Some(m) = &self.mode {
-            t.insert("mode".into(), toml::Value::String(m.clone()));
         }
         t
     }
@@ -316,11 +303,11 @@ fn snap(v: f64) -> f64 {
     format!("{v:.14e}").parse().unwrap_or(v)
 }
 
-fn num_values(file: Option<&Path>, field: &str, axis: &NumAxis) -> Result<Vec<f64>> {
+fn num_values(file: Option<&Path>, field: &str, axis: &AxisValues, what: &str) -> Result<Vec<f64>> {
     let values = match axis {
-        NumAxis::One(v) => vec![*v],
-        NumAxis::List(v) => v.clone(),
-        NumAxis::Range(r) => {
+        AxisValues::One(v) => vec![*v],
+        AxisValues::List(v) => v.clone(),
+        AxisValues::Range(r) => {
             check::finite(file, &format!("{field}.start"), r.start)?;
             check::finite(file, &format!("{field}.stop"), r.stop)?;
             if r.count == 0 || r.count > MAX_POINTS {
@@ -373,6 +360,7 @@ fn num_values(file: Option<&Path>, field: &str, axis: &NumAxis) -> Result<Vec<f6
                 }
             }
         }
+        _ => return Err(Error::input(file, field, format!("must be {what}"))),
     };
     if values.is_empty() {
         return Err(Error::input(file, field, "must hold at least one value"));
@@ -411,181 +399,133 @@ fn check_pair(file: Option<&Path>, field: &str, p: [f64; 2]) -> Result<ThetaSett
     Ok(ThetaSetting::Range(p[0], p[1]))
 }
 
-const MODES: [&str; 4] = ["feasibility", "max-margin", "min-c2", "analysis"];
-
-fn check_mode(file: Option<&Path>, field: &str, m: &str) -> Result<String> {
-    if MODES.contains(&m) {
-        Ok(m.to_string())
-    } else {
-        Err(Error::input(file, field, format!("must be one of {}, got \"{m}\"", MODES.join(", "))))
-    }
+fn check_mode(file: Option<&Path>, field: &str, m: &str) -> Result<Mode> {
+    Mode::from_name(m).ok_or_else(|| {
+        let names: Vec<&str> = Mode::ALL.iter().map(Mode::name).collect();
+        Error::input(file, field, format!("must be one of {}, got \"{m}\"", names.join(", ")))
+    })
 }
 
-/// One value of one axis.
-#[derive(Debug, Clone)]
-enum AxisValue {
-    Num(f64),
-    Theta(ThetaSetting),
-    Str(String),
+/// A key of `[grid]` or `[[points]]` that is no axis.
+fn not_an_axis(file: Option<&Path>, field: String, key: &str) -> Error {
+    let keys = file_keys();
+    let hint =
+        crate::config::closest(key, &keys).map(|k| format!(" (did you mean `{k}`?)")).unwrap_or_default();
+    Error::input(file, field, format!("is not an axis of a sweep{hint}: the axes are {}", keys.join(", ")))
 }
 
-fn set_axis(p: &mut SweepPoint, axis: &str, v: &AxisValue) {
-    match (axis, v) {
-        ("c1", AxisValue::Num(x)) => p.c1 = Some(*x),
-        ("c2", AxisValue::Num(x)) => p.c2 = Some(*x),
-        ("alpha", AxisValue::Num(x)) => p.alpha = Some(*x),
-        ("T", AxisValue::Num(x)) => p.t = Some(*x),
-        ("d", AxisValue::Num(x)) => p.d = Some(*x),
-        ("omega_ax0", AxisValue::Num(x)) => p.omega_ax0 = Some(*x),
-        ("omega_ay0", AxisValue::Num(x)) => p.omega_ay0 = Some(*x),
-        ("theta", AxisValue::Theta(t)) => p.theta = Some(*t),
-        ("mode", AxisValue::Str(s)) => p.mode = Some(s.clone()),
-        _ => unreachable!("axis {axis} with a value of the wrong type"),
-    }
-}
-
-/// The design keys an axis sets (the theta axis owns all three theta keys).
-fn axis_keys(axis: &str) -> &'static [&'static str] {
-    match axis {
-        "theta" => &["theta_deg", "theta_min_deg", "theta_max_deg"],
-        "c1" => &["c1"],
-        "c2" => &["c2"],
-        "alpha" => &["alpha"],
-        "T" => &["T"],
-        "d" => &["d"],
-        "omega_ax0" => &["omega_ax0"],
-        "omega_ay0" => &["omega_ay0"],
-        "mode" => &["mode"],
-        _ => &[],
-    }
-}
-
-impl GridFile {
-    fn axes(&self, file: Option<&Path>) -> Result<Vec<(&'static str, Vec<AxisValue>)>> {
-        let num =
-            |name: &'static str, a: &Option<NumAxis>| -> Result<Option<(&'static str, Vec<AxisValue>)>> {
-                let field = format!("grid.{name}");
-                Ok(match a {
-                    None => None,
-                    Some(a) => {
-                        Some((name, num_values(file, &field, a)?.into_iter().map(AxisValue::Num).collect()))
-                    }
+/// The values of the grid's axis `key` (a key of [`file_keys`]).
+fn grid_values(file: Option<&Path>, key: &str, v: &AxisValues) -> Result<Vec<AxisValue>> {
+    let field = format!("grid.{key}");
+    let wrong = |what: &str| Error::input(file, field.clone(), format!("must be {what}"));
+    let axis = axis_of(key).ok_or_else(|| not_an_axis(file, field.clone(), key))?;
+    Ok(match (AXES[axis].1, key) {
+        (AxisKind::Number, _) => num_values(file, &field, v, "a number, a list of numbers or a range")?
+            .into_iter()
+            .map(AxisValue::Number)
+            .collect(),
+        (AxisKind::Theta, "theta_deg") => {
+            let v = num_values(file, &field, v, "an elevation in deg, a list of them or a range")?;
+            v.iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    check_theta_deg(file, &format!("{field}[{i}]"), *x)
+                        .map(|x| AxisValue::Theta(ThetaSetting::Fixed(x)))
                 })
+                .collect::<Result<Vec<_>>>()?
+        }
+        (AxisKind::Theta, _) => {
+            let list = match v {
+                AxisValues::List(p) if p.len() == 2 => vec![[p[0], p[1]]],
+                AxisValues::Pairs(l) => l.clone(),
+                _ => return Err(wrong("one [min, max] pair in deg or a list of pairs")),
             };
-        let mut out = Vec::new();
-        // Slowest first, as in AXES.
-        if let Some(m) = &self.mode {
-            let list = match m {
-                StrAxis::One(s) => vec![s.clone()],
-                StrAxis::List(l) => l.clone(),
+            if list.is_empty() || list.len() > MAX_POINTS {
+                return Err(Error::input(
+                    file,
+                    field,
+                    format!("must hold 1..={MAX_POINTS} pairs, got {}", list.len()),
+                ));
+            }
+            list.iter()
+                .enumerate()
+                .map(|(i, p)| check_pair(file, &format!("{field}[{i}]"), *p).map(AxisValue::Theta))
+                .collect::<Result<Vec<_>>>()?
+        }
+        (AxisKind::Mode, _) => {
+            let list = match v {
+                AxisValues::Name(s) => vec![s.clone()],
+                AxisValues::Names(l) => l.clone(),
+                AxisValues::List(l) if l.is_empty() => vec![],
+                _ => return Err(wrong("a mode name or a list of them")),
             };
             if list.is_empty() {
-                return Err(Error::input(file, "grid.mode", "must hold at least one value"));
+                return Err(Error::input(file, field, "must hold at least one value"));
             }
-            let v = list
-                .iter()
+            list.iter()
                 .enumerate()
-                .map(|(i, s)| check_mode(file, &format!("grid.mode[{i}]"), s).map(AxisValue::Str))
-                .collect::<Result<Vec<_>>>()?;
-            out.push(("mode", v));
+                .map(|(i, s)| check_mode(file, &format!("{field}[{i}]"), s).map(AxisValue::Mode))
+                .collect::<Result<Vec<_>>>()?
         }
-        match (&self.theta_deg, &self.theta_range_deg) {
-            (Some(_), Some(_)) => {
-                return Err(Error::input(
-                    file,
-                    "grid.theta_deg",
-                    "give either theta_deg (fixed elevations) or theta_range_deg (ranges), not both",
-                ));
-            }
-            (Some(a), None) => {
-                let v = num_values(file, "grid.theta_deg", a)?;
-                let v = v
-                    .iter()
-                    .enumerate()
-                    .map(|(i, x)| {
-                        check_theta_deg(file, &format!("grid.theta_deg[{i}]"), *x)
-                            .map(|x| AxisValue::Theta(ThetaSetting::Fixed(x)))
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                out.push(("theta", v));
-            }
-            (None, Some(p)) => {
-                let list = match p {
-                    PairAxis::One(p) => vec![*p],
-                    PairAxis::List(l) => l.clone(),
-                };
-                if list.is_empty() || list.len() > MAX_POINTS {
-                    return Err(Error::input(
-                        file,
-                        "grid.theta_range_deg",
-                        format!("must hold 1..={MAX_POINTS} pairs, got {}", list.len()),
-                    ));
-                }
-                let v = list
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| {
-                        check_pair(file, &format!("grid.theta_range_deg[{i}]"), *p).map(AxisValue::Theta)
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                out.push(("theta", v));
-            }
-            (None, None) => {}
-        }
-        for (name, a) in [
-            ("omega_ay0", &self.omega_ay0),
-            ("omega_ax0", &self.omega_ax0),
-            ("d", &self.d),
-            ("T", &self.t),
-            ("c1", &self.c1),
-            ("alpha", &self.alpha),
-            ("c2", &self.c2),
-        ] {
-            if let Some(x) = num(name, a)? {
-                out.push(x);
-            }
-        }
-        Ok(out)
-    }
+    })
 }
 
-impl PointFile {
-    fn resolve(&self, file: Option<&Path>, i: usize) -> Result<SweepPoint> {
-        let f = |k: &str| format!("points[{i}].{k}");
-        let num = |k: &str, v: Option<f64>| -> Result<Option<f64>> {
-            v.map(|x| check::finite(file, &f(k), x)).transpose()
-        };
-        let theta = match (self.theta_deg, self.theta_range_deg) {
-            (Some(_), Some(_)) => {
-                return Err(Error::input(
-                    file,
-                    f("theta_deg"),
-                    "give either theta_deg or theta_range_deg, not both",
-                ));
-            }
-            (Some(t), None) => Some(ThetaSetting::Fixed(check_theta_deg(file, &f("theta_deg"), t)?)),
-            (None, Some(p)) => Some(check_pair(file, &f("theta_range_deg"), p)?),
-            (None, None) => None,
-        };
-        Ok(SweepPoint {
-            c1: num("c1", self.c1)?,
-            c2: num("c2", self.c2)?,
-            alpha: num("alpha", self.alpha)?,
-            t: num("T", self.t)?,
-            d: num("d", self.d)?,
-            omega_ax0: num("omega_ax0", self.omega_ax0)?,
-            omega_ay0: num("omega_ay0", self.omega_ay0)?,
-            theta,
-            mode: self.mode.as_deref().map(|m| check_mode(file, &f("mode"), m)).transpose()?,
-        })
+/// The axes of a grid with their values, slowest first ([`AXES`] order).
+fn grid_axes(
+    file: Option<&Path>,
+    grid: &BTreeMap<String, AxisValues>,
+) -> Result<Vec<(usize, Vec<AxisValue>)>> {
+    if let (Some(_), Some(_)) = (grid.get("theta_deg"), grid.get("theta_range_deg")) {
+        return Err(Error::input(
+            file,
+            "grid.theta_deg",
+            "give either theta_deg (fixed elevations) or theta_range_deg (ranges), not both",
+        ));
     }
+    let mut out: Vec<(usize, Vec<AxisValue>)> = Vec::new();
+    for (key, v) in grid {
+        let values = grid_values(file, key, v)?;
+        out.push((axis_of(key).unwrap_or_default(), values));
+    }
+    out.sort_by_key(|(axis, _)| *axis);
+    Ok(out)
+}
+
+/// Entry `i` of `[[points]]`.
+fn point(file: Option<&Path>, i: usize, entry: &BTreeMap<String, PointValue>) -> Result<SweepPoint> {
+    let f = |k: &str| format!("points[{i}].{k}");
+    if entry.contains_key("theta_deg") && entry.contains_key("theta_range_deg") {
+        return Err(Error::input(file, f("theta_deg"), "give either theta_deg or theta_range_deg, not both"));
+    }
+    let mut p = SweepPoint::default();
+    for (key, v) in entry {
+        let axis = axis_of(key).ok_or_else(|| not_an_axis(file, f(key), key))?;
+        let wrong = |what: &str| Error::input(file, f(key), format!("must be {what}"));
+        p.values[axis] = Some(match (AXES[axis].1, key.as_str(), v) {
+            (AxisKind::Number, _, PointValue::Number(x)) => {
+                AxisValue::Number(check::finite(file, &f(key), *x)?)
+            }
+            (AxisKind::Number, _, _) => return Err(wrong("a number")),
+            (AxisKind::Theta, "theta_deg", PointValue::Number(x)) => {
+                AxisValue::Theta(ThetaSetting::Fixed(check_theta_deg(file, &f(key), *x)?))
+            }
+            (AxisKind::Theta, "theta_deg", _) => return Err(wrong("an elevation in deg")),
+            (AxisKind::Theta, _, PointValue::Pair(pair)) => {
+                AxisValue::Theta(check_pair(file, &f(key), *pair)?)
+            }
+            (AxisKind::Theta, _, _) => return Err(wrong("a [min, max] pair in deg")),
+            (AxisKind::Mode, _, PointValue::Name(m)) => AxisValue::Mode(check_mode(file, &f(key), m)?),
+            (AxisKind::Mode, _, _) => return Err(wrong("a mode name")),
+        });
+    }
+    Ok(p)
 }
 
 impl SweepFile {
     /// Validates every value once and lists the points.
     pub fn resolve(&self, file: Option<&Path>, base_dir: PathBuf, default_name: String) -> Result<Sweep> {
         let base = self.base.clone().unwrap_or_default();
-        let (points, grid_axes, used_axes): (Vec<SweepPoint>, Vec<(String, usize)>, Vec<&str>) = match (
+        let (points, grid_axes, used_axes): (Vec<SweepPoint>, Vec<(String, usize)>, Vec<usize>) = match (
             &self.grid,
             &self.points,
         ) {
@@ -602,28 +542,19 @@ impl SweepFile {
                     ));
                 }
                 let pts =
-                    list.iter().enumerate().map(|(i, p)| p.resolve(file, i)).collect::<Result<Vec<_>>>()?;
-                let mut used = Vec::new();
-                for axis in AXES {
-                    let set = pts.iter().any(|p| {
-                        let keys = p.design_keys();
-                        axis_keys(axis).iter().any(|k| keys.contains_key(*k))
-                    });
-                    if set {
-                        used.push(axis);
-                    }
-                }
+                    list.iter().enumerate().map(|(i, p)| point(file, i, p)).collect::<Result<Vec<_>>>()?;
+                let used = (0..AXES.len()).filter(|&a| pts.iter().any(|p| p.values[a].is_some())).collect();
                 (pts, vec![], used)
             }
             (Some(g), None) => {
-                let axes = g.axes(file)?;
+                let axes = grid_axes(file, g)?;
                 let mut total: usize = 1;
-                for (name, v) in &axes {
+                for (axis, v) in &axes {
                     total = total.saturating_mul(v.len());
                     if total > MAX_POINTS {
                         return Err(Error::input(
                             file,
-                            format!("grid.{name}"),
+                            format!("grid.{}", AXES[*axis].0),
                             format!(
                                 "the grid has more than {MAX_POINTS} points (the product of the axis lengths)"
                             ),
@@ -634,25 +565,31 @@ impl SweepFile {
                 for g in 0..total {
                     let mut p = SweepPoint::default();
                     let mut rest = g;
-                    for (name, values) in axes.iter().rev() {
-                        set_axis(&mut p, name, &values[rest % values.len()]);
+                    for (axis, values) in axes.iter().rev() {
+                        p.values[*axis] = Some(values[rest % values.len()].clone());
                         rest /= values.len();
                     }
                     pts.push(p);
                 }
-                let grid_axes = axes.iter().map(|(n, v)| (n.to_string(), v.len())).collect();
-                let used = axes.iter().map(|(n, _)| *n).collect();
+                let grid_axes = axes.iter().map(|(a, v)| (AXES[*a].0.to_string(), v.len())).collect();
+                let used = axes.iter().map(|(a, _)| *a).collect();
                 (pts, grid_axes, used)
             }
         };
         for axis in used_axes {
-            for k in axis_keys(axis) {
-                if base.contains_key(*k) {
+            let (name, kind) = AXES[axis];
+            let keys = if kind == AxisKind::Theta {
+                vec!["theta_deg", "theta_min_deg", "theta_max_deg"]
+            } else {
+                vec![name]
+            };
+            for k in keys {
+                if base.contains_key(k) {
                     return Err(Error::input(
                         file,
                         format!("base.{k}"),
                         format!(
-                            "is also an axis of the sweep ({axis}): remove it from [base] or from the \
+                            "is also an axis of the sweep ({name}): remove it from [base] or from the \
                              grid/points"
                         ),
                     ));
@@ -708,7 +645,8 @@ mod tests {
     fn grid_order_is_last_axis_fastest() {
         let s = parse("[grid]\nc2 = [10.0, 20.0, 30.0]\nalpha = [0.1, 0.2]\n").unwrap();
         assert_eq!(s.points.len(), 6);
-        let pairs: Vec<(f64, f64)> = s.points.iter().map(|p| (p.alpha.unwrap(), p.c2.unwrap())).collect();
+        let pairs: Vec<(f64, f64)> =
+            s.points.iter().map(|p| (p.number("alpha").unwrap(), p.number("c2").unwrap())).collect();
         assert_eq!(pairs, vec![(0.1, 10.0), (0.1, 20.0), (0.1, 30.0), (0.2, 10.0), (0.2, 20.0), (0.2, 30.0)]);
         assert_eq!(s.grid_axes, vec![("alpha".to_string(), 2), ("c2".to_string(), 3)]);
     }
@@ -716,7 +654,7 @@ mod tests {
     #[test]
     fn ranges_hit_their_ends() {
         let s = parse("[grid]\nc2 = { start = 2.0, stop = 400.0, count = 100, scale = \"log\" }").unwrap();
-        let c2: Vec<f64> = s.points.iter().map(|p| p.c2.unwrap()).collect();
+        let c2: Vec<f64> = s.points.iter().map(|p| p.number("c2").unwrap()).collect();
         assert_eq!(c2.len(), 100);
         assert_eq!(c2[0], 2.0);
         assert_eq!(c2[99], 400.0);
@@ -724,7 +662,7 @@ mod tests {
         let r = (c2[1] / c2[0] - c2[50] / c2[49]).abs();
         assert!(r < 1e-12);
         let s = parse("[grid]\nalpha = { start = 0.0, stop = 0.7, count = 8 }").unwrap();
-        let a: Vec<f64> = s.points.iter().map(|p| p.alpha.unwrap()).collect();
+        let a: Vec<f64> = s.points.iter().map(|p| p.number("alpha").unwrap()).collect();
         assert_eq!(a, vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]);
     }
 
@@ -735,7 +673,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.points.len(), 2);
-        assert_eq!(s.points[1].theta, Some(ThetaSetting::Range(-10.0, 10.0)));
+        assert_eq!(s.points[1].get("theta"), Some(&AxisValue::Theta(ThetaSetting::Range(-10.0, 10.0))));
         let t = s.design_table(1);
         assert_eq!(t["alpha"].as_float(), Some(0.3));
         assert_eq!(t["theta_min_deg"].as_float(), Some(-10.0));
@@ -746,8 +684,8 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.points.len(), 4);
-        assert_eq!(s.points[1].theta, Some(ThetaSetting::Range(-20.0, 30.0)));
-        assert_eq!(s.points[2].mode.as_deref(), Some("min-c2"));
+        assert_eq!(s.points[1].get("theta"), Some(&AxisValue::Theta(ThetaSetting::Range(-20.0, 30.0))));
+        assert_eq!(s.points[2].get("mode"), Some(&AxisValue::Mode(Mode::MinC2)));
     }
 
     fn err(text: &str) -> String {
@@ -786,5 +724,28 @@ mod tests {
         assert!(e.contains("figures.rejection_hz"), "{e}");
         let e = err("[grid]\nc2 = { start = 1.0, stop = 2.0, count = 3, step = 1 }");
         assert!(e.contains("c2") || e.contains("did not match"), "{e}");
+    }
+
+    #[test]
+    fn every_mode_is_an_axis_value_and_unknown_axes_are_named() {
+        let names: Vec<String> = Mode::ALL.iter().map(|m| format!("{:?}", m.name())).collect();
+        let s = parse(&format!("[grid]\nmode = [{}]\n", names.join(", "))).unwrap();
+        let modes: Vec<&AxisValue> = s.points.iter().map(|p| p.get("mode").unwrap()).collect();
+        assert_eq!(
+            modes,
+            Mode::ALL.iter().map(|m| AxisValue::Mode(*m)).collect::<Vec<_>>().iter().collect::<Vec<_>>()
+        );
+        let e = err("[grid]\nalhpa = [0.1]");
+        assert!(e.contains("grid.alhpa") && e.contains("did you mean `alpha`"), "{e}");
+        let e = err("[[points]]\nc2 = \"x\"");
+        assert!(e.contains("points[0].c2") && e.contains("a number"), "{e}");
+        let e = err("[grid]\nmode = [1.0]");
+        assert!(e.contains("grid.mode") && e.contains("mode name"), "{e}");
+        // the numeric axes are design keys of the same name
+        for (name, kind) in AXES {
+            if kind == AxisKind::Number {
+                assert!(crate::config::design::design_keys().iter().any(|k| k.key == name), "{name}");
+            }
+        }
     }
 }

@@ -586,9 +586,5 @@ pub(crate) fn requirements<'a>(blocks: impl Iterator<Item = (&'a str, f64)>) -> 
 
 /// Which LMI mode a synthesis mode uses: `(c2, max_margin)`.
 pub(crate) fn lmi_mode(mode: Mode, c2: f64) -> (C2, bool) {
-    match mode {
-        Mode::Feasibility | Mode::MinGamma | Mode::MaxDecay => (C2::Fixed(c2), false),
-        Mode::MaxMargin => (C2::Fixed(c2), true),
-        Mode::MinC2 | Mode::Analysis => (C2::Minimised, false),
-    }
+    (if mode.minimises_c2() { C2::Minimised } else { C2::Fixed(c2) }, mode.maximises_margin())
 }

@@ -173,7 +173,42 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// The name used in files (`feasibility`, `max-margin`, `min-c2`, `analysis`).
+    /// Every mode, in the order files, menus and sweeps list them. A new mode goes here, in
+    /// [`Mode::name`] and [`Mode::summary`] (a test checks this list against serde's).
+    pub const ALL: [Mode; 6] =
+        [Mode::Feasibility, Mode::MaxMargin, Mode::MinC2, Mode::Analysis, Mode::MinGamma, Mode::MaxDecay];
+
+    /// The mode of a file name (`min-c2`), if there is one.
+    pub fn from_name(name: &str) -> Option<Mode> {
+        Mode::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// What the mode computes, in a few words (for menus).
+    pub fn summary(&self) -> &'static str {
+        match self {
+            Mode::Feasibility => "any point of (39)-(45), the paper's",
+            Mode::MaxMargin => "largest margin of every LMI, LMI Lab's feasp",
+            Mode::MinC2 => "smallest c2 by a line search over alpha, ref. [23]",
+            Mode::Analysis => "smallest certified c2 of given gains",
+            Mode::MinGamma => "smallest H-infinity bound gamma, [hinf]",
+            Mode::MaxDecay => "largest certified decay rate, by bisection",
+        }
+    }
+
+    /// Whether its LMIs minimise c2 (with a line search over alpha) rather than hold the
+    /// configured c2.
+    pub fn minimises_c2(&self) -> bool {
+        matches!(self, Mode::MinC2 | Mode::Analysis)
+    }
+
+    /// Whether its LMIs maximise the smallest margin of every strict inequality (LMI Lab's
+    /// `feasp`) rather than find any feasible point.
+    pub fn maximises_margin(&self) -> bool {
+        matches!(self, Mode::MaxMargin)
+    }
+
+    /// The name used in files (`feasibility`, `max-margin`, `min-c2`, `analysis`, `min-gamma`,
+    /// `max-decay`).
     pub fn name(&self) -> &'static str {
         match self {
             Mode::Feasibility => "feasibility",
@@ -233,7 +268,7 @@ impl PoleRegion {
 
 /// The bisection of `max-decay` mode over the decay rate sigma.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct DecaySearch {
     /// Upper end of the search, 1/s. `None`: the disk radius if there is one, else 1000 1/s.
     #[serde(default)]
@@ -260,7 +295,7 @@ impl DecaySearch {
 /// states `outputs` (by default the LOS-rate errors omega_ey, omega_ez), is below gamma:
 /// `[He(A_i X + B_i L_j), G_i, X C'; G_i', -gamma I, 0; C X, 0, -gamma I] < 0`, relaxed like Theta.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct Hinf {
     /// The bound gamma, (rad/s) per N m for z the LOS-rate errors and w the disturbance torques.
     /// Required except in `min-gamma` mode, where it is the result: the minimum times `backoff`.
@@ -303,7 +338,7 @@ pub(crate) const MAX_ALPHA_REFINE: usize = 100;
 /// The alpha line search of `min-c2` and `analysis` modes: a grid on `[min, max]` followed by a
 /// golden-section refinement around the best grid point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct AlphaSearch {
     /// Lower end, 1/s (>= 0).
     pub min: f64,
@@ -323,7 +358,7 @@ impl Default for AlphaSearch {
 
 /// Solver settings passed to the LMI layer.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct SolverOptions {
     /// The margin that turns each strict inequality `F > 0` of (39)-(45) into `F >= margin * I`.
     pub margin: f64,
@@ -722,6 +757,15 @@ impl DesignSetup {
             tolerance: None,
             source: None,
         }
+    }
+
+    /// The setup, checked as a whole: every value ([`FtbSpec::validate`],
+    /// [`SynthesisOptions::validate`], the box) and the combinations those cannot see (the paper's
+    /// scheduling rule needs its 4-vertex box, analysis gains come one per vertex). The design file
+    /// ends with it (`config::design`); a setup built in Rust may call it to fail early.
+    pub fn validated(self) -> Result<Self> {
+        super::check_setup(&self.bounds, &self.spec, &self.options)?;
+        Ok(self)
     }
 
     /// The LPV model of the setup.
