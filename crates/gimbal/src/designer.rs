@@ -10,17 +10,24 @@
 //!   design JSON exactly as `gimbal design --out` writes it, and for a bad value the field and the
 //!   CLI's message.
 //! * `{"op": "experiment", "name": "paper-pitch" | "paper-yaw", "design_json": "<design JSON>"}`:
-//!   the design (re-checked by [`parse_design_json`](crate::config::design::parse_design_json))
-//!   and the paper's PI (eq 55) on the built-in experiment, the nonlinear plant with Table 1's
-//!   friction, as `gimbal reproduce` runs them
-//!   ([`ExperimentAnswer`]: IAE/ISE/peaks and the error signals every [`SERIES_EVERY_ROWS`] rows).
+//!   the design (re-checked by [`parse_design_json`](crate::config::design::parse_design_json)),
+//!   the paper's PI (eq 55) and the PI matched to the design's rate gains
+//!   ([`Pi::matched_to`]) on the built-in experiment, the nonlinear plant with Table 1's friction,
+//!   as `gimbal reproduce` runs them ([`ExperimentAnswer`]: IAE/ISE/peaks, peak torques and the
+//!   error signals every [`SERIES_EVERY_ROWS`] rows).
+//! * `{"op": "loops", "design_json": "<design JSON>"}`: the same three controllers' loops at the
+//!   centre of the design's box ([`LoopsAnswer`]: crossover, phase and gain margins of each axis,
+//!   continuous and sampled at [`LOOP_SAMPLE_RATE_HZ`] without and with one sample of computation
+//!   delay), and the peak errors the design's certificate guarantees.
 //!
 //! Nothing here panics on any input; a panic would be a bug, and the page reports it as one.
 
-use crate::config::design::parse_design;
+use crate::config::design::{design_keys, parse_design};
 use crate::control::ScheduledStateFeedback;
-use crate::control::{Channel, Pi};
+use crate::control::{Channel, Controller, Pi, Sampling};
 use crate::error::Error;
+use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
+use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as LoopOptions};
 use crate::metrics::{ErrorStats, FtbMetrics};
 use crate::sim::{paper_experiment, run_experiment};
 use crate::synthesis::{FtbDesign, design};
@@ -45,7 +52,12 @@ pub enum Request {
         /// The design TOML.
         toml: String,
     },
-    /// Run one built-in experiment with a design and the paper's PI.
+    /// The loop margins of a design and the PIs.
+    Loops {
+        /// The design JSON.
+        design_json: String,
+    },
+    /// Run one built-in experiment with a design and the PIs.
     Experiment {
         /// `paper-pitch` or `paper-yaw`.
         name: String,
@@ -86,7 +98,8 @@ pub struct DesignAnswer {
 /// One controller's run of an experiment.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunAnswer {
-    /// `ftb` (the design) or `pi` (the paper's PI, eq 55).
+    /// `ftb` (the design), `pi` (the paper's PI, eq 55) or `pi-matched` (the PI matched to the
+    /// design's rate gains).
     pub controller: String,
     /// Error statistics of the commanded channel (eq 56; rad/s, IAE in rad, ISE in rad^2/s).
     pub tracking: ErrorStats,
@@ -124,19 +137,32 @@ pub struct ExperimentAnswer {
     pub t: Vec<f32>,
     /// The command on the commanded channel, rad/s.
     pub command: Vec<f32>,
-    /// The design's run, then the PI's.
+    /// The design's run, then the paper's PI's, then the matched PI's.
     pub runs: Vec<RunAnswer>,
     /// Wall time of the request, ms.
     pub elapsed_ms: f64,
 }
 
 /// Answers one request (see the module documentation); never fails: a request that cannot be
-/// read is answered with `{"status": "error", "error": ...}`.
+/// read is answered with `{"status": "error", "error": "bad request: ..."}`.
 pub fn handle(request: &str) -> String {
-    let answer = match serde_json::from_str::<Request>(request) {
-        Ok(Request::Design { toml }) => to_json(&design_answer(&toml)),
-        Ok(Request::Experiment { name, design_json }) => to_json(&experiment_answer(&name, &design_json)),
-        Err(e) => to_json(&serde_json::json!({ "status": "error", "error": format!("bad request: {e}") })),
+    match parse_request(request) {
+        Ok(r) => answer(&r),
+        Err(e) => to_json(&serde_json::json!({ "status": "error", "error": e })).unwrap_or_default(),
+    }
+}
+
+/// Reads a request; the error says what is wrong with it (`bad request: ...`).
+pub fn parse_request(request: &str) -> std::result::Result<Request, String> {
+    serde_json::from_str::<Request>(request).map_err(|e| format!("bad request: {e}"))
+}
+
+/// The answer to a request, as JSON.
+pub fn answer(request: &Request) -> String {
+    let answer = match request {
+        Request::Design { toml } => to_json(&design_answer(toml)),
+        Request::Experiment { name, design_json } => to_json(&experiment_answer(name, design_json)),
+        Request::Loops { design_json } => to_json(&loops_answer(design_json)),
     };
     answer.unwrap_or_else(|e| {
         format!("{{\"status\":\"error\",\"error\":\"cannot serialise the answer: {e}\"}}")
@@ -286,9 +312,9 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
     // The run is judged against this design's own certificate, as `gimbal reproduce` does.
     let cert = FtbDesign::from_design(&d)?;
     let ftb = ScheduledStateFeedback::from_design("ftb", &cert)?;
-    let pi = Pi::paper();
+    let (pi, matched) = (Pi::paper(), Pi::matched_to(&ftb)?);
     let pick = |v: &[f64]| v.iter().step_by(SERIES_EVERY_ROWS).map(|&x| x as f32).collect::<Vec<f32>>();
-    for (ctl, c) in [("ftb", &ftb as &dyn crate::control::Controller), ("pi", &pi)] {
+    for (ctl, c) in [("ftb", &ftb as &dyn Controller), ("pi", &pi), ("pi-matched", &matched)] {
         let mut x = paper_experiment(channel);
         x.certificate = (ctl == "ftb").then(|| cert.clone());
         let t0 = Instant::now();
@@ -320,51 +346,149 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
     Ok(())
 }
 
+/// The sample rate the designer's sampled-loop margins assume, Hz (the design file does not say
+/// how fast the controller runs).
+pub const LOOP_SAMPLE_RATE_HZ: f64 = 1000.0;
+
+/// The margins of one axis of one loop (`None`: no crossing).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Margins {
+    /// Where |L| crosses 1, Hz.
+    pub crossover_hz: Option<f64>,
+    /// Phase margin, deg.
+    pub phase_margin_deg: Option<f64>,
+    /// Gain margin, dB (`None`: the phase never reaches -180 deg).
+    pub gain_margin_db: Option<f64>,
+    /// Whether the closed loop is stable (margins of an unstable loop mean nothing).
+    pub stable: bool,
+}
+
+impl Margins {
+    fn of(a: &LoopAnalysis, axis: usize) -> Margins {
+        let x = &a.axes[axis];
+        Margins {
+            crossover_hz: x.crossover_hz,
+            phase_margin_deg: x.phase_margin_deg,
+            gain_margin_db: x.gain_margin_db,
+            stable: a.stable,
+        }
+    }
+}
+
+/// One controller's loops: per axis (elevation, azimuth) continuous, sampled, sampled with one
+/// sample of computation delay.
+#[derive(Debug, Clone, Serialize)]
+pub struct ControllerLoops {
+    /// `ftb`, `pi` or `pi-matched`.
+    pub controller: String,
+    /// Continuous time, per axis.
+    pub continuous: [Margins; 2],
+    /// Sampled at [`LoopsAnswer::sample_rate_hz`] with zero-order hold, per axis.
+    pub sampled: [Margins; 2],
+    /// The same with one sample of computation delay, per axis.
+    pub sampled_delay: [Margins; 2],
+}
+
+/// The answer to a loops request.
+#[derive(Debug, Clone, Serialize)]
+pub struct LoopsAnswer {
+    /// `ok` or `error`.
+    pub status: &'static str,
+    /// What went wrong, for `status = "error"`.
+    pub error: Option<String>,
+    /// The design point the loops are linearised at: the centre of the box (omega_ax, omega_ay
+    /// rad/s, theta rad).
+    pub point: [f64; 3],
+    /// The sample rate of the sampled loops, Hz.
+    pub sample_rate_hz: f64,
+    /// The design's loops, the paper's PI's, the matched PI's.
+    pub controllers: Vec<ControllerLoops>,
+    /// The peak LOS-rate errors (|e_y|, |e_z|) the certificate guarantees while its hypotheses
+    /// hold, deg/s.
+    pub guaranteed_peak_deg_s: [f64; 2],
+    /// Wall time of the request, ms.
+    pub elapsed_ms: f64,
+}
+
+/// The loops of the design of `design_json` and of the two PIs (see [`LoopsAnswer`]).
+pub fn loops_answer(design_json: &str) -> LoopsAnswer {
+    let started = Instant::now();
+    let mut a = LoopsAnswer {
+        status: "ok",
+        error: None,
+        point: [0.0; 3],
+        sample_rate_hz: LOOP_SAMPLE_RATE_HZ,
+        controllers: Vec::new(),
+        guaranteed_peak_deg_s: [f64::NAN; 2],
+        elapsed_ms: 0.0,
+    };
+    if let Err(e) = loops(design_json, &mut a) {
+        a.status = "error";
+        a.error = Some(e.to_string());
+        a.controllers.clear();
+    }
+    a.elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
+    a
+}
+
+fn loops(design_json: &str, a: &mut LoopsAnswer) -> crate::error::Result<()> {
+    let d = crate::config::design::parse_design_json(design_json, Some(Path::new("design JSON")))?;
+    let cert = FtbDesign::from_design(&d)?;
+    let ftb = ScheduledStateFeedback::from_design("ftb", &cert)?;
+    let (pi, matched) = (Pi::paper(), Pi::matched_to(&ftb)?);
+    // The plant of the loops is the derived (physical) model, as the studies' frequency view has it.
+    let model = LpvModel::new(cert.model.params.clone(), LpvForm::Derived);
+    let th = cert.polytope.bounds.theta;
+    let pt = SchedulingPoint::new(0.0, 0.0, 0.5 * (th.min + th.max));
+    a.point = [0.0, 0.0, pt.theta];
+    let sampled = Sampling::Sampled { rate_hz: LOOP_SAMPLE_RATE_HZ };
+    let opts = LoopOptions::default();
+    let delayed = LoopOptions { delay_samples: 1, ..opts };
+    for (name, c) in [("ftb", &ftb as &dyn Controller), ("pi", &pi), ("pi-matched", &matched)] {
+        let analyse = |sampling: Sampling, o: &LoopOptions| -> crate::error::Result<[Margins; 2]> {
+            let an = LinearLoop::at_point(&model, c, &pt, sampling, o)?.analyse(&[], o)?;
+            Ok([Margins::of(&an, 0), Margins::of(&an, 1)])
+        };
+        a.controllers.push(ControllerLoops {
+            controller: name.to_string(),
+            continuous: analyse(Sampling::Continuous, &opts)?,
+            sampled: analyse(sampled, &opts)?,
+            sampled_delay: analyse(sampled, &delayed)?,
+        });
+    }
+    a.guaranteed_peak_deg_s = cert.guaranteed_peak().map(f64::to_degrees);
+    Ok(())
+}
+
+/// The page's fields: every key of the design file ([`design_keys`], the one schema of the design
+/// settings), as JSON for the page to build its form from.
+pub fn fields_json() -> String {
+    serde_json::to_string(&design_keys()).unwrap_or_else(|_| "[]".into())
+}
+
 /// The keys of a design file as the page's fields hold them: dotted keys (`stability.decay_rate`)
-/// and their values as text, for the page's presets. Values equal to what an absent key means
-/// (`gimbal = "paper"`, `R = "identity"`, `solver.verbose = false`) are left out: the page offers
-/// no field for them.
+/// and their values as TOML text (strings without their quotes), for the page's presets.
 pub fn preset_values(toml_text: &str, file: &Path) -> crate::error::Result<Vec<(String, String)>> {
     let table: toml::Table = crate::config::parse_toml(toml_text, Some(file))?;
     let mut out = Vec::new();
-    flatten("", &table, &mut out, file)?;
-    out.retain(|(k, v)| {
-        !matches!(
-            (k.as_str(), v.as_str()),
-            ("gimbal", "paper") | ("R", "identity") | ("solver.verbose", "false")
-        )
-    });
+    flatten("", &table, &mut out);
     Ok(out)
 }
 
-fn flatten(
-    prefix: &str,
-    t: &toml::Table,
-    out: &mut Vec<(String, String)>,
-    file: &Path,
-) -> crate::error::Result<()> {
+fn flatten(prefix: &str, t: &toml::Table, out: &mut Vec<(String, String)>) {
     for (k, v) in t {
         let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
         let text = match v {
             toml::Value::Table(sub) => {
-                flatten(&key, sub, out, file)?;
+                flatten(&key, sub, out);
                 continue;
             }
             toml::Value::String(s) => s.clone(),
-            toml::Value::Integer(i) => i.to_string(),
             toml::Value::Float(f) => format!("{f:?}"),
-            toml::Value::Boolean(b) => b.to_string(),
-            other => {
-                return Err(Error::input(
-                    Some(file),
-                    key,
-                    format!("cannot be offered as a field of the designer: {other}"),
-                ));
-            }
+            other => other.to_string(),
         };
         out.push((key, text));
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -420,5 +544,45 @@ mod tests {
         let a = experiment_answer("paper-pitch", "{\"format\": 1}");
         assert_eq!(a.status, "error");
         assert!(a.error.unwrap().contains("design JSON"));
+    }
+
+    #[test]
+    fn presets_are_field_values() {
+        let text = "c2 = 120\nR = [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]]\n[budget]\nelevation_deg = [-2.0, 32.0]\n";
+        let v = preset_values(text, Path::new("p.toml")).unwrap();
+        let keys = design_keys();
+        for (k, _) in &v {
+            assert!(keys.iter().any(|d| d.key == k), "{k}");
+        }
+        assert!(v.contains(&("budget.elevation_deg".into(), "[-2.0, 32.0]".into())), "{v:?}");
+        let f: serde_json::Value = serde_json::from_str(&fields_json()).unwrap();
+        assert_eq!(f.as_array().unwrap().len(), keys.len());
+        assert_eq!(f[0]["key"], "gimbal");
+    }
+
+    #[test]
+    fn loops_of_the_paper_design_and_the_pis() {
+        let a = design_answer("");
+        let l = loops_answer(a.design_json.as_ref().unwrap());
+        assert_eq!(l.status, "ok", "{:?}", l.error);
+        let names: Vec<&str> = l.controllers.iter().map(|c| c.controller.as_str()).collect();
+        assert_eq!(names, ["ftb", "pi", "pi-matched"]);
+        for c in &l.controllers {
+            for axis in 0..2 {
+                let (m0, m1) = (c.sampled[axis], c.sampled_delay[axis]);
+                assert!(c.continuous[axis].crossover_hz.is_some(), "{c:?}");
+                // a sample of delay costs phase at the crossover
+                if let (Some(p0), Some(p1)) = (m0.phase_margin_deg, m1.phase_margin_deg) {
+                    assert!(p1 < p0, "{}: {p1} >= {p0}", c.controller);
+                }
+            }
+        }
+        assert!(
+            l.guaranteed_peak_deg_s.iter().all(|g| g.is_finite() && *g > 0.0),
+            "{:?}",
+            l.guaranteed_peak_deg_s
+        );
+        let bad = loops_answer("{}");
+        assert_eq!(bad.status, "error");
     }
 }

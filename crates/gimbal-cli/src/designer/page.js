@@ -6,51 +6,29 @@
 
 (function () {
   const SVG = "http://www.w3.org/2000/svg";
+  // The query parameter of the local server's per-run secret (gimbal designer without --offline).
+  const SECRET_PARAM = "key";
   const $ = (id) => document.getElementById(id);
 
-  // ---- the design keys offered (the design TOML's own names; docs/synthesis.md) ----
-  // kind: num (a number, written to the TOML as typed when it is a TOML number, else as a string
-  // so that the library's message names the field), sel (one of options), theta (fixed/range).
-  const FIELDS = [
-    { group: "FTB specification (eq 37)", key: "c1", label: "c1", unit: "", def: "1", help: "x(0)'Rx(0) <= c1^2" },
-    { group: "FTB specification (eq 37)", key: "c2", label: "c2", unit: "", def: "165", help: "x(t)'Rx(t) < c2^2 on [0, T]" },
-    { group: "FTB specification (eq 37)", key: "T", label: "T", unit: "s", def: "13", help: "finite horizon" },
-    { group: "FTB specification (eq 37)", key: "d", label: "d", unit: "", def: "1", help: "int w'w dt <= d^2" },
-    { group: "FTB specification (eq 37)", key: "alpha", label: "alpha", unit: "1/s", def: "0.2", help: "below ln(c2^2/c1^2)/T" },
-    { group: "Scheduling box (eqs 29-30)", key: "omega_ax0", label: "omega_ax0", unit: "rad/s", def: "0.5", help: "|omega_ax| <= omega_ax0" },
-    { group: "Scheduling box (eqs 29-30)", key: "omega_ay0", label: "omega_ay0", unit: "rad/s", def: "0.5", help: "|omega_ay| <= omega_ay0" },
-    { group: "Scheduling box (eqs 29-30)", key: "theta", kind: "theta", label: "elevation", unit: "", def: "fixed",
-      options: [["fixed", "fixed (4 vertices)"], ["range", "range (8 vertices)"]] },
-    { group: "Scheduling box (eqs 29-30)", key: "theta_deg", label: "theta", unit: "deg", def: "20", help: "design elevation", when: (v) => v.theta !== "range" },
-    { group: "Scheduling box (eqs 29-30)", key: "theta_min_deg", label: "theta_min", unit: "deg", def: "0", when: (v) => v.theta === "range" },
-    { group: "Scheduling box (eqs 29-30)", key: "theta_max_deg", label: "theta_max", unit: "deg", def: "30", when: (v) => v.theta === "range" },
-    { group: "Synthesis", key: "mode", kind: "sel", label: "mode", def: "feasibility",
-      options: [["feasibility", "feasibility (paper)"], ["max-margin", "max-margin (feasp)"],
-        ["min-c2", "min-c2 (ref. [23])"], ["analysis", "analysis of eq 48"]] },
-    { group: "Synthesis", key: "scheduling", kind: "sel", label: "scheduling", def: "exact",
-      options: [["exact", "exact weights"], ["paper", "paper (eqs 49-52)"]] },
-    { group: "Synthesis", key: "form", kind: "sel", label: "LPV form", def: "paper",
-      options: [["paper", "paper (eqs 23, 25)"], ["derived", "derived (cos θ in B)"]] },
-    { group: "Synthesis", key: "gain_bound", label: "gain_bound", unit: "N m s/rad", def: "", help: "||K_j||_2 bound; empty: none" },
-    { group: "Synthesis", key: "stability.decay_rate", label: "decay_rate", unit: "1/s", def: "", help: "certified decay; empty: none" },
-    { group: "Alpha search (min-c2, analysis)", key: "alpha_search.min", label: "min", unit: "1/s", def: "", advanced: true },
-    { group: "Alpha search (min-c2, analysis)", key: "alpha_search.max", label: "max", unit: "1/s", def: "", advanced: true },
-    { group: "Alpha search (min-c2, analysis)", key: "alpha_search.grid", label: "grid", unit: "points", def: "", advanced: true },
-    { group: "Alpha search (min-c2, analysis)", key: "alpha_search.refine", label: "refine", unit: "steps", def: "", advanced: true },
-    { group: "Solver", key: "solver.margin", label: "margin", unit: "", def: "", advanced: true, help: "F > 0 as F >= margin I" },
-    { group: "Solver", key: "solver.max_iter", label: "max_iter", unit: "", def: "", advanced: true },
-    { group: "Solver", key: "solver.tol", label: "tol", unit: "", def: "", advanced: true },
-    { group: "Solver", key: "solver.radius", label: "radius", unit: "", def: "", advanced: true, help: "max-margin: ||unknowns|| bound" },
-  ];
+  // ---- the design keys offered: every key of the design file, generated from the library's one
+  // schema (gimbal::config::design::design_keys) when the page is made. kind: number, integer,
+  // bool, choice (options), list (len numbers), text, matrix (a keyword or a list of rows).
+  const FIELDS = JSON.parse($("fields").textContent);
   const BY_KEY = new Map(FIELDS.map((f) => [f.key, f]));
   const PRESETS = JSON.parse($("presets").textContent);
+  const MENU = (f) => f.kind === "choice" || f.kind === "bool";
 
-  // ---- state: the raw text of every field (the source of truth), from defaults, URL, preset ----
+  // ---- state: the raw text of every field (the source of truth), from the URL, a preset or the
+  // form; an empty field is a key left out, so that its default applies (shown as the placeholder)
   let values = {};
   function defaults() {
     const v = {};
-    for (const f of FIELDS) v[f.key] = f.def;
+    for (const f of FIELDS) v[f.key] = "";
     return v;
+  }
+  function shownDefault(f) {
+    if (f.default === null || f.default === undefined) return "none";
+    return f.default.replace(/^"(.*)"$/, "$1");
   }
 
   // ---- TOML from the values: one key per line, so that a parse message's line names its key ----
@@ -66,67 +44,75 @@
     }
     return out + '"';
   }
-  function tomlValue(f, raw) {
-    const s = raw.trim();
-    if (f.kind === "sel") return tomlString(s);
+  function tomlNumber(s) {
     if (TOML_NUMBER.test(s) || /^[+-]?(inf|nan)$/.test(s)) return s;
     // 0.5 typed as .5 or 5. is still the number meant
     if (/^[+-]?([0-9]*\.[0-9]*)([eE][+-]?[0-9]+)?$/.test(s) && /[0-9]/.test(s) && isFinite(Number(s))) {
       return String(Number(s));
     }
-    return tomlString(s);
+    return null;
+  }
+  // A value that is not of the key's kind goes to the library as a TOML string, so that its
+  // message names the field.
+  function tomlValue(f, raw) {
+    const s = raw.trim();
+    switch (f.kind) {
+      case "choice":
+      case "text":
+        return tomlString(s);
+      case "bool":
+        return s === "true" || s === "false" ? s : tomlString(s);
+      case "list": {
+        const parts = s.replace(/^\[(.*)\]$/, "$1").split(/[\s,]+/).filter((x) => x !== "");
+        const nums = parts.map(tomlNumber);
+        return parts.length && nums.every((x) => x !== null) ? "[" + nums.join(", ") + "]" : tomlString(s);
+      }
+      case "matrix":
+        // a list of rows: brackets, numbers, commas and blanks only (never other TOML)
+        return /^\[[\[\]0-9eE+\-.,\s]*\]$/.test(s) ? s.replace(/\s+/g, " ") : tomlString(s);
+      default:
+        return tomlNumber(s) || tomlString(s);
+    }
   }
   function toToml(v) {
     const top = [];
     const tables = new Map();
     for (const f of FIELDS) {
-      if (f.kind === "theta") continue;
-      if (f.when && !f.when(v)) continue;
-      const raw = v[f.key] === undefined ? "" : String(v[f.key]);
+      let raw = v[f.key] === undefined ? "" : String(v[f.key]);
+      // analysis mode analyses the paper's eq 48 gains unless others are given
+      if (f.key === "gains" && raw.trim() === "" && v.mode === "analysis") raw = "paper";
       if (raw.trim() === "") continue; // an empty field is a key left out: its default applies
       const dot = f.key.indexOf(".");
-      let line;
       if (dot < 0) {
-        line = f.key + " = " + tomlValue(f, raw);
-        top.push(line);
+        top.push(f.key + " = " + tomlValue(f, raw));
       } else {
         const t = f.key.slice(0, dot);
         if (!tables.has(t)) tables.set(t, []);
         tables.get(t).push(f.key.slice(dot + 1) + " = " + tomlValue(f, raw));
       }
     }
-    if (v.mode === "analysis") top.push('gains = "paper"');
     let text = "# gimbal designer settings: gimbal design --config designer.toml --out design.json\n";
-    text += top.join("\n") + "\n";
+    text += top.join("\n") + (top.length ? "\n" : "");
     for (const [t, lines] of tables) text += "\n[" + t + "]\n" + lines.join("\n") + "\n";
     return text;
   }
 
-  // ---- the form ----
+  // ---- the form: one fieldset per group, the first four open, the others (the file's optional
+  // sections) folded unless one of their keys is set ----
   const controls = new Map();
+  const groups = new Map();
   function buildForm() {
     const form = $("form");
-    let groupEl = null;
-    let groupName = null;
-    let advanced = null;
     for (const f of FIELDS) {
-      if (f.group !== groupName) {
-        groupName = f.group;
-        if (f.advanced) {
-          if (!advanced) {
-            advanced = document.createElement("details");
-            advanced.className = "advanced";
-            const sum = document.createElement("summary");
-            sum.textContent = "Alpha search and solver";
-            advanced.appendChild(sum);
-            form.appendChild(advanced);
-          }
-        }
-        groupEl = document.createElement("fieldset");
-        const lg = document.createElement("legend");
-        lg.textContent = f.group;
-        groupEl.appendChild(lg);
-        (f.advanced ? advanced : form).appendChild(groupEl);
+      if (!groups.has(f.group)) {
+        const box = document.createElement("details");
+        box.className = "group";
+        box.open = groups.size < 4;
+        const sum = document.createElement("summary");
+        sum.textContent = f.group;
+        box.appendChild(sum);
+        form.appendChild(box);
+        groups.set(f.group, box);
       }
       const row = document.createElement("div");
       row.className = "field";
@@ -134,24 +120,29 @@
       const label = document.createElement("label");
       const id = "f-" + f.key.replace(/\./g, "-");
       label.htmlFor = id;
-      label.textContent = f.label;
+      label.textContent = f.key.slice(f.key.indexOf(".") + 1);
       row.appendChild(label);
       let input;
-      if (f.kind === "sel" || f.kind === "theta") {
+      if (MENU(f)) {
         input = document.createElement("select");
-        for (const [value, text] of f.options) {
+        const opts = f.kind === "bool" ? [["true", ""], ["false", ""]] : f.options;
+        const o = document.createElement("option");
+        o.value = "";
+        o.textContent = "default: " + shownDefault(f);
+        input.appendChild(o);
+        for (const [value, text] of opts) {
           const o = document.createElement("option");
           o.value = value;
-          o.textContent = text;
+          o.textContent = text ? value + " (" + text + ")" : value;
           input.appendChild(o);
         }
       } else {
         input = document.createElement("input");
         input.type = "text";
-        input.inputMode = "decimal";
+        input.inputMode = f.kind === "number" || f.kind === "integer" ? "decimal" : "text";
         input.autocomplete = "off";
         input.spellcheck = false;
-        if (f.def === "") input.placeholder = "none";
+        input.placeholder = shownDefault(f);
       }
       input.id = id;
       input.name = f.key;
@@ -160,18 +151,18 @@
       unit.textContent = f.unit || "";
       row.appendChild(input);
       row.appendChild(unit);
-      if (f.help) row.title = f.help;
+      row.title = f.key + ": " + f.help + (f.default ? " (absent: " + shownDefault(f) + ")" : "");
       const err = document.createElement("div");
       err.className = "field-error";
       err.id = "err-" + f.key.replace(/\./g, "-");
       err.setAttribute("role", "alert");
       row.appendChild(err);
-      groupEl.appendChild(row);
+      groups.get(f.group).appendChild(row);
       controls.set(f.key, { f, input, row, err });
-      input.addEventListener(f.kind === "sel" || f.kind === "theta" ? "change" : "input", () => {
+      input.addEventListener(MENU(f) ? "change" : "input", () => {
         values[f.key] = input.value;
-        if (f.kind === "sel") dropInvalidOption(input);
-        onChange(f.kind === "sel" || f.kind === "theta" ? 0 : 250);
+        if (MENU(f)) dropInvalidOption(input);
+        onChange(MENU(f) ? 0 : 250);
       });
     }
     const sel = $("preset");
@@ -194,27 +185,23 @@
     for (const o of Array.from(select.options)) if (o.dataset.invalid && o.value !== select.value) o.remove();
   }
   function setValue(key, raw) {
-    if (key === "theta_min_deg" || key === "theta_max_deg") values.theta = "range";
-    if (key === "theta_deg") values.theta = "fixed";
     if (BY_KEY.has(key)) values[key] = String(raw);
     else unknownKeys.push(key);
   }
   let unknownKeys = [];
   function showValues() {
-    for (const { f, input, row } of controls.values()) {
+    for (const { f, input } of controls.values()) {
       const v = values[f.key] === undefined ? "" : String(values[f.key]);
-      if (f.kind === "sel" || f.kind === "theta") {
-        if (!f.options.some(([o]) => o === v)) {
-          // a value no option has (from a link): kept as typed, for the library to refuse by name
-          const o = document.createElement("option");
-          o.value = v;
-          o.textContent = v + " (invalid)";
-          o.dataset.invalid = "1";
-          input.appendChild(o);
-        }
+      if (MENU(f) && !Array.from(input.options).some((o) => o.value === v)) {
+        // a value no option has (from a link): kept as typed, for the library to refuse by name
+        const o = document.createElement("option");
+        o.value = v;
+        o.textContent = v + " (invalid)";
+        o.dataset.invalid = "1";
+        input.appendChild(o);
       }
       input.value = v;
-      row.hidden = !!(f.when && !f.when(values));
+      if (v !== "") groups.get(f.group).open = true;
     }
   }
   function readUrl() {
@@ -226,25 +213,30 @@
         else unknownKeys.push("preset=" + v);
         continue;
       }
+      if (k === SECRET_PARAM) continue;
       setValue(k, v);
     }
   }
+  // The settings as a link: every key that is set, in the schema's order (the server's secret
+  // is kept, so that the link works on this server; it is worthless anywhere else).
   function shareUrl() {
     const q = new URLSearchParams();
-    const d = defaults();
+    const secret = new URLSearchParams(location.search).get(SECRET_PARAM);
+    if (secret !== null) q.set(SECRET_PARAM, secret);
     for (const f of FIELDS) {
-      if (f.when && !f.when(values)) continue;
       const v = values[f.key];
-      if (v !== undefined && String(v) !== d[f.key]) q.set(f.key, v);
+      if (v !== undefined && String(v) !== "") q.set(f.key, v);
     }
     const s = q.toString();
     return location.href.split(/[?#]/)[0] + (s ? "?" + s : "");
   }
 
-  // ---- workers ----
-  const WASM = base64Bytes($("wasm").textContent);
-  const WORKER_URL = URL.createObjectURL(new Blob([$("worker-src").textContent], { type: "text/javascript" }));
-  class Engine {
+  // ---- engines: Web Workers running the WebAssembly module (--offline), or the local server
+  // that served the page (the same requests, answered natively) ----
+  const ENGINE = JSON.parse($("engine").textContent).kind;
+  const WASM = ENGINE === "wasm" ? base64Bytes($("wasm").textContent) : null;
+  const WORKER_URL = ENGINE === "wasm" ? URL.createObjectURL(new Blob([$("worker-src").textContent], { type: "text/javascript" })) : null;
+  class WorkerEngine {
     constructor(name) {
       this.name = name;
       this.next = 1;
@@ -275,6 +267,12 @@
     call(request) {
       return this.ready.then(() => this.post({ kind: "call", request }));
     }
+    testPanic() {
+      return this.ready.then(() => this.post({ kind: "test-panic" }));
+    }
+    busy() {
+      return this.pending.size > 0;
+    }
     restart() {
       // stop a run whose answer is no longer wanted
       this.w.terminate();
@@ -283,6 +281,49 @@
       this.ready = this.start();
     }
   }
+  class ServerEngine {
+    constructor(name) {
+      this.name = name;
+      this.aborts = new Set();
+      this.ready = Promise.resolve();
+    }
+    async call(request) {
+      const ctl = new AbortController();
+      this.aborts.add(ctl);
+      const key = new URLSearchParams(location.search).get(SECRET_PARAM) || "";
+      try {
+        const r = await fetch("/api?" + SECRET_PARAM + "=" + encodeURIComponent(key), {
+          method: "POST",
+          headers: { "Content-Type": "application/json" },
+          body: JSON.stringify(request),
+          signal: ctl.signal,
+          cache: "no-store",
+        });
+        const text = await r.text();
+        let body = null;
+        try { body = JSON.parse(text); } catch (e) { /* not JSON: the server's plain-text refusal */ }
+        if (r.ok && body) return { answer: body };
+        if (body && body.panic) return { panic: body.panic };
+        return { panic: "the designer's server answered HTTP " + r.status + ": " + ((body && body.error) || text.trim()) };
+      } catch (e) {
+        if (ctl.signal.aborted) return { cancelled: true };
+        return { panic: "the designer's server does not answer (was it stopped?): " + e };
+      } finally {
+        this.aborts.delete(ctl);
+      }
+    }
+    testPanic() {
+      return this.call({ op: "test-panic" });
+    }
+    busy() {
+      return this.aborts.size > 0;
+    }
+    restart() {
+      // the server finishes the run; its answer is no longer wanted
+      for (const c of this.aborts) c.abort();
+    }
+  }
+  const Engine = ENGINE === "wasm" ? WorkerEngine : ServerEngine;
   function base64Bytes(s) {
     const bin = atob(s.replace(/\s+/g, ""));
     const out = new Uint8Array(bin.length);
@@ -291,6 +332,7 @@
   }
   const designer = new Engine("design");
   const runners = { "paper-pitch": new Engine("paper-pitch"), "paper-yaw": new Engine("paper-yaw") };
+  const looper = new Engine("loops");
 
   // ---- the loop: debounce, run the latest settings, drop stale answers ----
   let timer = null;
@@ -302,7 +344,8 @@
     stats,
     toml: () => toToml(values),
     shareUrl,
-    testPanic: () => designer.ready.then(() => designer.post({ kind: "test-panic" })).then(showPanic),
+    fields: () => Array.from(document.querySelectorAll("#form [name]")).map((e) => e.name),
+    testPanic: () => designer.testPanic().then(showPanic),
   };
   function onChange(delay) {
     clearTimeout(timer);
@@ -361,13 +404,16 @@
     setBusy("responses", true);
     const t0 = performance.now();
     const names = Object.keys(runners);
-    for (const n of names) if (runners[n].pending.size) runners[n].restart();
+    for (const n of names) if (runners[n].busy()) runners[n].restart();
+    if (looper.busy()) looper.restart();
+    const loopsP = looper.call({ op: "loops", design_json: designJson });
     const answers = await Promise.all(names.map((n) => runners[n].call({ op: "experiment", name: n, design_json: designJson })));
+    const loops = await loopsP;
     if (gen !== generation) return;
     const ms = performance.now() - t0;
     setBusy("responses", false);
     const bad = answers.find((a) => a.panic || (a.answer && a.answer.status !== "ok"));
-    if (answers.some((a) => a.cancelled)) return;
+    if (answers.some((a) => a.cancelled) || loops.cancelled) return;
     if (bad) {
       clearExperiments(bad.panic ? "internal error: " + bad.panic : "experiment failed: " + bad.answer.error);
       setState("done");
@@ -378,8 +424,9 @@
     stats.last.experiments_ms = ms;
     stats.last.runs_ms = answers.map((a) => a.answer.elapsed_ms);
     showExperiments(answers.map((a) => a.answer));
+    showFrontier(answers.map((a) => a.answer), loops);
     $("timing").textContent =
-      "design " + fmtMs(stats.last.design_ms) + " · both experiments " + fmtMs(ms) + " (4 runs of 13 s, 130,000 RK4 steps each, two workers)";
+      "design " + fmtMs(stats.last.design_ms) + " · both experiments " + fmtMs(ms) + " (4 runs of 13 s, 130,000 RK4 steps each, " + (ENGINE === "wasm" ? "two workers)" : "two server threads)");
     setState("done");
   }
   function fmtMs(ms) {
@@ -390,7 +437,9 @@
   }
   function showPanic(r) {
     const box = $("verdict");
-    box.textContent = "internal error (a bug in gimbal, please report it with the link): " + (r.panic || "unknown");
+    const msg = r.panic || "unknown";
+    // the server stopped or refused: not a bug in the engine
+    box.textContent = msg.startsWith("the designer's server") ? msg : "internal error (a bug in gimbal, please report it with the link): " + msg;
     $("verdict-box").dataset.status = "panic";
     setBusy("verdict-box", false);
     setState("done");
@@ -422,13 +471,13 @@
     $("form-error").textContent = "";
     if (!error) return;
     let key = error.field;
-    // theta_deg/theta_min_deg/theta_max_deg and table keys map to their control; others to the form
+    // a key (or an entry of one, R[0][1]) maps to its control; a section or no field to the form
     const c = key && (controls.get(key) || controls.get(key.split("[")[0]));
     if (c) {
       c.err.textContent = error.message;
       c.row.classList.add("invalid");
       c.input.setAttribute("aria-invalid", "true");
-      c.row.hidden = false;
+      groups.get(c.f.group).open = true;
     } else {
       $("form-error").textContent = error.message;
     }
@@ -578,6 +627,7 @@
         for (let i = 0; i < ser.x.length; i++) {
           const cx = X(ser.x[i]), cy = Y(ser.y[i]);
           s.appendChild(svg("path", { d: "M" + (cx - 4) + " " + (cy - 4) + "L" + (cx + 4) + " " + (cy + 4) + "M" + (cx - 4) + " " + (cy + 4) + "L" + (cx + 4) + " " + (cy - 4), class: ser.cls }));
+          if (ser.labels) s.appendChild(svg("text", { x: cx + 6, y: cy - 5, class: "tick" }, ser.labels[i]));
         }
         continue;
       }
@@ -615,46 +665,45 @@
   function clearExperiments(msg) {
     clear($("responses-plots"));
     clear($("iae"));
+    clear($("frontier"));
     $("responses-plots").appendChild(el("p", msg, "muted"));
     $("timing").textContent = "design " + fmtMs(stats.last.design_ms || 0);
   }
   const DEG = 180 / Math.PI;
+  const CTL = { ftb: "this design", pi: "paper PI (eq 55)", "pi-matched": "matched PI" };
+  const run = (x, c) => x.runs.find((r) => r.controller === c);
   function showExperiments(exps) {
     const host = $("responses-plots");
     clear(host);
     for (const x of exps) {
       const other = x.commanded === "pitch" ? "yaw" : "pitch";
-      const [ftb, pi] = x.runs;
       const t = x.t;
       const toDeg = (a) => a.map((v) => v * DEG);
-      host.appendChild(plot({
-        title: x.name + ": " + x.commanded + " tracking error",
-        xlabel: "t (s)", ylabel: "deg/s", xr: [0, t[t.length - 1]],
-        series: [{ x: t, y: toDeg(pi.tracking_error), cls: "pi", label: "paper PI (eq 55)" }, { x: t, y: toDeg(ftb.tracking_error), cls: "ftb", label: "this design" }],
-      }));
-      host.appendChild(plot({
-        title: x.name + ": " + other + " coupling error",
-        xlabel: "t (s)", ylabel: "deg/s", xr: [0, t[t.length - 1]],
-        series: [{ x: t, y: toDeg(pi.coupling_error), cls: "pi", label: "paper PI (eq 55)" }, { x: t, y: toDeg(ftb.coupling_error), cls: "ftb", label: "this design" }],
-      }));
+      for (const [role, title] of [["tracking_error", x.commanded + " tracking error"], ["coupling_error", other + " coupling error"]]) {
+        host.appendChild(plot({
+          title: x.name + ": " + title,
+          xlabel: "t (s)", ylabel: "deg/s", xr: [0, t[t.length - 1]],
+          series: ["pi", "pi-matched", "ftb"].map((c) => ({ x: t, y: toDeg(run(x, c)[role]), cls: c, label: CTL[c] })),
+        }));
+      }
     }
     const tab = el("table", null, "iae");
     const hr = el("tr");
-    for (const h of ["experiment", "error", "", "this design", "paper PI", "design / PI"]) hr.appendChild(el("th", h));
+    for (const h of ["experiment", "error", "", CTL.ftb, CTL.pi, CTL["pi-matched"], "design / paper PI", "design / matched PI"]) hr.appendChild(el("th", h));
     tab.appendChild(el("thead")).appendChild(hr);
     const body = el("tbody");
     for (const x of exps) {
-      const [ftb, pi] = x.runs;
+      const [ftb, pi, mpi] = ["ftb", "pi", "pi-matched"].map((c) => run(x, c));
       for (const role of ["tracking", "coupling"]) {
         for (const [q, unit, f] of [["iae", "IAE (rad)", (s) => s.iae], ["ise", "ISE (rad²/s)", (s) => s.ise], ["max", "max |e| (deg/s)", (s) => s.max_abs * DEG]]) {
           const tr = el("tr", null, q === "iae" ? "first" : "");
           tr.appendChild(el("td", q === "iae" ? x.name : ""));
           tr.appendChild(el("td", q === "iae" ? role : ""));
           tr.appendChild(el("td", unit, "muted"));
-          const a = f(ftb[role]), b = f(pi[role]);
-          tr.appendChild(el("td", num(a, 4), "n"));
-          tr.appendChild(el("td", num(b, 4), "n"));
+          const [a, b, c] = [f(ftb[role]), f(pi[role]), f(mpi[role])];
+          for (const v of [a, b, c]) tr.appendChild(el("td", num(v, 4), "n"));
           tr.appendChild(el("td", num(a / b, 3) + "×", "n " + (a <= b ? "better" : "worse")));
+          tr.appendChild(el("td", num(a / c, 3) + "×", "n " + (a <= c ? "better" : "worse")));
           body.appendChild(tr);
         }
       }
@@ -665,7 +714,7 @@
     iae.appendChild(tab);
     const notes = el("ul", null, "notes");
     for (const x of exps) {
-      const f = x.runs[0];
+      const f = run(x, "ftb");
       if (!f.ftb) continue;
       notes.appendChild(el("li", x.name + ": max x'Rx = " + num(f.ftb.max_xrx, 4) + " against c2² = " + num(f.ftb.c2_sq, 4) +
         (f.within_c2 ? " (within)" : " (EXCEEDED)") + "; disturbance energy ∫w'w = " + num(f.ftb.w_energy.residual, 4) + " against d² = " +
@@ -673,6 +722,91 @@
         " Peak torques " + num(f.peak_torque[0], 3) + " / " + num(f.peak_torque[1], 3) + " N m."));
     }
     iae.appendChild(notes);
+  }
+  // The frontier: what each controller buys (tracking IAE) for what it spends (crossover, torque);
+  // margins with and without a sample of computation delay; the certificate's peak against the runs.
+  function showFrontier(exps, loops) {
+    const host = $("frontier");
+    clear(host);
+    if (loops.panic || !loops.answer || loops.answer.status !== "ok") {
+      host.appendChild(el("p", "loop analysis failed: " + (loops.panic || (loops.answer && loops.answer.error)), "muted"));
+      return;
+    }
+    const L = loops.answer;
+    const loopOf = (c) => L.controllers.find((x) => x.controller === c);
+    const plots = el("div", null, "frontier-plots");
+    for (const [what, xlabel, xOf] of [
+      ["crossover", "crossover of the commanded axis (Hz, continuous loop)", (x, c, axis) => loopOf(c).continuous[axis].crossover_hz],
+      ["torque", "peak torque of the commanded axis (N m)", (x, c, axis) => run(x, c).peak_torque[axis]],
+    ]) {
+      const series = [];
+      for (const c of ["ftb", "pi", "pi-matched"]) {
+        const xs = [], ys = [], labels = [];
+        for (const x of exps) {
+          const axis = x.commanded === "pitch" ? 0 : 1;
+          const v = xOf(x, c, axis);
+          if (v === null || v === undefined) continue;
+          xs.push(v);
+          ys.push(run(x, c).tracking.iae);
+          labels.push(x.commanded);
+        }
+        series.push({ x: xs, y: ys, labels, cls: c, label: CTL[c], points: true });
+      }
+      plots.appendChild(plot({ title: "tracking IAE against " + what + " (both experiments)", xlabel, ylabel: "IAE (rad)", series, zeroY: true, zeroX: true, padX: true, height: 240 }));
+    }
+    host.appendChild(plots);
+    const tab = el("table", null, "loops");
+    const hr = el("tr");
+    for (const h of ["controller", "axis", "crossover (Hz)", "phase margin", "gain margin", "PM at " + num(L.sample_rate_hz, 4) + " Hz", "PM + 1 sample delay", "GM + 1 sample delay"]) hr.appendChild(el("th", h));
+    tab.appendChild(el("thead")).appendChild(hr);
+    const body = el("tbody");
+    const deg = (v) => (v === null || v === undefined ? "—" : num(v, 3) + "°");
+    const dB = (v) => (v === null || v === undefined ? "∞" : num(v, 3) + " dB");
+    for (const c of L.controllers) {
+      [0, 1].forEach((axis) => {
+        const tr = el("tr", null, axis === 0 ? "first" : "");
+        tr.appendChild(el("td", axis === 0 ? CTL[c.controller] : ""));
+        tr.appendChild(el("td", axis === 0 ? "elevation" : "azimuth"));
+        const [m, s, d] = [c.continuous[axis], c.sampled[axis], c.sampled_delay[axis]];
+        tr.appendChild(el("td", num(m.crossover_hz, 3), "n"));
+        tr.appendChild(el("td", deg(m.phase_margin_deg), "n"));
+        tr.appendChild(el("td", dB(m.gain_margin_db), "n"));
+        tr.appendChild(el("td", deg(s.phase_margin_deg) + (s.stable ? "" : " unstable"), "n"));
+        tr.appendChild(el("td", deg(d.phase_margin_deg) + (d.stable ? "" : " unstable"), "n " + (d.stable ? "" : "worse")));
+        tr.appendChild(el("td", dB(d.gain_margin_db), "n"));
+        body.appendChild(tr);
+      });
+    }
+    tab.appendChild(body);
+    host.appendChild(tab);
+    host.appendChild(el("p", "Loops linearised at the centre of the box (θ = " + num(L.point[2] * DEG, 3) + "°, ω = 0) on the derived model, loop-at-a-time; sampled: zero-order hold at " +
+      num(L.sample_rate_hz, 4) + " Hz, delay: the torque of sample k applied at k + 1. The runs above are continuous.", "muted"));
+    // guaranteed against measured peak errors, per LOS channel
+    const pk = el("table", null, "peaks");
+    const ph = el("tr");
+    for (const h of ["LOS-rate error", "guaranteed (certificate)", "measured max (this design)", "runs within the hypotheses"]) ph.appendChild(el("th", h));
+    pk.appendChild(el("thead")).appendChild(ph);
+    const pb = el("tbody");
+    ["pitch", "yaw"].forEach((ch, i) => {
+      let worst = 0, held = 0, n = 0;
+      for (const x of exps) {
+        const f = run(x, "ftb");
+        const stats = x.commanded === ch ? f.tracking : f.coupling;
+        worst = Math.max(worst, stats.max_abs * DEG);
+        n++;
+        if (f.hypotheses_hold) held++;
+      }
+      const tr = el("tr");
+      tr.appendChild(el("td", ch === "pitch" ? "e_y (pitch)" : "e_z (yaw)"));
+      tr.appendChild(el("td", num(L.guaranteed_peak_deg_s[i], 4) + " deg/s", "n"));
+      tr.appendChild(el("td", num(worst, 4) + " deg/s", "n " + (worst <= L.guaranteed_peak_deg_s[i] ? "better" : "worse")));
+      tr.appendChild(el("td", held + " of " + n, "n"));
+      pb.appendChild(tr);
+    });
+    pk.appendChild(pb);
+    host.appendChild(pk);
+    host.appendChild(el("p", "Guaranteed: c2·√(R⁻¹)ᵢᵢ with the certified c2, for runs within the certificate's hypotheses (x(0)'Rx(0) ≤ c1², ∫w'w ≤ d²). " +
+      "The matched PI (the paper's PI with its gains matched to this design's rate gains) is the strongest PI here; the best PI tuner of issue #21 is not in this build.", "muted"));
   }
 
   // ---- downloads and copy ----

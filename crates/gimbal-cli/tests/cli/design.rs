@@ -183,7 +183,7 @@ fn min_gamma_design_writes_gamma_and_the_pole_region_into_the_certificate() {
 /// CI=true a missing module fails the test).
 fn designer_page(name: &str) -> Option<(PathBuf, String)> {
     let dir = scratch(name);
-    let o = gimbal(&["designer", "--out", dir.to_str().unwrap()]);
+    let o = gimbal(&["designer", "--offline", "--out", dir.to_str().unwrap()]);
     let (stdout, stderr) = (text(&o.stdout), text(&o.stderr));
     if o.status.code() == Some(1) && stderr.contains("without the designer's WebAssembly module") {
         assert!(std::env::var("CI").is_err(), "CI must build the designer's module first: {stderr}");
@@ -220,21 +220,27 @@ fn designer_writes_one_self_contained_page_that_never_builds_markup_from_values(
     let presets = &html[html.find("id=\"presets\">").unwrap() + 13..];
     let presets: serde_json::Value =
         serde_json::from_str(&presets[..presets.find("</script>").unwrap()]).unwrap();
+    let fields = &html[html.find("id=\"fields\">").unwrap() + 12..];
+    let fields: serde_json::Value =
+        serde_json::from_str(&fields[..fields.find("</script>").unwrap()]).unwrap();
+    let fields: Vec<&str> = fields.as_array().unwrap().iter().map(|f| f["key"].as_str().unwrap()).collect();
+    let schema: Vec<&str> = gimbal::config::design::design_keys().iter().map(|k| k.key).collect();
+    assert_eq!(fields, schema, "the page's fields are the design file's keys");
     for p in presets.as_array().unwrap() {
         for key in p["values"].as_object().unwrap().keys() {
-            assert!(html.contains(&format!("key: \"{key}\"")), "preset {}: no field for {key}", p["name"]);
+            assert!(fields.contains(&key.as_str()), "preset {}: no field for {key}", p["name"]);
         }
     }
     // A second run replaces the page atomically and leaves nothing else behind.
     let dir = scratch("page");
     for _ in 0..2 {
-        let o = gimbal(&["designer", "--out", dir.to_str().unwrap()]);
+        let o = gimbal(&["designer", "--offline", "--out", dir.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0));
     }
     let names: Vec<String> =
         fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert_eq!(names, ["designer.html"]);
-    let o = gimbal(&["designer", "--out", "/proc/version"]);
+    let o = gimbal(&["designer", "--offline", "--out", "/proc/version"]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
 }
 
@@ -327,20 +333,39 @@ fn same_design_to(dir: &Path, what: &str, shot: &serde_json::Value, tol: f64) {
 #[ignore = "needs chromium and node: .ci/run runs it"]
 fn designer_in_chromium() {
     let (page, _) = designer_page("chromium").expect("the designer's module must be built for this test");
+    in_chromium(page.to_str().unwrap(), "designer.png", 1e-2);
+}
+
+/// The same browser test on the page `gimbal designer` serves (the default build: no
+/// WebAssembly), whose engine is the native library: its designs are the CLI's to the last bit
+/// but the solve time, the min-c2 preset included.
+/// `cargo test -p gimbal-cli --test cli -- --ignored designer_served_in_chromium --nocapture`
+#[test]
+#[ignore = "needs chromium and node: .ci/run runs it"]
+fn designer_served_in_chromium() {
+    let s = Served::start();
+    in_chromium(&s.url(), "designer-served.png", 1e-9);
+    let log = s.stderr.lock().unwrap().clone();
+    assert!(!log.contains("refused"), "the page's own requests are never refused: {log}");
+}
+
+/// Runs tests/designer/browser.mjs on `page` (a file or the served URL) and checks what the page
+/// showed against the CLI; `preset_tol` is the min-c2 preset's tolerance on the gains.
+fn in_chromium(page: &str, shot: &str, preset_tol: f64) {
     let chromium = std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
     assert!(Path::new(&chromium).exists(), "no {chromium}: apt-get install chromium (or set CHROMIUM)");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/designer/browser.mjs");
-    let shot_png = Path::new(env!("CARGO_TARGET_TMPDIR")).join("designer.png");
+    let shot_png = Path::new(env!("CARGO_TARGET_TMPDIR")).join(shot);
     let o = Command::new("node")
         .arg(&script)
-        .args([&chromium, page.to_str().unwrap(), shot_png.to_str().unwrap()])
+        .args([&chromium, page, shot_png.to_str().unwrap()])
         .output()
         .expect("node must be installed");
     let report: serde_json::Value = serde_json::from_slice(&o.stdout)
         .unwrap_or_else(|e| panic!("{e}: {} {}", text(&o.stdout), text(&o.stderr)));
     assert!(report["error"].is_null(), "{}\n{}", report["error"].as_str().unwrap_or(""), text(&o.stderr));
     let sc = &report["scenarios"];
-    let cli_dir = scratch("chromium-cli");
+    let cli_dir = scratch(&format!("chromium-cli-{shot}"));
 
     // A design from the query string: certified, its JSON the CLI's; responses and tables shown.
     let q = &sc["query"];
@@ -350,6 +375,35 @@ fn designer_in_chromium() {
     assert_eq!(q["plots"], 4, "tracking and coupling, both experiments");
     assert_eq!(q["iae_rows"], 12, "IAE, ISE, max for tracking and coupling, both experiments");
     assert!(q["margins"].as_u64().unwrap() > 4 && q["poles"].as_u64().unwrap() >= 16);
+    eprintln!(
+        "{shot}: first certified verdict and design JSON {} ms after the request",
+        q["first_verdict_ms"]
+    );
+
+    // Every key of the design file is a field, in the schema's order.
+    let schema: Vec<&str> = gimbal::config::design::design_keys().iter().map(|k| k.key).collect();
+    let fields: Vec<&str> = q["fields"].as_array().unwrap().iter().map(|f| f.as_str().unwrap()).collect();
+    assert_eq!(fields, schema, "the page's fields against the design file's keys");
+
+    // The frontier: IAE against crossover and torque, the margins of 3 controllers x 2 axes, the
+    // guaranteed against the measured peak of both channels.
+    assert_eq!(q["frontier_plots"], 2, "{}", q["frontier_text"]);
+    assert_eq!(q["loops_rows"], 6, "{}", q["frontier_text"]);
+    assert_eq!(q["peaks_rows"], 2, "{}", q["frontier_text"]);
+
+    // The link round-trips: the same settings, the same design.
+    let r = &sc["roundtrip"];
+    assert_eq!(r["status"], "certified", "{r}");
+    for line in [
+        "R = [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]]\n",
+        "outputs = [1, 3]\n",
+        "max_iter = 150\n",
+    ] {
+        assert!(r["design_toml"].as_str().unwrap().contains(line), "{line}: {}", r["design_toml"]);
+    }
+    assert_eq!(r["again"]["design_toml"], r["design_toml"], "{}", r["share_url"]);
+    assert_eq!(r["again"]["share_url"], r["share_url"]);
+    same_design(&cli_dir, "roundtrip", r);
 
     // Changing a control re-runs the design.
     for (what, key, value) in [("changed", "c2", "150"), ("changed_again", "alpha", "0.25")] {
@@ -415,11 +469,250 @@ fn designer_in_chromium() {
     // min-c2 optimises c2, not the gains: at the optimum they are not unique, and the last bits of
     // libm move the solver to another optimal point. alpha and the certified c2 agree (measured:
     // equal, and 5e-11), the gains by 2.3e-4 (docs/designer.md).
-    same_design_to(&cli_dir, "preset", &sc["preset"], 1e-2);
+    same_design_to(&cli_dir, "preset", &sc["preset"], preset_tol);
     assert!(sc["preset"]["design_toml"].as_str().unwrap().contains("mode = \"min-c2\""));
 
     assert_eq!(report["console_errors"].as_array().unwrap().len(), 0, "{}", report["console_errors"]);
     // The times are measured, not asserted (docs/designer.md quotes them).
     eprintln!("designer timings (ms): {}", report["timings"]);
     eprintln!("screenshot: {}", shot_png.display());
+}
+
+// ---- `gimbal designer` served over loopback (the default, docs/designer.md) ----
+
+/// A running `gimbal designer --no-browser`, stopped (Ctrl-C) when dropped.
+struct Served {
+    child: std::process::Child,
+    port: u16,
+    secret: String,
+    stderr: std::sync::Arc<std::sync::Mutex<String>>,
+}
+
+impl Served {
+    fn start() -> Served {
+        use std::io::BufRead;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_gimbal"))
+            .args(["designer", "--no-browser"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut out = std::io::BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        out.read_line(&mut line).unwrap();
+        let url =
+            line.trim().strip_prefix("gimbal designer: ").unwrap_or_else(|| panic!("{line}")).to_string();
+        let rest = url.strip_prefix("http://127.0.0.1:").unwrap_or_else(|| panic!("{url}"));
+        let (port, secret) = rest.split_once("/?key=").unwrap();
+        let stderr = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+        let (mut err, log) = (child.stderr.take().unwrap(), stderr.clone());
+        std::thread::spawn(move || {
+            let mut buf = [0u8; 4096];
+            while let Ok(n) = std::io::Read::read(&mut err, &mut buf) {
+                if n == 0 {
+                    break;
+                }
+                log.lock().unwrap().push_str(&String::from_utf8_lossy(&buf[..n]));
+            }
+        });
+        // keep reading stdout so that the server never blocks on it
+        std::thread::spawn(move || std::io::copy(&mut out, &mut std::io::sink()));
+        Served { child, port: port.parse().unwrap(), secret: secret.to_string(), stderr }
+    }
+
+    fn url(&self) -> String {
+        format!("http://127.0.0.1:{}/?key={}", self.port, self.secret)
+    }
+
+    /// Sends `raw` bytes as one request; returns (status, headers, body).
+    fn raw(&self, raw: &[u8]) -> (u16, String, String) {
+        use std::io::{Read, Write};
+        let mut s = std::net::TcpStream::connect(("127.0.0.1", self.port)).unwrap();
+        s.set_read_timeout(Some(std::time::Duration::from_secs(60))).unwrap();
+        // the server may answer (and close) before it has read all of an oversized request
+        let _ = s.write_all(raw);
+        let mut out = Vec::new();
+        let _ = s.read_to_end(&mut out);
+        let text = String::from_utf8_lossy(&out).into_owned();
+        let (head, body) = text.split_once("\r\n\r\n").unwrap_or_else(|| panic!("no answer: {text:?}"));
+        let status = head.split(' ').nth(1).unwrap().parse().unwrap();
+        (status, head.to_string(), body.to_string())
+    }
+
+    /// A request with the given method, target, headers (Host added unless given) and body.
+    fn request(
+        &self,
+        method: &str,
+        target: &str,
+        headers: &[(&str, &str)],
+        body: &str,
+    ) -> (u16, String, String) {
+        let mut r = format!("{method} {target} HTTP/1.1\r\n");
+        if !headers.iter().any(|(k, _)| k.eq_ignore_ascii_case("host")) {
+            r.push_str(&format!("Host: 127.0.0.1:{}\r\n", self.port));
+        }
+        for (k, v) in headers {
+            r.push_str(&format!("{k}: {v}\r\n"));
+        }
+        if !body.is_empty() || method == "POST" {
+            r.push_str(&format!("Content-Length: {}\r\n", body.len()));
+        }
+        r.push_str("\r\n");
+        r.push_str(body);
+        self.raw(r.as_bytes())
+    }
+
+    /// The server's log once it holds `needle` (it is written just after the answer), or as it
+    /// is after 10 s.
+    fn log_with(&self, needle: &str) -> String {
+        let t0 = std::time::Instant::now();
+        loop {
+            let log = self.stderr.lock().unwrap().clone();
+            if log.contains(needle) || t0.elapsed().as_secs() >= 10 {
+                return log;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    }
+
+    fn api(&self, body: &str) -> (u16, String, String) {
+        self.request(
+            "POST",
+            &format!("/api?key={}", self.secret),
+            &[("Content-Type", "application/json")],
+            body,
+        )
+    }
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn designer_serves_its_page_with_the_native_engine_and_refuses_everyone_else() {
+    let s = Served::start();
+    let me = format!("127.0.0.1:{}", s.port);
+    // The page: every design key a field, the shipped presets' keys among them.
+    let (code, head, page) = s.request("GET", &format!("/?key={}", s.secret), &[], "");
+    assert_eq!(code, 200, "{head}");
+    assert!(
+        head.contains("Content-Security-Policy") && head.contains("Referrer-Policy: no-referrer"),
+        "{head}"
+    );
+    assert!(page.starts_with("<!DOCTYPE html>") && page.contains(r#"{"kind": "server"}"#));
+    let fields = &page[page.find("id=\"fields\">").unwrap() + 12..];
+    let fields: serde_json::Value =
+        serde_json::from_str(&fields[..fields.find("</script>").unwrap()]).unwrap();
+    let page_keys: Vec<&str> =
+        fields.as_array().unwrap().iter().map(|f| f["key"].as_str().unwrap()).collect();
+    let schema: Vec<&str> = gimbal::config::design::design_keys().iter().map(|k| k.key).collect();
+    assert_eq!(page_keys, schema, "the page's fields are the design file's keys");
+    for sink in ["innerHTML", "outerHTML", "insertAdjacentHTML", "document.write", "eval(", "new Function"] {
+        assert!(!page.contains(sink), "{sink} in the page");
+    }
+
+    // A design: the CLI's, bit for bit but the solve time (the same native code).
+    let (code, _, body) = s.api(r#"{"op": "design", "toml": "c2 = 120\nalpha = 0.3\n"}"#);
+    assert_eq!(code, 200, "{body}");
+    let a: serde_json::Value = serde_json::from_str(&body).unwrap();
+    assert_eq!(a["status"], "certified", "{a}");
+    let mut served: serde_json::Value = serde_json::from_str(a["design_json"].as_str().unwrap()).unwrap();
+    let dir = scratch("served");
+    let (code, stderr, cli) = cli_on(&dir, "c2 = 120\nalpha = 0.3\n");
+    assert_eq!(code, Some(0), "{stderr}");
+    let mut cli = cli.unwrap();
+    for d in [&mut served, &mut cli] {
+        d["solver"]["solve_time_s"] = serde_json::Value::Null;
+    }
+    assert_eq!(served, cli);
+    // The loops and an experiment answer too.
+    let req = serde_json::json!({ "op": "loops", "design_json": a["design_json"] }).to_string();
+    let (code, _, body) = s.api(&req);
+    assert_eq!(code, 200);
+    assert!(body.contains("\"status\":\"ok\"") && body.contains("pi-matched"), "{body}");
+
+    // Refusals: HTTP 403, logged, the secret never in the log.
+    let wrong_secret = format!("/?key={}", "0".repeat(32));
+    // (what, request target, headers, what the log says)
+    type Case<'a> = (&'a str, String, Vec<(&'a str, String)>, &'a str);
+    let refusals: Vec<Case> = vec![
+        ("no secret", "/".into(), vec![], "no secret"),
+        ("wrong secret", wrong_secret, vec![], "wrong secret"),
+        (
+            "wrong Host",
+            format!("/?key={}", s.secret),
+            vec![("Host", format!("evil.example:{}", s.port))],
+            "Host",
+        ),
+        ("no Host", format!("/?key={}", s.secret), vec![("Host", String::new())], "Host"),
+        (
+            "another origin",
+            format!("/api?key={}", s.secret),
+            vec![("Origin", "http://evil.example".into())],
+            "another origin",
+        ),
+    ];
+    for (what, target, headers, logged) in &refusals {
+        let headers: Vec<(&str, &str)> = headers.iter().map(|(k, v)| (*k, v.as_str())).collect();
+        let method = if target.starts_with("/api") { "POST" } else { "GET" };
+        let (code, _, body) = s.request(method, target, &headers, if method == "POST" { "{}" } else { "" });
+        assert_eq!(code, 403, "{what}: {body}");
+        assert!(body.starts_with("forbidden: "), "{what}: {body}");
+        let log = s.log_with(logged);
+        assert!(log.contains(logged) && log.contains("(HTTP 403)"), "{what} not logged: {log}");
+    }
+    // the page's own origin is welcome
+    let (code, _, _) =
+        s.request("GET", &format!("/?key={}", s.secret), &[("Origin", &format!("http://{me}"))], "");
+    assert_eq!(code, 200);
+
+    // Oversized and malformed requests: a clear error each, and the server goes on.
+    let key = format!("/api?key={}", s.secret);
+    let big = format!("POST {key} HTTP/1.1\r\nHost: {me}\r\nContent-Length: 100000000\r\n\r\n{{}}");
+    let (code, _, body) = s.raw(big.as_bytes());
+    assert!(code == 413 && body.contains("at most"), "{code} {body}");
+    let long_head =
+        format!("GET /?key={} HTTP/1.1\r\nHost: {me}\r\nX-Pad: {}\r\n\r\n", s.secret, "a".repeat(40_000));
+    let (code, _, body) = s.raw(long_head.as_bytes());
+    assert!(code == 431 && body.contains("larger than"), "{code} {body}");
+    let (code, _, body) = s.raw(b"\x16\x03\x01 garbage that is no HTTP\r\n\r\n");
+    assert!(code == 400 && body.contains("malformed"), "{code} {body}");
+    let (code, _, body) = s.api("not json");
+    assert!(code == 400 && body.contains("not JSON"), "{code} {body}");
+    let (code, _, body) = s.api(r#"{"op": "design", "toml": 1}"#);
+    assert!(code == 400 && body.contains("bad request"), "{code} {body}");
+    let chunked = format!(
+        "POST {key} HTTP/1.1\r\nHost: {me}\r\nTransfer-Encoding: chunked\r\n\r\n2\r\n{{}}\r\n0\r\n\r\n"
+    );
+    let (code, _, _) = s.raw(chunked.as_bytes());
+    assert_eq!(code, 411);
+    let (code, _, _) = s.request("DELETE", &key, &[], "");
+    assert_eq!(code, 405);
+    let (code, _, body) = s.api(r#"{"op": "test-panic"}"#);
+    assert!(code == 500 && body.contains("deliberate panic"), "{code} {body}");
+    let (code, _, body) = s.api(r#"{"op": "design", "toml": ""}"#);
+    assert!(code == 200 && body.contains("\"status\":\"certified\""), "still serving after all that: {body}");
+    let log = s.stderr.lock().unwrap().clone();
+    assert!(!log.contains(&s.secret), "the secret is never logged: {log}");
+    assert!(!log.contains("panicked") || log.contains("deliberate panic"), "{log}");
+
+    // Ctrl-C stops it.
+    let mut s = s;
+    let pid = s.child.id().to_string();
+    let ok = Command::new("kill").args(["-INT", &pid]).status().unwrap();
+    assert!(ok.success());
+    let t0 = std::time::Instant::now();
+    loop {
+        if let Some(status) = s.child.try_wait().unwrap() {
+            assert!(!status.success() || status.code() == Some(0), "{status}");
+            break;
+        }
+        assert!(t0.elapsed().as_secs() < 30, "still running 30 s after SIGINT");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let _ = s.url();
 }

@@ -1,7 +1,8 @@
 // Drives the designer page in headless Chromium over the DevTools protocol on a pipe (no npm
 // packages), runs the scenarios of the browser test and prints what the page showed as one JSON
-// object on stdout; the Rust test (tests/design_cli.rs, `designer_in_chromium`) compares it with
-// the CLI. Usage: node browser.mjs CHROMIUM PAGE.html SCREENSHOT.png
+// object on stdout; the Rust tests (tests/cli/design.rs, `designer_in_chromium` for the offline
+// page, `designer_served_in_chromium` for the page `gimbal designer` serves) compare it with the
+// CLI. Usage: node browser.mjs CHROMIUM PAGE.html|URL SCREENSHOT.png
 import { spawn } from "node:child_process";
 import { mkdtempSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -73,8 +74,10 @@ async function until(what, expression, timeoutMs = 120000) {
     await sleep(50);
   }
 }
+// The page: a file (the offline page) or the served URL, which holds the server's secret.
+const base = /^https?:/.test(pagePath) ? pagePath : pathToFileURL(pagePath).href;
 async function open(query) {
-  const url = pathToFileURL(pagePath).href + query;
+  const url = query && base.includes("?") ? base + "&" + query.slice(1) : base + query;
   await send("Page.navigate", { url }, session);
   await until("the page", "document.readyState === 'complete' && !!window.gimbalDesigner");
   return settle(0, 0);
@@ -105,6 +108,12 @@ function snapshot() {
       iae_rows: document.querySelectorAll('table.iae tbody tr').length,
       plots: document.querySelectorAll('#responses-plots svg').length,
       poles: document.querySelectorAll('#poles svg path').length,
+      fields: gimbalDesigner.fields(),
+      share_url: gimbalDesigner.shareUrl(),
+      frontier_plots: document.querySelectorAll('#frontier svg').length,
+      loops_rows: document.querySelectorAll('table.loops tbody tr').length,
+      peaks_rows: document.querySelectorAll('table.peaks tbody tr').length,
+      frontier_text: document.getElementById('frontier').textContent,
       margins: document.querySelectorAll('table.margins tbody tr').length,
       imgs: document.querySelectorAll('img, iframe, object, embed').length,
       scripts: document.querySelectorAll('script').length,
@@ -143,13 +152,27 @@ try {
 
   const sc = report.scenarios;
   // 1. a design from the query string, then one control changed
+  // the first load, timed from the request to the certified verdict and the design JSON shown
   const t0 = Date.now();
-  sc.query = await open("?c2=120&alpha=0.3");
+  await send("Page.navigate", { url: base.includes("?") ? base + "&c2=120&alpha=0.3" : base + "?c2=120&alpha=0.3" }, session);
+  await until("the first verdict", "!!document.getElementById('verdict-box') && document.getElementById('verdict-box').dataset.status === 'certified' && document.getElementById('design-json').textContent.length > 0");
+  const firstVerdictMs = Date.now() - t0;
+  sc.query = await settle(0, 0);
+  sc.query.first_verdict_ms = firstVerdictMs;
   sc.query.wall_ms = Date.now() - t0;
   const shot = await send("Page.captureScreenshot", { format: "png", captureBeyondViewport: true }, session);
   writeFileSync(screenshot, Buffer.from(shot.data, "base64"));
   sc.changed = await setField("c2", "150");
   sc.changed_again = await setField("alpha", "0.25");
+  // the link round-trips: every key set (a section's list, a matrix, a menu) comes back the same
+  sc.roundtrip = await open("?c2=120&alpha=0.3&R=" + encodeURIComponent("[[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]]") +
+    "&hinf.gamma=50&hinf.outputs=" + encodeURIComponent("1, 3") + "&scheduling=exact&solver.max_iter=150");
+  {
+    const link = sc.roundtrip.share_url;
+    await send("Page.navigate", { url: link }, session);
+    await until("the page", "document.readyState === 'complete' && !!window.gimbalDesigner");
+    sc.roundtrip.again = await settle(0, 0);
+  }
   // 2. infeasible
   sc.infeasible = await open("?c2=1.5");
   // 3. a bad value: the field's error, the CLI's message
