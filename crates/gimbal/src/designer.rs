@@ -23,8 +23,8 @@
 //! Nothing here panics on any input; a panic would be a bug, and the page reports it as one.
 
 use crate::config::design::{design_keys, parse_design};
-use crate::control::ScheduledStateFeedback;
-use crate::control::{Channel, Controller, Pi, Sampling};
+use crate::control::{Against, BuiltController, Channel, ControllerKind, ControllerSpec, Sampling};
+use crate::model::GimbalParams;
 use crate::error::Error;
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
 use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as LoopOptions};
@@ -311,14 +311,13 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
     let d = crate::config::design::parse_design_json(design_json, Some(Path::new("design JSON")))?;
     // The run is judged against this design's own certificate, as `gimbal reproduce` does.
     let cert = FtbDesign::from_design(&d)?;
-    let ftb = ScheduledStateFeedback::from_design("ftb", &cert)?;
-    let (pi, matched) = (Pi::paper(), Pi::matched_to(&ftb)?);
     let pick = |v: &[f64]| v.iter().step_by(SERIES_EVERY_ROWS).map(|&x| x as f32).collect::<Vec<f32>>();
-    for (ctl, c) in [("ftb", &ftb as &dyn Controller), ("pi", &pi), ("pi-matched", &matched)] {
+    let plant = paper_experiment(channel).scenario.gimbal.params;
+    for (ctl, built) in compared(&cert, &plant)? {
         let mut x = paper_experiment(channel);
-        x.certificate = (ctl == "ftb").then(|| cert.clone());
+        x.certificate = built.state_feedback().map(|(_, d)| d.clone());
         let t0 = Instant::now();
-        let run = run_experiment(&x, c)?;
+        let run = run_experiment(&x, built.controller())?;
         let elapsed_ms = t0.elapsed().as_secs_f64() * 1e3;
         let tr = &run.trajectory;
         let (e_track, e_couple, cmd) = match channel {
@@ -344,6 +343,20 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
         });
     }
     Ok(())
+}
+
+/// The controllers the designer compares, built as every command builds them
+/// ([`ControllerSpec`]): the design, the paper's PI (eq 55) and the PI matched to the design's
+/// rate gains (the paper's PI only on the paper's gimbal), by their kinds' names.
+fn compared(cert: &FtbDesign, plant: &GimbalParams) -> crate::error::Result<Vec<(&'static str, BuiltController)>> {
+    let with = Against { design: Some((cert, "the design JSON")), ..Against::plant(plant) };
+    // the paper's PI is for the paper's gimbal (its kp 18 fits no other)
+    let paper = *plant == GimbalParams::paper();
+    [ControllerKind::Ftb, ControllerKind::Pi, ControllerKind::PiMatched]
+        .into_iter()
+        .filter(|k| paper || *k != ControllerKind::Pi)
+        .map(|kind| Ok((kind.name(), ControllerSpec::of(kind).build(kind.name(), &with)?)))
+        .collect()
 }
 
 /// The sample rate the designer's sampled-loop margins assume, Hz (the design file does not say
@@ -434,8 +447,6 @@ pub fn loops_answer(design_json: &str) -> LoopsAnswer {
 fn loops(design_json: &str, a: &mut LoopsAnswer) -> crate::error::Result<()> {
     let d = crate::config::design::parse_design_json(design_json, Some(Path::new("design JSON")))?;
     let cert = FtbDesign::from_design(&d)?;
-    let ftb = ScheduledStateFeedback::from_design("ftb", &cert)?;
-    let (pi, matched) = (Pi::paper(), Pi::matched_to(&ftb)?);
     // The plant of the loops is the derived (physical) model, as the studies' frequency view has it.
     let model = LpvModel::new(cert.model.params.clone(), LpvForm::Derived);
     let th = cert.polytope.bounds.theta;
@@ -444,7 +455,8 @@ fn loops(design_json: &str, a: &mut LoopsAnswer) -> crate::error::Result<()> {
     let sampled = Sampling::Sampled { rate_hz: LOOP_SAMPLE_RATE_HZ };
     let opts = LoopOptions::default();
     let delayed = LoopOptions { delay_samples: 1, ..opts };
-    for (name, c) in [("ftb", &ftb as &dyn Controller), ("pi", &pi), ("pi-matched", &matched)] {
+    for (name, built) in compared(&cert, &cert.model.params)? {
+        let c = built.controller();
         let analyse = |sampling: Sampling, o: &LoopOptions| -> crate::error::Result<[Margins; 2]> {
             let an = LinearLoop::at_point(&model, c, &pt, sampling, o)?.analyse(&[], o)?;
             Ok([Margins::of(&an, 0), Margins::of(&an, 1)])

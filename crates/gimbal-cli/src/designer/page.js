@@ -736,7 +736,7 @@
     const loopOf = (c) => L.controllers.find((x) => x.controller === c);
     const plots = el("div", null, "frontier-plots");
     for (const [what, xlabel, xOf] of [
-      ["crossover", "crossover of the commanded axis (Hz, continuous loop)", (x, c, axis) => loopOf(c).continuous[axis].crossover_hz],
+      ["crossover", "crossover of the commanded axis (Hz, continuous loop)", (x, c, axis) => (loopOf(c) ? loopOf(c).continuous[axis].crossover_hz : null)],
       ["torque", "peak torque of the commanded axis (N m)", (x, c, axis) => run(x, c).peak_torque[axis]],
     ]) {
       const series = [];
