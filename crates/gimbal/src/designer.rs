@@ -12,7 +12,7 @@
 //! * `{"op": "experiment", "name": "paper-pitch" | "paper-yaw", "design_json": "<design JSON>"}`:
 //!   the design (re-checked by [`parse_design_json`](crate::config::design::parse_design_json)),
 //!   the paper's PI (eq 55) and the PI matched to the design's rate gains
-//!   ([`Pi::matched_to`]) on the built-in experiment, the nonlinear plant with Table 1's friction,
+//!   ([`crate::control::Pi::matched_to`]) on the built-in experiment, the nonlinear plant with Table 1's friction,
 //!   as `gimbal reproduce` runs them ([`ExperimentAnswer`]: IAE/ISE/peaks, peak torques and the
 //!   error signals every [`SERIES_EVERY_ROWS`] rows).
 //! * `{"op": "loops", "design_json": "<design JSON>"}`: the same three controllers' loops at the
@@ -24,11 +24,11 @@
 
 use crate::config::design::{design_keys, parse_design};
 use crate::control::{Against, BuiltController, Channel, ControllerKind, ControllerSpec, Sampling};
-use crate::model::GimbalParams;
 use crate::error::Error;
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
 use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as LoopOptions};
 use crate::metrics::{ErrorStats, FtbMetrics};
+use crate::model::GimbalParams;
 use crate::sim::{paper_experiment, run_experiment};
 use crate::synthesis::{FtbDesign, design};
 use serde::{Deserialize, Serialize};
@@ -348,7 +348,10 @@ fn run_both(name: &str, design_json: &str, a: &mut ExperimentAnswer) -> crate::e
 /// The controllers the designer compares, built as every command builds them
 /// ([`ControllerSpec`]): the design, the paper's PI (eq 55) and the PI matched to the design's
 /// rate gains (the paper's PI only on the paper's gimbal), by their kinds' names.
-fn compared(cert: &FtbDesign, plant: &GimbalParams) -> crate::error::Result<Vec<(&'static str, BuiltController)>> {
+fn compared(
+    cert: &FtbDesign,
+    plant: &GimbalParams,
+) -> crate::error::Result<Vec<(&'static str, BuiltController)>> {
     let with = Against { design: Some((cert, "the design JSON")), ..Against::plant(plant) };
     // the paper's PI is for the paper's gimbal (its kp 18 fits no other)
     let paper = *plant == GimbalParams::paper();

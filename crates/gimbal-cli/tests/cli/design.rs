@@ -403,7 +403,8 @@ fn in_chromium(page: &str, shot: &str, preset_tol: f64) {
     }
     assert_eq!(r["again"]["design_toml"], r["design_toml"], "{}", r["share_url"]);
     assert_eq!(r["again"]["share_url"], r["share_url"]);
-    same_design(&cli_dir, "roundtrip", r);
+    // (offline: the libm of wasm32 against the native one, as for the preset)
+    same_design_to(&cli_dir, "roundtrip", r, preset_tol);
 
     // Changing a control re-runs the design.
     for (what, key, value) in [("changed", "c2", "150"), ("changed_again", "alpha", "0.25")] {

@@ -177,7 +177,7 @@ pub struct SweepFile {
     pub name: Option<String>,
     /// Base design settings (design-file keys).
     pub base: Option<toml::Table>,
-    /// A grid: axis key to its values (the keys of [`AXES`]).
+    /// A grid: axis key to its values (the keys of the table `AXES`).
     pub grid: Option<BTreeMap<String, AxisValues>>,
     /// An explicit list: each entry sets some axis keys.
     pub points: Option<Vec<BTreeMap<String, PointValue>>>,
