@@ -35,6 +35,13 @@ pub struct Args {
     /// paper-yaw) or a scenario file
     #[arg(long, value_name = "NAME|FILE.toml", default_value = "paper-pitch")]
     scenario: PathBuf,
+    /// Torque limit, N m: one value for both axes or EL,AZ. Saturation with anti-windup
+    /// (conditional integration). Default: the design's budget.torque_max_nm, else none
+    #[arg(long, value_name = "NM[,NM]", value_delimiter = ',', num_args = 1..=2)]
+    torque_max: Option<Vec<f64>>,
+    /// Gyro range, deg/s: a reading beyond it (or NaN, inf) is a fault (zero torque, state held)
+    #[arg(long, value_name = "DEG_S", default_value_t = 2000.0)]
+    gyro_range_deg_s: f64,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -48,6 +55,8 @@ pub fn run(args: Args) -> Result<()> {
         precision: Precision::parse(&args.precision)?,
         law: LawChoice::parse(&args.controller)?,
         design_file: Some(args.design.clone()),
+        torque_max: args.torque_max.as_ref().map(|v| [v[0], *v.last().unwrap_or(&v[0])]),
+        gyro_max: Some(args.gyro_range_deg_s.to_radians()),
     };
     let e = export(&design, &experiment, &opts)?;
     e.write(&args.out)?;
@@ -77,6 +86,23 @@ pub fn run(args: Args) -> Result<()> {
          allowed rate {:.2} Hz",
         s.vertices.len(),
         s.min_rate_hz
+    );
+    let limit = match &s.torque_limit {
+        Some((t, from)) => format!("torque limit {} / {} N m ({from}), conditional integration", t[0], t[1]),
+        None => "no torque limit".to_string(),
+    };
+    let c = &s.corners;
+    let _ = writeln!(
+        so,
+        "  {limit}; gyro range {} rad/s; vectors: {} rows of the run, {} corner rows ({} saturated, {} clamped, {} \
+         faults, {} resets)",
+        gimbal::report::sig(s.gyro_max, 6),
+        s.run_rows,
+        s.rows - s.run_rows,
+        c.saturated,
+        c.clamped,
+        c.faults,
+        c.resets
     );
     if let (Some((dev, peak)), Some(change)) = (s.f32_deviation, s.f32_metrics_change) {
         let _ = writeln!(

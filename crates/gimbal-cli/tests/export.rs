@@ -140,9 +140,11 @@ fn f64_export_is_the_simulators_controller_in_c_and_rust() {
     }
     let h = fs::read_to_string(out.join("c/gimbal_controller.h")).unwrap();
     assert!(h.contains(
-        "void gimbal_ctrl_step(gimbal_ctrl *c, const double gyro[2], const double cmd[2],\n                      const double base[2], double torque[2]);"
+        "gimbal_ctrl_status gimbal_ctrl_step(gimbal_ctrl *c, const double gyro[2], const double cmd[2],\n                                    const double base[2], double torque[2]);"
     ));
     assert!(h.contains("void gimbal_ctrl_init(gimbal_ctrl *c);") && h.contains("} gimbal_ctrl;"));
+    assert!(h.contains("gimbal_ctrl_bumpless(") && h.contains("gimbal_ctrl_set_state(") && h.contains("} gimbal_ctrl_status;"));
+    assert!(h.contains("No torque limit") && h.contains("assumes unlimited torque"), "{h}");
     let c_src = fs::read_to_string(out.join("c/gimbal_controller.c")).unwrap();
     assert!(!c_src.contains("malloc") && !c_src.contains("#include <"), "no dynamic memory, no library");
     let lib = fs::read_to_string(out.join("rust/src/lib.rs")).unwrap();
@@ -151,7 +153,9 @@ fn f64_export_is_the_simulators_controller_in_c_and_rust() {
     // The vectors are the run `gimbal simulate --sample-rate-hz` makes: its torque column (a row
     // per 1 ms = per sample, no torque limit) is the controller's output at each sample.
     let (vh, vrows) = csv(&out.join("vectors.csv"));
-    assert_eq!(vrows.len(), 13_001);
+    let run_rows = 13_001;
+    assert!(vrows.len() > run_rows + 500, "{} rows", vrows.len());
+    corners_are_covered(&vh, &vrows, false);
     let sim_csv = dir.join("sim.csv");
     let o = gimbal(&[
         "simulate",
@@ -168,10 +172,21 @@ fn f64_export_is_the_simulators_controller_in_c_and_rust() {
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let (sh, srows) = csv(&sim_csv);
-    assert_eq!(srows.len(), vrows.len());
+    assert_eq!(srows.len(), run_rows);
+    same_torques(&vh, &vrows, &sh, &srows);
+
+    if have_gcc() {
+        replay_c(&out, "double");
+    }
+    let log = cargo_test_crate(&out);
+    assert!(log.contains("test result: ok. 4 passed"), "{log}");
+}
+
+/// The vectors' torques are simulate's `u_el, u_az` columns, bit for bit, over the run's rows.
+fn same_torques(vh: &[String], vrows: &[Vec<f64>], sh: &[String], srows: &[Vec<f64>]) {
     for (name_v, name_s) in [("torque_el", "u_el"), ("torque_az", "u_az")] {
         let (a, b) = (col(&vh, name_v), col(&sh, name_s));
-        for (i, (v, s)) in vrows.iter().zip(&srows).enumerate() {
+        for (i, (v, s)) in vrows.iter().zip(srows).enumerate() {
             assert_eq!(
                 v[a].to_bits(),
                 s[b].to_bits(),
@@ -181,12 +196,60 @@ fn f64_export_is_the_simulators_controller_in_c_and_rust() {
             );
         }
     }
+}
 
+/// The corner rows exercise the scheduling clamp, faults (gyro and other inputs), resets and,
+/// with a limit, saturation.
+fn corners_are_covered(vh: &[String], rows: &[Vec<f64>], limited: bool) {
+    let st = col(vh, "status");
+    let count = |code: f64| rows.iter().filter(|r| r[st] == code).count();
+    assert!(count(2.0) >= 4 && count(3.0) >= 2, "faults: {} gyro, {} input", count(2.0), count(3.0));
+    assert_eq!(count(1.0) > 100, limited, "{} saturated rows", count(1.0));
+    assert!(rows.iter().filter(|r| r[col(vh, "reset")] == 1.0).count() >= 2);
+    assert!(rows.iter().any(|r| r[col(vh, "gyro_y")].is_nan()));
+    assert!(rows.iter().any(|r| r[col(vh, "base_ax")].abs() > 0.9), "the clamp");
+}
+
+/// A torque limit: the golden run saturates, the vectors are `gimbal simulate`'s run on motors with
+/// that limit (the simulator's sampled controller integrating conditionally) bit for bit, and the
+/// C and Rust replay them.
+#[test]
+fn torque_limit_saturates_with_anti_windup_as_simulated() {
+    let dir = scratch("limit");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/closed-loop.toml");
+    let scenario = fs::read_to_string(example)
+        .unwrap()
+        .replace("sample_rate_hz = 5000", "sample_rate_hz = 1000")
+        .replace("[sensors]", "[sensors]\nmotor_limit_elevation = 0.3\nmotor_limit_azimuth = 0.3");
+    let file = dir.join("limited.toml");
+    fs::write(&file, scenario).unwrap();
+    let f = file.to_str().unwrap();
+    let out = export(&dir, &["--sample-rate-hz", "1000", "--scenario", f, "--torque-max", "0.3"]);
+    let h = fs::read_to_string(out.join("c/gimbal_controller.h")).unwrap();
+    assert!(h.contains("#define GIMBAL_CTRL_TORQUE_MAX_EL 0.3") && h.contains("conditional integration"), "{h}");
+    assert!(h.contains("assumes the loop does not saturate") || h.contains("never saturate"), "{h}");
+    let (vh, vrows) = csv(&out.join("vectors.csv"));
+    corners_are_covered(&vh, &vrows, true);
+    let sim_csv = dir.join("sim.csv");
+    let d = design().to_str().unwrap();
+    let o = gimbal(&["simulate", "--scenario", f, "--design", d, "--sample-rate-hz", "1000", "--out", sim_csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (sh, srows) = csv(&sim_csv);
+    let st = col(&vh, "status");
+    assert!(vrows[..srows.len()].iter().filter(|r| r[st] == 1.0).count() > 100, "the run itself saturates");
+    same_torques(&vh, &vrows, &sh, &srows);
     if have_gcc() {
         replay_c(&out, "double");
     }
-    let log = cargo_test_crate(&out);
-    assert!(log.contains("test result: ok. 1 passed"), "{log}");
+    cargo_test_crate(&out);
+    // f32 with the limit
+    let dir32 = scratch("limit32");
+    let out32 = export(&dir32, &["--sample-rate-hz", "1000", "--scenario", f, "--torque-max", "0.3,0.4", "--precision", "f32"]);
+    if have_gcc() {
+        replay_c(&out32, "float");
+    }
+    let log = cargo_test_crate(&out32);
+    assert!(log.contains("test result: ok. 5 passed"), "{log}");
 }
 
 #[test]
@@ -212,7 +275,8 @@ fn f32_export_meets_its_bounds_in_c_and_rust() {
         "{said}"
     );
     let h = fs::read_to_string(out.join("c/gimbal_controller.h")).unwrap();
-    assert!(h.contains("const float gyro[2], const float cmd[2],\n                      const float base[2], float torque[2]);"));
+    assert!(h.contains("const float gyro[2], const float cmd[2],\n                                    const float base[2], float torque[2]);"));
+    assert!(h.contains("float zc[2];"), "the f32 integrators are compensated");
     let (vh, rows) = csv(&out.join("vectors.csv"));
     let (u, s) = (col(&vh, "torque_el"), col(&vh, "sim_el"));
     let peak = rows.iter().map(|r| r[s].abs()).fold(0.0, f64::max);
@@ -223,7 +287,7 @@ fn f32_export_meets_its_bounds_in_c_and_rust() {
         replay_c(&out, "float");
     }
     let log = cargo_test_crate(&out);
-    assert!(log.contains("test result: ok. 2 passed"), "{log}");
+    assert!(log.contains("test result: ok. 5 passed"), "{log}");
 }
 
 #[test]
@@ -231,7 +295,7 @@ fn pi_exports_the_same_way() {
     let dir = scratch("pi");
     let out = export(&dir, &["--sample-rate-hz", "2000", "--controller", "pi", "--scenario", "paper-yaw"]);
     let (vh, rows) = csv(&out.join("vectors.csv"));
-    assert_eq!(rows.len(), 26_001);
+    assert!(rows.len() > 26_001);
     assert!(rows.iter().any(|r| r[col(&vh, "torque_az")] != 0.0));
     if have_gcc() {
         replay_c(&out, "double");
@@ -263,7 +327,7 @@ fn theta_range_design_schedules_theta_too() {
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    assert!(text(&o.stdout).contains("90 mul, 80 add, 3 div, 12 cmp"), "{}", text(&o.stdout));
+    assert!(text(&o.stdout).contains("90 mul, 80 add, 3 div, 26 cmp"), "{}", text(&o.stdout));
     let h = fs::read_to_string(out.join("c/gimbal_controller.h")).unwrap();
     assert!(
         h.contains("const double base[3], double torque[2]);")
@@ -349,6 +413,8 @@ fn bad_inputs_are_refused_without_output() {
         &out,
         "omega_ax0",
     );
+    refused(&["export", "--design", d, "--sample-rate-hz", "1000", "--torque-max", "0", "--out", o], &out, "--torque-max");
+    refused(&["export", "--design", d, "--sample-rate-hz", "1000", "--gyro-range-deg-s", "0", "--out", o], &out, "gyro");
     // an output that is a file
     let file = dir.join("a-file");
     fs::write(&file, "keep").unwrap();

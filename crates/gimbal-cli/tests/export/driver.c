@@ -1,8 +1,10 @@
-/* Test driver of an exported controller: replays vectors.csv through gimbal_ctrl_step and checks
- * every output bit for bit against the torque_el/torque_az columns (rounded once to REAL, as the
- * exported controller's outputs were written). Then times the step over the same inputs with
- * clock() (CPU time). Build: gcc -std=c99 -Wall -Wextra -Werror -O2 -DREAL=double|float
- * driver.c gimbal_controller.c. Usage: driver vectors.csv [repetitions]. Exit 0 iff all equal. */
+/* Test driver of an exported controller: replays vectors.csv through gimbal_ctrl_step (calling
+ * gimbal_ctrl_init first on rows with reset = 1) and checks every output bit for bit against the
+ * torque_el/torque_az columns (rounded once to REAL, as the exported controller's outputs were
+ * written) and every status against the status column. Checks bumpless transfer on one row. Then
+ * times the step over the same inputs with clock() (CPU time). Build: gcc -std=c99 -Wall -Wextra
+ * -Werror -O2 -DREAL=double|float driver.c gimbal_controller.c. Usage: driver vectors.csv
+ * [repetitions]. Exit 0 iff all equal. */
 #include "gimbal_controller.h"
 
 #include <stdio.h>
@@ -27,16 +29,17 @@ static int column(char names[MAX_COLS][32], int n, const char *name)
 
 static REAL in_gyro[MAX_ROWS][2], in_cmd[MAX_ROWS][2], in_base[MAX_ROWS][GIMBAL_CTRL_BASE_LEN];
 static REAL want[MAX_ROWS][2];
+static int want_status[MAX_ROWS], reset[MAX_ROWS];
 
 int main(int argc, char **argv)
 {
     char line[1024], names[MAX_COLS][32];
-    int ncol = 0, rows = 0, bad = 0, r, a, reps = argc > 2 ? atoi(argv[2]) : 100;
-    int g0, g1, c0, c1, b[3], u0, u1;
+    int ncol = 0, rows = 0, bad = 0, bad_status = 0, r, a, reps = argc > 2 ? atoi(argv[2]) : 100;
+    int g0, g1, c0, c1, b[3], u0, u1, rs, st;
     gimbal_ctrl ctrl;
     FILE *f = argc > 1 ? fopen(argv[1], "r") : NULL;
     clock_t start;
-    double ns, sink = 0.0;
+    double ns, sink = 0.0, bumpless_dev = 0.0;
 
     if (f == NULL || fgets(line, sizeof line, f) == NULL) {
         fprintf(stderr, "cannot read %s\n", argc > 1 ? argv[1] : "(no file given)");
@@ -60,6 +63,8 @@ int main(int argc, char **argv)
     b[2] = GIMBAL_CTRL_BASE_LEN == 3 ? column(names, ncol, "theta") : 0;
     u0 = column(names, ncol, "torque_el");
     u1 = column(names, ncol, "torque_az");
+    rs = column(names, ncol, "reset");
+    st = column(names, ncol, "status");
     while (rows < MAX_ROWS && fgets(line, sizeof line, f) != NULL) {
         double v[MAX_COLS];
         char *p = line;
@@ -79,6 +84,8 @@ int main(int argc, char **argv)
         }
         want[rows][0] = (REAL)v[u0];
         want[rows][1] = (REAL)v[u1];
+        want_status[rows] = (int)v[st];
+        reset[rows] = v[rs] != 0.0;
         ++rows;
     }
     fclose(f);
@@ -86,7 +93,17 @@ int main(int argc, char **argv)
     gimbal_ctrl_init(&ctrl);
     for (r = 0; r < rows; ++r) {
         REAL u[2];
-        gimbal_ctrl_step(&ctrl, in_gyro[r], in_cmd[r], in_base[r], u);
+        gimbal_ctrl_status s;
+        if (reset[r]) {
+            gimbal_ctrl_init(&ctrl);
+        }
+        s = gimbal_ctrl_step(&ctrl, in_gyro[r], in_cmd[r], in_base[r], u);
+        if ((int)s != want_status[r]) {
+            if (bad_status < 5) {
+                printf("status mismatch row %d: %d instead of %d\n", r, (int)s, want_status[r]);
+            }
+            ++bad_status;
+        }
         for (a = 0; a < 2; ++a) {
             if (memcmp(&u[a], &want[r][a], sizeof(REAL)) != 0) {
                 if (bad < 5) {
@@ -95,6 +112,24 @@ int main(int argc, char **argv)
                 }
                 ++bad;
             }
+        }
+    }
+
+    /* bumpless transfer on a row of the run: the next step outputs the requested torque */
+    if (rows > 0) {
+        const REAL target[2] = {(REAL)0.3, (REAL)-0.2};
+        REAL u[2];
+        r = rows / 3;
+        gimbal_ctrl_init(&ctrl);
+        if (gimbal_ctrl_bumpless(&ctrl, target, in_gyro[r], in_cmd[r], in_base[r]) != GIMBAL_CTRL_OK) {
+            printf("bumpless refused at row %d\n", r);
+            ++bad;
+        }
+        gimbal_ctrl_step(&ctrl, in_gyro[r], in_cmd[r], in_base[r], u);
+        for (a = 0; a < 2; ++a) {
+            double d = (double)u[a] - (double)target[a];
+            d = d < 0 ? -d : d;
+            bumpless_dev = d > bumpless_dev ? d : bumpless_dev;
         }
     }
 
@@ -108,7 +143,8 @@ int main(int argc, char **argv)
         }
     }
     ns = 1e9 * (double)(clock() - start) / CLOCKS_PER_SEC / ((double)reps * rows);
-    printf("rows %d mismatches %d ns_per_step %.2f (CPU time, %d x %d steps; checksum %g)\n", rows, bad, ns,
-           reps, rows, sink);
-    return bad == 0 && rows > 0 ? 0 : 1;
+    printf("rows %d mismatches %d status_mismatches %d bumpless_deviation %.3g ns_per_step %.2f (CPU time, %d x %d "
+           "steps; checksum %g)\n",
+           rows, bad, bad_status, bumpless_dev, ns, reps, rows, sink);
+    return bad == 0 && bad_status == 0 && rows > 0 ? 0 : 1;
 }

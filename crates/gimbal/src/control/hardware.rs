@@ -138,12 +138,51 @@ impl MotorLimit {
         self.elevation.is_some_and(|l| u.elevation.abs() >= l)
             || self.azimuth.is_some_and(|l| u.azimuth.abs() >= l)
     }
+
+    /// Anti-windup of a sampled-data controller by conditional integration: `next` is the state
+    /// after a forward-Euler step from `xc`; on each limited axis whose unlimited torque `u` is
+    /// beyond the limit and whose integrator would push it further, that integrator keeps its
+    /// value from `xc` (elevation: slot 0, z_y; azimuth: slot 2, z_z). `slope` is du/dz of the
+    /// axis' own integrator (the diagonal z gain), `e` what it integrates. See [`integrates`].
+    #[inline]
+    pub(crate) fn hold_integrators(
+        &self,
+        next: &mut super::ControllerState,
+        xc: &super::ControllerState,
+        u: &Torques,
+        slope: [f64; 2],
+        e: [f64; 2],
+    ) {
+        let u = [u.elevation, u.azimuth];
+        for (a, l) in [self.elevation, self.azimuth].into_iter().enumerate() {
+            if let Some(l) = l
+                && !integrates(u[a], l, slope[a], e[a], 0.0)
+            {
+                next[2 * a] = xc[2 * a];
+            }
+        }
+    }
+}
+
+/// Conditional integration (anti-windup), one axis: whether its integrator may take this sample's
+/// step. It may not when the unlimited torque `u` is beyond the limit `max` (strictly) and the
+/// step would push `u` further out: `slope * e` (du/dz times the integrator's input) has the sign
+/// of `u`. The one rule of the simulator's sampled controllers and of the exported code (generic
+/// so that the f32 law uses it in f32).
+#[inline]
+pub fn integrates<T>(u: T, max: T, slope: T, e: T, zero: T) -> bool
+where
+    T: Copy + PartialOrd + std::ops::Neg<Output = T> + std::ops::Mul<Output = T>,
+{
+    let push = slope * e;
+    !((u > max && push > zero) || (u < -max && push < zero))
 }
 
 /// All the hardware of a closed-loop run.
 ///
-/// No anti-windup: with a torque limit the controllers' integrators keep integrating the error
-/// while the motor saturates, as in the paper's (unsaturated) setting.
+/// Anti-windup: a continuous-time controller's integrators keep integrating the error while the
+/// motor saturates, as in the paper's (unsaturated) setting; a sampled-data controller integrates
+/// conditionally ([`MotorLimit::hold_integrators`]), as the exported code does.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Hardware {

@@ -30,7 +30,7 @@ mod state_feedback;
 
 pub use crate::lpv::Scheduling;
 pub use command::{Channel, CommandProfile, RateProfile};
-pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros};
+pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros, integrates};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
 pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 
@@ -97,9 +97,11 @@ pub trait Controller: Send + Sync {
     }
 
     /// One sample period of the sampled-data controller (see `sampled_update`): the output at the
-    /// sample instant and the internal state at the next one. The default is the output and one
-    /// forward-Euler step of [`Controller::state_derivative`]; a controller that runs in another
-    /// arithmetic (the f32 law of [`crate::export`]) overrides it.
+    /// sample instant (before the torque limit) and the internal state at the next one. The
+    /// default is the output and one forward-Euler step of [`Controller::state_derivative`],
+    /// without anti-windup; the provided controllers override it with conditional integration
+    /// against `limit` ([`MotorLimit::hold_integrators`]), and a controller that runs in another
+    /// arithmetic (the f32 law of [`crate::export`]) with its own.
     #[inline]
     fn sample(
         &self,
@@ -107,7 +109,9 @@ pub trait Controller: Send + Sync {
         m: &Measurement,
         cmd: &RateCommand,
         ts: f64,
+        limit: &MotorLimit,
     ) -> (Torques, ControllerState) {
+        let _ = limit;
         let u = self.output(xc, m, cmd);
         let next = xc + self.state_derivative(xc, m, cmd) * ts;
         (u, next)
@@ -150,9 +154,11 @@ pub trait Controller: Send + Sync {
     }
 }
 
-/// One sample period of a sampled-data controller: the output at the sample instant (to be held
-/// over the period) and the internal state at the next sample instant, by forward Euler (exact for
-/// integrators of a held input; see the module documentation).
+/// One sample period of a sampled-data controller: the output at the sample instant (before the
+/// torque limit; the motor then saturates it and holds it over the period) and the internal state
+/// at the next sample instant, by forward Euler (exact for integrators of a held input; see the
+/// module documentation), with conditional integration against `limit` (anti-windup, see
+/// [`MotorLimit::hold_integrators`]; no limit, no change).
 #[inline]
 pub(crate) fn sampled_update(
     c: &dyn Controller,
@@ -160,8 +166,9 @@ pub(crate) fn sampled_update(
     m: &Measurement,
     cmd: &RateCommand,
     ts: f64,
+    limit: &MotorLimit,
 ) -> (Torques, ControllerState) {
-    c.sample(xc, m, cmd, ts)
+    c.sample(xc, m, cmd, ts, limit)
 }
 
 /// How the controller is run in a closed loop.

@@ -107,6 +107,25 @@ impl Controller for Pi {
         let (ey, ez) = Pi::errors(m, cmd);
         ControllerState::new(ey, 0.0, ez, 0.0)
     }
+
+    /// The output and a forward-Euler step, with conditional integration against `limit`
+    /// (du/dz = kp zero on each axis).
+    #[inline]
+    fn sample(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+        limit: &super::MotorLimit,
+    ) -> (Torques, ControllerState) {
+        let u = self.output(xc, m, cmd);
+        let (ey, ez) = Pi::errors(m, cmd);
+        let mut next = xc + self.state_derivative(xc, m, cmd) * ts;
+        let slope = [self.kp[0] * self.zero[0], self.kp[1] * self.zero[1]];
+        limit.hold_integrators(&mut next, xc, &u, slope, [ey, ez]);
+        (u, next)
+    }
 }
 
 #[cfg(test)]
@@ -147,7 +166,7 @@ mod tests {
         let mut t: f64 = 0.0;
         for _ in 0..20_000 {
             let m = Measurement { omega_ey: -(w * t).sin(), ..Default::default() };
-            let (_, next) = sampled_update(&pi, &xc, &m, &RateCommand::default(), dt);
+            let (_, next) = sampled_update(&pi, &xc, &m, &RateCommand::default(), dt, &Default::default());
             xc = next;
             t += dt;
         }

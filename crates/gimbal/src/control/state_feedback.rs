@@ -361,11 +361,15 @@ impl Controller for ScheduledStateFeedback {
         m: &Measurement,
         cmd: &RateCommand,
         ts: f64,
+        limit: &super::MotorLimit,
     ) -> (Torques, ControllerState) {
         let k = self.weighted_gain(&self.schedule_of(m).point);
-        let u = k * Self::design_state(xc, m, cmd);
-        let next = xc + self.state_derivative(xc, m, cmd) * ts;
-        (Torques { elevation: u[0], azimuth: u[1] }, next)
+        let x = Self::design_state(xc, m, cmd);
+        let u = k * x;
+        let u = Torques { elevation: u[0], azimuth: u[1] };
+        let mut next = xc + self.state_derivative(xc, m, cmd) * ts;
+        limit.hold_integrators(&mut next, xc, &u, [k[(0, 0)], k[(1, 2)]], [x[1], x[3]]);
+        (u, next)
     }
 
     fn schedule_sc(&self, m: &Measurement, psi_sc: Option<(f64, f64)>) -> Option<Schedule> {

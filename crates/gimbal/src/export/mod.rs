@@ -26,6 +26,8 @@
 //!     precision: Precision::F64,
 //!     law: LawChoice::Ftb,
 //!     design_file: Some("design.json".into()),
+//!     torque_max: Some([2.0, 2.0]),
+//!     gyro_max: None,
 //! };
 //! let e = export(&design, &paper_experiment(gimbal::control::Channel::Pitch), &opts)?;
 //! e.write("out/ctrl".as_ref())?;
@@ -36,7 +38,10 @@ mod c;
 pub mod law;
 mod rust;
 
-pub use law::{ExportedController, LawKind, Precision, Real, SampledLaw, Side, inputs_of};
+pub use law::{
+    DEFAULT_GYRO_MAX, ExportedController, LawKind, LawState, Limits, Precision, Real, SampledLaw, Side, Status,
+    inputs_of,
+};
 
 use crate::control::{Controller, Pi};
 use crate::error::{Error, Result};
@@ -93,6 +98,11 @@ pub struct ExportOptions {
     pub law: LawChoice,
     /// The design's file: named in the generated files and in error messages.
     pub design_file: Option<PathBuf>,
+    /// Torque limit per axis (T_el, T_az), N m; `None` = the design's (`budget.torque_max_nm`), or
+    /// none if the design has none.
+    pub torque_max: Option<[f64; 2]>,
+    /// Gyro range, rad/s (a reading beyond it is a fault); `None` = [`DEFAULT_GYRO_MAX`].
+    pub gyro_max: Option<f64>,
 }
 
 /// Operation counts of one step.
@@ -138,6 +148,31 @@ pub struct ExportSummary {
     pub f32_deviation: Option<(f64, f64)>,
     /// f32 only: the largest relative change of a closed-loop metric (f32 controller against f64).
     pub f32_metrics_change: Option<f64>,
+    /// The torque limit (T_el, T_az), N m, and where it comes from.
+    pub torque_limit: Option<([f64; 2], String)>,
+    /// The gyro range, rad/s.
+    pub gyro_max: f64,
+    /// The largest torque per axis on the certificate's region x'Rx < c2^2 (the FTB design),
+    /// c2 max_j sqrt(K_j,r R^-1 K_j,r'), N m; `None` for the PI.
+    pub certified_torque: Option<[f64; 2]>,
+    /// Rows of the vectors from the closed-loop run (the rest are the corner cases).
+    pub run_rows: usize,
+    /// Rows at which the torque was limited, the scheduling point clamped, a fault reported, a
+    /// reset made.
+    pub corners: CornerCount,
+}
+
+/// What the golden vectors exercise, in rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CornerCount {
+    /// Rows with status saturated.
+    pub saturated: usize,
+    /// Rows whose scheduling point lies outside the box (clamped).
+    pub clamped: usize,
+    /// Rows with a fault status.
+    pub faults: usize,
+    /// Rows that reset the controller first.
+    pub resets: usize,
 }
 
 /// A finished export, in memory.
@@ -286,6 +321,7 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
         "ftb",
         &crate::synthesis::FtbDesign::from_design(design)?,
     )?;
+    let (torque_limit, limits) = limits_of(design, opts, file)?;
     let (law, reference, gains): (SampledLaw, Box<dyn Controller>, Vec<Matrix2x4<f64>>) = match opts.law {
         LawChoice::Ftb => (SampledLaw::scheduled(&ftb, ts)?, Box::new(ftb.clone()), ftb.gains().to_vec()),
         LawChoice::Pi => {
@@ -293,14 +329,27 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
             (SampledLaw::pi(&p, ts), Box::new(p.clone()), vec![pi_gain(&p)])
         }
     };
+    let law = law.with_limits(limits);
     let (vertices, min_rate_hz) = check_rate(design, &gains, rate)?;
+    let certified_torque = match opts.law {
+        LawChoice::Ftb => certified_torque(&crate::synthesis::FtbDesign::from_design(design)?),
+        LawChoice::Pi => None,
+    };
 
-    // The golden run: the simulator's own controller, sampled at the export's rate.
+    // The golden run: the simulator's own controller, sampled at the export's rate, on motors
+    // limited as the law is (the simulator's sampled controllers then integrate conditionally).
     let mut exp = experiment.clone();
     exp.sampling = crate::control::Sampling::Sampled { rate_hz: rate };
+    exp.hardware.motor_limit = crate::control::MotorLimit {
+        elevation: limits.torque_max.map(|m| m[0]),
+        azimuth: limits.torque_max.map(|m| m[1]),
+    };
     let mut samples: Vec<ControllerSample> = Vec::new();
     let run64 = run_experiment_observed(&exp, reference.as_ref(), &mut |s| samples.push(*s))?;
-    let rows = replay(&law, opts.precision, &samples)?;
+    let mut rows = replay(&law, opts.precision, &exp.hardware.motor_limit, &samples)?;
+    let run_rows = rows.len();
+    rows.extend(corner_rows(&law, opts.precision, reference.as_ref(), &exp.hardware.motor_limit, rows.len() as u64)?);
+    let corners = count_corners(&law, &rows);
 
     let (mut f32_deviation, mut f32_metrics_change) = (None, None);
     if opts.precision == Precision::F32 {
@@ -326,7 +375,7 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
         f32_metrics_change = Some(change);
     }
 
-    let ops = op_count(&law);
+    let ops = op_count(&law, opts.precision);
     let (state_bytes, constant_bytes) = sizes(&law, opts.precision);
     let summary = ExportSummary {
         rows: rows.len(),
@@ -338,6 +387,11 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
         min_rate_hz,
         f32_deviation,
         f32_metrics_change,
+        torque_limit,
+        gyro_max: limits.gyro_max,
+        certified_torque,
+        run_rows,
+        corners,
     };
     let meta = Meta {
         source: file.map(|f| f.display().to_string()).unwrap_or_else(|| "(in memory)".into()),
@@ -382,43 +436,243 @@ impl Meta {
 struct Row {
     k: u64,
     t: f64,
+    /// The controller is reset (`gimbal_ctrl_init`) before this row's step.
+    reset: bool,
     gyro: [f64; 2],
     cmd: [f64; 2],
     base: [f64; 3],
     /// The exported controller's output in its precision (widened, exact).
     u: [f64; 2],
-    /// The simulator's controller (f64).
+    /// Its status.
+    status: Status,
+    /// The simulator's controller (f64), after the torque limit.
     sim: [f64; 2],
 }
 
-/// Replays the run's samples through the law; in f64 every output must be the simulator's, bit for
-/// bit.
-fn replay(law: &SampledLaw, precision: Precision, samples: &[ControllerSample]) -> Result<Vec<Row>> {
-    let mut z64 = [0.0f64; 2];
-    let mut z32 = [0.0f32; 2];
+/// One step of the law in the export's precision on f64 inputs (rounded once), widened.
+fn step_in(
+    law: &SampledLaw,
+    precision: Precision,
+    s64: &mut LawState<f64>,
+    s32: &mut LawState<f32>,
+    (gyro, cmd, base): ([f64; 2], [f64; 2], [f64; 3]),
+) -> ([f64; 2], Status) {
+    match precision {
+        Precision::F64 => law.step(s64, gyro, cmd, base),
+        Precision::F32 => {
+            let (u, st) = law.step(s32, gyro.map(f32::of), cmd.map(f32::of), base.map(f32::of));
+            (u.map(f64::from), st)
+        }
+    }
+}
+
+fn mismatch(k: u64, t: f64, u: [f64; 2], sim: [f64; 2]) -> Error {
+    Error::Numerical(format!(
+        "internal check failed: the exported law gives {u:?} N m at sample {k} (t = {t} s), the simulator's \
+         controller {sim:?} N m"
+    ))
+}
+
+fn same_bits(a: [f64; 2], b: [f64; 2]) -> bool {
+    a[0].to_bits() == b[0].to_bits() && a[1].to_bits() == b[1].to_bits()
+}
+
+/// Replays the run's samples through the law; in f64 every output must be the simulator's (after
+/// the motor limit), bit for bit.
+fn replay(
+    law: &SampledLaw,
+    precision: Precision,
+    motor: &crate::control::MotorLimit,
+    samples: &[ControllerSample],
+) -> Result<Vec<Row>> {
+    let (mut s64, mut s32) = (LawState::<f64>::default(), LawState::<f32>::default());
     let mut rows = Vec::with_capacity(samples.len());
     for s in samples {
         let (gyro, cmd, base) = inputs_of(&s.measurement, &s.command);
-        let sim = [s.torque.elevation, s.torque.azimuth];
-        let u = match precision {
-            Precision::F64 => {
-                let u = law.step(&mut z64, gyro, cmd, base);
-                if u[0].to_bits() != sim[0].to_bits() || u[1].to_bits() != sim[1].to_bits() {
-                    return Err(Error::Numerical(format!(
-                        "internal check failed: the exported law gives {u:?} N m at sample {} (t = {} s), the \
-                         simulator's controller {sim:?} N m",
-                        s.k, s.t
-                    )));
-                }
-                u
-            }
-            Precision::F32 => {
-                law.step(&mut z32, gyro.map(f32::of), cmd.map(f32::of), base.map(f32::of)).map(f64::from)
-            }
-        };
-        rows.push(Row { k: s.k, t: s.t, gyro, cmd, base, u, sim });
+        let lim = motor.apply(s.torque);
+        let sim = [lim.elevation, lim.azimuth];
+        let (u, status) = step_in(law, precision, &mut s64, &mut s32, (gyro, cmd, base));
+        if precision == Precision::F64 && !same_bits(u, sim) {
+            return Err(mismatch(s.k, s.t, u, sim));
+        }
+        rows.push(Row { k: s.k, t: s.t, reset: false, gyro, cmd, base, u, status, sim });
     }
     Ok(rows)
+}
+
+/// The inputs of the corner cases after the closed-loop run: (reset first, gyro, cmd, base).
+/// A reset, the scheduling point swept to twice the box on every scheduled side (the clamp), an
+/// error large enough to saturate either way and back (the anti-windup), one-sample faults (1e6
+/// rad/s, NaN, -inf, beyond the range, at the range, a NaN command and scheduling input) each
+/// followed by good samples (the recovery), and a reset in the middle of a run.
+fn corner_inputs(law: &SampledLaw) -> Vec<(bool, [f64; 2], [f64; 2], [f64; 3])> {
+    let sides = match &law.kind {
+        LawKind::Scheduled { sides, .. } => *sides,
+        LawKind::Pi { .. } => [Side { lo: -0.5, hi: 0.5, width: 1.0 }; 3],
+    };
+    let mid = |i: usize| 0.5 * (sides[i].lo + sides[i].hi);
+    let centre = [mid(0), mid(1), mid(2)];
+    let g = law.limits.gyro_max;
+    let mut v = Vec::new();
+    // the clamp: from 2x below to 2x above each side (omega_ay and theta the other way round)
+    for i in 0..200 {
+        let f = -2.0 + 4.0 * i as f64 / 199.0;
+        let at = |s: usize, f: f64| {
+            let half = 0.5 * (sides[s].hi - sides[s].lo).max(0.5);
+            mid(s) + f * half
+        };
+        v.push((i == 0, [0.01, -0.01], [0.0, 0.0], [at(0, f), at(1, -f), at(2, -f)]));
+    }
+    // saturation both ways, then back inside
+    for i in 0..250 {
+        let e = if i < 100 { 0.2 } else if i < 200 { -0.2 } else { 0.001 };
+        v.push((false, [e, -e], [0.0, 0.0], centre));
+    }
+    // one-sample faults, each followed by good samples
+    let good = |v: &mut Vec<_>, n: usize| {
+        for i in 0..n {
+            v.push((false, [0.005 + 1e-4 * i as f64, -0.003], [0.001, 0.0], centre));
+        }
+    };
+    good(&mut v, 20);
+    for bad in [
+        ([1e6, 0.0], [0.0, 0.0], centre),
+        ([f64::NAN, 0.0], [0.0, 0.0], centre),
+        ([0.0, f64::NEG_INFINITY], [0.0, 0.0], centre),
+        ([1.5 * g, 0.0], [0.0, 0.0], centre),
+        ([g, -g], [0.0, 0.0], centre),
+        ([0.005, -0.003], [f64::NAN, 0.0], centre),
+        ([0.005, -0.003], [0.0, 0.0], [centre[0], f64::INFINITY, centre[2]]),
+    ] {
+        v.push((false, bad.0, bad.1, bad.2));
+        good(&mut v, 20);
+    }
+    // a reset in the middle of a run
+    v.push((true, [0.02, 0.01], [0.0, 0.0], centre));
+    good(&mut v, 50);
+    v
+}
+
+/// The corner rows: the law on [`corner_inputs`], rows numbered from `k0`; in f64 each good row
+/// checked against the simulator's controller (sampled, after the motor limit, with its
+/// anti-windup; at psi = 0, where eqs 53-54 give the base rates unchanged), each faulty row
+/// against the documented policy (zero torque, state held).
+fn corner_rows(
+    law: &SampledLaw,
+    precision: Precision,
+    reference: &dyn Controller,
+    motor: &crate::control::MotorLimit,
+    k0: u64,
+) -> Result<Vec<Row>> {
+    use crate::control::{ControllerState, Measurement, RateCommand};
+    let (mut s64, mut s32) = (LawState::<f64>::default(), LawState::<f32>::default());
+    // the run's final state is not needed: the corners start with a reset
+    let mut xc = ControllerState::zeros();
+    let mut rows = vec![];
+    for (i, (reset, gyro, cmd, base)) in corner_inputs(law).into_iter().enumerate() {
+        let k = k0 + i as u64;
+        let t = k as f64 * law.ts;
+        if reset {
+            s64 = LawState::default();
+            s32 = LawState::default();
+            xc = ControllerState::zeros();
+        }
+        let (u, status) = step_in(law, precision, &mut s64, &mut s32, (gyro, cmd, base));
+        let sim = if law.check(gyro, cmd, base).is_fault() {
+            [0.0; 2]
+        } else {
+            let m = Measurement {
+                omega_ey: gyro[0],
+                omega_ez: gyro[1],
+                base_omega: nalgebra::Vector3::new(base[0], base[1], 0.0),
+                psi: 0.0,
+                theta: base[2],
+            };
+            let c = RateCommand { omega_ey: cmd[0], omega_ez: cmd[1] };
+            let (raw, next) = reference.sample(&xc, &m, &c, law.ts, motor);
+            xc = next;
+            let lim = motor.apply(raw);
+            [lim.elevation, lim.azimuth]
+        };
+        if precision == Precision::F64
+            && (!same_bits(u, sim) || s64.z[0].to_bits() != xc[0].to_bits() || s64.z[1].to_bits() != xc[2].to_bits())
+        {
+            return Err(mismatch(k, t, u, sim));
+        }
+        rows.push(Row { k, t, reset, gyro, cmd, base, u, status, sim });
+    }
+    Ok(rows)
+}
+
+/// What the rows exercise.
+fn count_corners(law: &SampledLaw, rows: &[Row]) -> CornerCount {
+    let clamped = |b: &[f64; 3]| match &law.kind {
+        LawKind::Scheduled { sides, .. } => {
+            sides.iter().zip(b).any(|(s, v)| s.scheduled() && v.is_finite() && (*v < s.lo || *v > s.hi))
+        }
+        LawKind::Pi { .. } => false,
+    };
+    CornerCount {
+        saturated: rows.iter().filter(|r| r.status == Status::Saturated).count(),
+        clamped: rows.iter().filter(|r| clamped(&r.base)).count(),
+        faults: rows.iter().filter(|r| r.status.is_fault()).count(),
+        resets: rows.iter().filter(|r| r.reset).count(),
+    }
+}
+
+/// The torque limit and gyro range of an export: `--torque-max` (opts), else the design's
+/// `budget.torque_max_nm` (the motors' peak torques), else none.
+fn limits_of(
+    design: &Design,
+    opts: &ExportOptions,
+    file: Option<&Path>,
+) -> Result<(Option<([f64; 2], String)>, Limits)> {
+    let torque = match (opts.torque_max, &design.budget) {
+        (Some(t), _) => {
+            if let Some(v) = t.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                return Err(input("--torque-max", format!("every entry must be a finite torque > 0 N m, got {v}")));
+            }
+            Some((t, "--torque-max".to_string()))
+        }
+        (None, Some(b)) => {
+            let t = b.bounds.torque_max;
+            if let Some(v) = t.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                return Err(Error::input(
+                    file,
+                    "budget.bounds.torque_max",
+                    format!(
+                        "the design's torque limit must be > 0 N m on both axes to be exported, got {v}; give \
+                         --torque-max"
+                    ),
+                ));
+            }
+            Some((t, "the design's budget.torque_max_nm".to_string()))
+        }
+        (None, None) => None,
+    };
+    let gyro_max = opts.gyro_max.unwrap_or(DEFAULT_GYRO_MAX);
+    if !(gyro_max.is_finite() && gyro_max > 0.0) {
+        return Err(input(
+            "--gyro-range-deg-s",
+            format!("must be a finite rate > 0 deg/s, got {}", gyro_max.to_degrees()),
+        ));
+    }
+    Ok((torque.clone(), Limits { torque_max: torque.map(|t| t.0), gyro_max }))
+}
+
+/// The largest torque of each axis on the FTB certificate's region {x : x'Rx < c2^2}: the law is
+/// a convex combination of the vertex gains, so |K(p)_r x| <= max_j |K_j,r x| <= c2 max_j
+/// sqrt(K_j,r R^-1 K_j,r'), N m. `None` if R is not invertible.
+fn certified_torque(d: &crate::synthesis::FtbDesign) -> Option<[f64; 2]> {
+    let r_inv = d.r.try_inverse()?;
+    let mut out = [0.0f64; 2];
+    for k in &d.gains {
+        for (r, o) in out.iter_mut().enumerate() {
+            let row = k.row(r);
+            *o = o.max(d.c2 * (row * r_inv * row.transpose())[0].max(0.0).sqrt());
+        }
+    }
+    Some(out)
 }
 
 fn metrics_change(a: &Metrics, b: &Metrics) -> f64 {
@@ -432,16 +686,17 @@ fn metrics_change(a: &Metrics, b: &Metrics) -> f64 {
     pairs.iter().map(|(x, y)| (x - y).abs() / x.abs().max(f64::MIN_POSITIVE)).fold(0.0, f64::max)
 }
 
-/// The vectors' columns: inputs, then the exported controller's torques (which the generated code
-/// must reproduce exactly), then (f32) the simulator's f64 torques.
+/// The vectors' columns: the sample, whether the controller is reset first, the inputs, then the
+/// exported controller's torques and status (which the generated code must reproduce exactly),
+/// then (f32) the simulator's f64 torques.
 fn vectors_csv(law: &SampledLaw, precision: Precision, rows: &[Row]) -> String {
     let theta = law.schedules_theta();
-    let mut s = String::with_capacity(rows.len() * 220);
-    s.push_str("k,t,gyro_y,gyro_z,cmd_y,cmd_z,base_ax,base_ay");
+    let mut s = String::with_capacity(rows.len() * 230);
+    s.push_str("k,t,reset,gyro_y,gyro_z,cmd_y,cmd_z,base_ax,base_ay");
     if theta {
         s.push_str(",theta");
     }
-    s.push_str(",torque_el,torque_az");
+    s.push_str(",torque_el,torque_az,status");
     if precision == Precision::F32 {
         s.push_str(",sim_el,sim_az");
     }
@@ -449,13 +704,21 @@ fn vectors_csv(law: &SampledLaw, precision: Precision, rows: &[Row]) -> String {
     for r in rows {
         let _ = write!(
             s,
-            "{},{},{},{},{},{},{},{}",
-            r.k, r.t, r.gyro[0], r.gyro[1], r.cmd[0], r.cmd[1], r.base[0], r.base[1]
+            "{},{},{},{},{},{},{},{},{}",
+            r.k,
+            r.t,
+            u8::from(r.reset),
+            r.gyro[0],
+            r.gyro[1],
+            r.cmd[0],
+            r.cmd[1],
+            r.base[0],
+            r.base[1]
         );
         if theta {
             let _ = write!(s, ",{}", r.base[2]);
         }
-        let _ = write!(s, ",{},{}", r.u[0], r.u[1]);
+        let _ = write!(s, ",{},{},{}", r.u[0], r.u[1], r.status.code());
         if precision == Precision::F32 {
             let _ = write!(s, ",{},{}", r.sim[0], r.sim[1]);
         }
@@ -469,22 +732,31 @@ pub(crate) fn scheduled_sides(sides: &[Side; 3]) -> Vec<(usize, Side)> {
     sides.iter().copied().enumerate().filter(|(_, s)| s.scheduled()).collect()
 }
 
-/// Operations per step of the generated code.
-pub fn op_count(law: &SampledLaw) -> OpCount {
+/// Operations per step of the generated code (a normal sample: the input checks, the law, the
+/// limit and the integrators; `cmp` counts every comparison, the checks' included).
+pub fn op_count(law: &SampledLaw, precision: Precision) -> OpCount {
+    let limited = law.limits.torque_max.is_some();
+    // the checks: 4 for the gyro range, 2 per other input
+    let checks = 4 + 2 * (2 + law.base_len());
+    // per axis with a limit: the push product, 4 comparisons for the status and the anti-windup,
+    // 2 for the clamp (negations not counted)
+    let (lim_mul, lim_cmp) = if limited { (2, 12) } else { (0, 0) };
+    // the integrator: one addition, or Kahan's four in f32
+    let int_add = if precision == Precision::F32 { 8 } else { 2 };
     match &law.kind {
         LawKind::Scheduled { gains, sides } => {
             let n = gains.len();
             let s = scheduled_sides(sides).len();
             OpCount {
                 // weights (products of s factors), blend, output, integrator update
-                mul: n * s.saturating_sub(1) + 8 * n + 8 + 2,
+                mul: n * s.saturating_sub(1) + 8 * n + 8 + 2 + lim_mul,
                 // errors, (v - lo) and (1 - l) per side, blend, output, update
-                add: 2 + 2 * s + 8 * n + 6 + 2,
+                add: 2 + 2 * s + 8 * n + 6 + int_add,
                 div: s,
-                cmp: 4 * s,
+                cmp: 4 * s + checks + lim_cmp,
             }
         }
-        LawKind::Pi { .. } => OpCount { mul: 6, add: 6, div: 0, cmp: 0 },
+        LawKind::Pi { .. } => OpCount { mul: 6 + lim_mul, add: 4 + int_add, div: 0, cmp: checks + lim_cmp },
     }
 }
 
@@ -494,11 +766,15 @@ pub fn sizes(law: &SampledLaw, precision: Precision) -> (usize, usize) {
         Precision::F64 => 8,
         Precision::F32 => 4,
     };
+    // Ts, the gyro range and the largest finite value; the torque limits
+    let common = 3 + if law.limits.torque_max.is_some() { 2 } else { 0 };
     let constants = match &law.kind {
-        LawKind::Scheduled { gains, sides } => 8 * gains.len() + 3 * scheduled_sides(sides).len() + 1,
-        LawKind::Pi { .. } => 5,
-    };
-    (2 * w, constants * w)
+        LawKind::Scheduled { gains, sides } => 8 * gains.len() + 3 * scheduled_sides(sides).len(),
+        LawKind::Pi { .. } => 4,
+    } + common;
+    // z, and in f32 its compensation
+    let state = if precision == Precision::F32 { 4 } else { 2 };
+    (state * w, constants * w)
 }
 
 /// A floating-point literal that parses back to `v` exactly in C and Rust (shortest round trip).

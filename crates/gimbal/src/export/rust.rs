@@ -1,8 +1,8 @@
 //! The Rust template: a `#![no_std]` crate without alloc or dependencies, with tests that replay
 //! `../vectors.csv` and an example that times a step.
 
-use super::c::{law_text, sides_levels, weight_expr};
-use super::law::{LawKind, Precision, SampledLaw};
+use super::c::{law_text, sides_levels, status_doc, weight_expr};
+use super::law::{LawKind, Precision, SampledLaw, Status};
 use super::{ExportSummary, F32_TORQUE_BOUND, Meta, literal, scheduled_sides};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -37,7 +37,7 @@ fn cargo_toml(meta: &Meta) -> String {
 
 fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) -> String {
     let t = p.name();
-    let nb = if law.schedules_theta() { 3 } else { 2 };
+    let nb = law.base_len();
     let l = |v: f64| lit(v, p);
     let mut s = String::new();
     let _ = writeln!(s, "//! Line-of-sight rate controller of a two-axis gimbal: {}.", meta.provenance());
@@ -46,7 +46,7 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
         s,
         "//! [`Controller::step`] is one sample at {} Hz ({t} arithmetic). Inputs, SI units: `gyro` =\n\
          //! measured line-of-sight rates (w_ey, w_ez), rad/s; `cmd` = commanded rates, rad/s; `base` = the\n\
-         //! scheduling point (omega_ax, omega_ay{}), rad/s{}. Output: (T_el, T_az), N m.\n//!",
+         //! scheduling point (omega_ax, omega_ay{}), rad/s{}. Output: (T_el, T_az), N m, and a [`Status`].\n//!",
         meta.rate_hz,
         if nb == 3 { ", theta" } else { "" },
         if nb == 3 { " and rad" } else { "" }
@@ -61,8 +61,40 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
         "/// Sample rate, Hz.\npub const SAMPLE_RATE_HZ: f64 = {};",
         literal(meta.rate_hz, Precision::F64)
     );
-    let _ = writeln!(s, "/// Sample period, s.\npub const TS: {t} = {};\n", l(law.ts));
-    match &law.kind {
+    let _ = writeln!(s, "/// Sample period, s.\npub const TS: {t} = {};", l(law.ts));
+    let _ = writeln!(s, "/// Gyro range, rad/s: a reading beyond it is a fault.\npub const GYRO_MAX: {t} = {};", l(law.limits.gyro_max));
+    if let Some(m) = law.limits.torque_max {
+        let _ = writeln!(
+            s,
+            "/// Torque limits (elevation, azimuth), N m.\npub const TORQUE_MAX: [{t}; 2] = [{}, {}];",
+            l(m[0]),
+            l(m[1])
+        );
+    }
+    s.push_str("\n/// What a call reports (the codes of the C module's `gimbal_ctrl_status`).\n#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]\n#[repr(u8)]\npub enum Status {\n");
+    for st in Status::ALL {
+        let _ = writeln!(s, "    /// {}.\n    {} = {},", status_doc(st), st.rust_name(), st.code());
+    }
+    s.push_str("}\n\n");
+    let _ = writeln!(
+        s,
+        "/// `v` clamped to `[lo, hi]`; a NaN passes through.\n#[allow(dead_code)]\n#[inline(always)]\nfn clamp(v: {t}, lo: {t}, hi: {t}) -> {t} {{\n    if v < lo {{\n        lo\n    }} else if v > hi {{\n        hi\n    }} else {{\n        v\n    }}\n}}\n\n\
+         /// Whether `v` is a finite number (false for NaN and +-inf).\n#[inline(always)]\nfn finite(v: {t}) -> bool {{\n    v >= -{t}::MAX && v <= {t}::MAX\n}}\n"
+    );
+    let base_ok: Vec<String> = (0..nb).map(|i| format!("finite(base[{i}])")).collect();
+    let _ = writeln!(
+        s,
+        "/// The fault checks of a step's inputs.\n#[inline(always)]\nfn check(gyro: [{t}; 2], cmd: [{t}; 2], base: [{t}; {nb}]) -> Status {{\n    if !(gyro[0] >= -GYRO_MAX && gyro[0] <= GYRO_MAX && gyro[1] >= -GYRO_MAX && gyro[1] <= GYRO_MAX) {{\n        return Status::GyroFault;\n    }}\n    if !(finite(cmd[0]) && finite(cmd[1]) && {}) {{\n        return Status::InputFault;\n    }}\n    Status::Ok\n}}\n",
+        base_ok.join(" && ")
+    );
+    if p == Precision::F32 {
+        let _ = writeln!(
+            s,
+            "/// `z <- z + x` with Kahan's compensation `zc`.\n#[inline(always)]\nfn integrate(z: &mut {t}, zc: &mut {t}, x: {t}) {{\n    let y = x - *zc;\n    let t = *z + y;\n    *zc = (t - *z) - y;\n    *z = t;\n}}\n"
+        );
+    }
+    let scheduled = matches!(law.kind, LawKind::Scheduled { .. });
+    let (ee, ss, uu): ([&str; 2], [&str; 2], [&str; 2]) = match &law.kind {
         LawKind::Scheduled { gains, sides } => {
             let n = gains.len();
             let sch = scheduled_sides(sides);
@@ -86,43 +118,39 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
                 let _ = writeln!(s, "pub const LO: [{t}; {m}] = [{}];", arr(&|sd| sd.lo));
                 let _ = writeln!(s, "/// High ends.\npub const HI: [{t}; {m}] = [{}];", arr(&|sd| sd.hi));
                 let _ =
-                    writeln!(s, "/// HI - LO.\npub const WIDTH: [{t}; {m}] = [{}];\n", arr(&|sd| sd.width));
-                let _ = writeln!(
-                    s,
-                    "/// `v` clamped to `[lo, hi]`; a NaN passes through.\n#[inline(always)]\nfn clamp(v: {t}, lo: {t}, hi: {t}) -> {t} {{\n    if v < lo {{\n        lo\n    }} else if v > hi {{\n        hi\n    }} else {{\n        v\n    }}\n}}"
-                );
+                    writeln!(s, "/// HI - LO.\npub const WIDTH: [{t}; {m}] = [{}];", arr(&|sd| sd.width));
             }
-            controller_struct(&mut s, t, "integrals of e = gyro - cmd (y, z), rad");
             let _ = writeln!(
                 s,
-                "    /// One sample: the torques (T_el, T_az) in N m, then the state advanced by [`TS`].\n    pub fn step(&mut self, gyro: [{t}; 2], cmd: [{t}; 2], base: [{t}; {nb}]) -> [{t}; 2] {{"
+                "\n/// The blended gain K(p) at the scheduling point `base` (clamped onto the box).\n#[inline(always)]\nfn gain(base: [{t}; {nb}]) -> [[{t}; 4]; 2] {{"
             );
-            if nb == 2 && sch.is_empty() {
-                s.push_str("        let _ = base;\n");
-            }
-            s.push_str("        let e_y = gyro[0] - cmd[0];\n        let e_z = gyro[1] - cmd[1];\n");
-            if !sch.is_empty() {
-                let _ = writeln!(
-                    s,
-                    "        let mut l = [0.0; {0}];\n        let mut h = [0.0; {0}];",
-                    sch.len()
-                );
+            if sch.is_empty() {
+                s.push_str("    let _ = base;\n");
+            } else {
+                let _ = writeln!(s, "    let mut l = [0.0; {0}];\n    let mut h = [0.0; {0}];", sch.len());
                 for (q, (i, _)) in sch.iter().enumerate() {
                     let _ = writeln!(
                         s,
-                        "        l[{q}] = clamp((clamp(base[{i}], LO[{q}], HI[{q}]) - LO[{q}]) / WIDTH[{q}], 0.0, 1.0);\n        h[{q}] = 1.0 - l[{q}];"
+                        "    l[{q}] = clamp((clamp(base[{i}], LO[{q}], HI[{q}]) - LO[{q}]) / WIDTH[{q}], 0.0, 1.0);\n    h[{q}] = 1.0 - l[{q}];"
                     );
                 }
             }
             let idx: Vec<usize> = sch.iter().map(|x| x.0).collect();
             let levels = sides_levels(sides);
-            let ws: Vec<String> =
-                (0..n).map(|j| weight_expr(j, &idx, &levels, p, "l[{}]", "h[{}]")).collect();
-            let _ = writeln!(s, "        let w: [{t}; {n}] = [{}];", ws.join(", "));
+            let ws: Vec<String> = (0..n).map(|j| weight_expr(j, &idx, &levels, p, "l[{}]", "h[{}]")).collect();
+            let _ = writeln!(s, "    let w: [{t}; {n}] = [{}];", ws.join(", "));
             let _ = writeln!(
                 s,
-                "        let mut k = [[0.0; 4]; 2];\n        for r in 0..2 {{\n            for i in 0..4 {{\n                let mut acc = 0.0;\n                for j in 0..{n} {{\n                    acc = acc + GAIN[j][r][i] * w[j];\n                }}\n                k[r][i] = acc;\n            }}\n        }}\n        let z = self.z;\n        let u = [\n            k[0][0] * z[0] + k[0][1] * e_y + k[0][2] * z[1] + k[0][3] * e_z,\n            k[1][0] * z[0] + k[1][1] * e_y + k[1][2] * z[1] + k[1][3] * e_z,\n        ];\n        self.z = [z[0] + e_y * TS, z[1] + e_z * TS];\n        u\n    }}\n}}"
+                "    let mut k = [[0.0; 4]; 2];\n    for r in 0..2 {{\n        for i in 0..4 {{\n            let mut acc = 0.0;\n            for j in 0..{n} {{\n                acc = acc + GAIN[j][r][i] * w[j];\n            }}\n            k[r][i] = acc;\n        }}\n    }}\n    k\n}}"
             );
+            (
+                ["gyro[0] - cmd[0]", "gyro[1] - cmd[1]"],
+                ["k[0][0]", "k[1][2]"],
+                [
+                    "k[0][0] * z[0] + k[0][1] * e[0] + k[0][2] * z[1] + k[0][3] * e[1]",
+                    "k[1][0] * z[0] + k[1][1] * e[0] + k[1][2] * z[1] + k[1][3] * e[1]",
+                ],
+            )
         }
         LawKind::Pi { kp, zero } => {
             let _ = writeln!(
@@ -137,33 +165,90 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
                 l(zero[0]),
                 l(zero[1])
             );
-            controller_struct(&mut s, t, "integrals of e = cmd - gyro (y, z), rad");
-            let _ = writeln!(
-                s,
-                "    /// One sample: the torques (T_el, T_az) in N m, then the state advanced by [`TS`]. `base` is\n    /// not read (the PI is not scheduled).\n    pub fn step(&mut self, gyro: [{t}; 2], cmd: [{t}; 2], base: [{t}; {nb}]) -> [{t}; 2] {{\n        let _ = base;\n        let e_y = cmd[0] - gyro[0];\n        let e_z = cmd[1] - gyro[1];\n        let z = self.z;\n        let u = [KP[0] * (e_y + ZERO[0] * z[0]), KP[1] * (e_z + ZERO[1] * z[1])];\n        self.z = [z[0] + e_y * TS, z[1] + e_z * TS];\n        u\n    }}\n}}"
-            );
+            (
+                ["cmd[0] - gyro[0]", "cmd[1] - gyro[1]"],
+                ["KP[0] * ZERO[0]", "KP[1] * ZERO[1]"],
+                ["KP[0] * (e[0] + ZERO[0] * z[0])", "KP[1] * (e[1] + ZERO[1] * z[1])"],
+            )
         }
-    }
-    s
-}
-
-fn controller_struct(s: &mut String, t: &str, zdoc: &str) {
+    };
+    let zdoc = if scheduled {
+        "integrals of e = gyro - cmd (y, z), rad"
+    } else {
+        "integrals of e = cmd - gyro (y, z), rad"
+    };
+    let f32c = p == Precision::F32;
+    let (zc_field, zc_new, zc_clear) = if f32c {
+        ("\n    zc: [f32; 2],", ", zc: [0.0; 2]", "\n        self.zc = [0.0; 2];")
+    } else {
+        ("", "", "")
+    };
     let _ = writeln!(
         s,
-        "\n/// The controller: its state is two numbers ({zdoc}).\n#[derive(Debug, Clone, Copy, PartialEq, Default)]\npub struct Controller {{\n    z: [{t}; 2],\n}}\n\nimpl Controller {{\n    /// The initial state (zero).\n    pub const fn new() -> Self {{\n        Controller {{ z: [0.0; 2] }}\n    }}\n\n    /// The state ({zdoc}).\n    pub fn state(&self) -> [{t}; 2] {{\n        self.z\n    }}\n"
+        "\n/// The controller: its state is two numbers ({zdoc}){}.\n#[derive(Debug, Clone, Copy, PartialEq, Default)]\npub struct Controller {{\n    z: [{t}; 2],{zc_field}\n}}\n\nimpl Controller {{\n    /// The initial state (zero).\n    pub const fn new() -> Self {{\n        Controller {{ z: [0.0; 2]{zc_new} }}\n    }}\n\n    /// Back to the initial state (the reset).\n    pub fn reset(&mut self) {{\n        *self = Self::new();\n    }}\n\n    /// The state ({zdoc}).\n    pub fn state(&self) -> [{t}; 2] {{\n        self.z\n    }}\n\n    /// Sets the integrals `z` (rad); a NaN or infinite value is refused ([`Status::InputFault`], the\n    /// state unchanged).\n    pub fn set_state(&mut self, z: [{t}; 2]) -> Status {{\n        if !(finite(z[0]) && finite(z[1])) {{\n            return Status::InputFault;\n        }}\n        self.z = z;{zc_clear}\n        Status::Ok\n    }}\n",
+        if f32c { ", with their Kahan compensation terms" } else { "" }
     );
+    // bumpless
+    let clamp_u = if law.limits.torque_max.is_some() {
+        "        let u = [clamp(torque[0], -TORQUE_MAX[0], TORQUE_MAX[0]), clamp(torque[1], -TORQUE_MAX[1], TORQUE_MAX[1])];\n"
+    } else {
+        "        let u = torque;\n"
+    };
+    let solve = if scheduled {
+        "        let k = gain(base);\n        let r = [u[0] - (k[0][1] * e[0] + k[0][3] * e[1]), u[1] - (k[1][1] * e[0] + k[1][3] * e[1])];\n        let det = k[0][0] * k[1][2] - k[0][2] * k[1][0];\n        let z = [(r[0] * k[1][2] - k[0][2] * r[1]) / det, (k[0][0] * r[1] - k[1][0] * r[0]) / det];\n"
+    } else {
+        "        let _ = base;\n        let z = [(u[0] / KP[0] - e[0]) / ZERO[0], (u[1] / KP[1] - e[1]) / ZERO[1]];\n"
+    };
+    let _ = writeln!(
+        s,
+        "    /// Bumpless transfer: sets the integrals so that a step with these inputs outputs `torque`\n    /// (N m, clamped to the limit first), to rounding. Faults as in a step; [`Status::Singular`] if\n    /// the integrator gain cannot produce it. The state is unchanged unless [`Status::Ok`].\n    pub fn bumpless(&mut self, torque: [{t}; 2], gyro: [{t}; 2], cmd: [{t}; 2], base: [{t}; {nb}]) -> Status {{\n        let st = check(gyro, cmd, base);\n        if st != Status::Ok {{\n            return st;\n        }}\n        if !(finite(torque[0]) && finite(torque[1])) {{\n            return Status::InputFault;\n        }}\n{clamp_u}        let e = [{}, {}];\n{solve}        if !(finite(z[0]) && finite(z[1])) {{\n            return Status::Singular;\n        }}\n        self.z = z;{zc_clear}\n        Status::Ok\n    }}\n",
+        ee[0], ee[1]
+    );
+    // step
+    let _ = writeln!(
+        s,
+        "    /// One sample: the torques (T_el, T_az) in N m and the status, then the state advanced by\n    /// [`TS`]. On a fault the torques are zero and the state is held.\n    pub fn step(&mut self, gyro: [{t}; 2], cmd: [{t}; 2], base: [{t}; {nb}]) -> ([{t}; 2], Status) {{\n        let st = check(gyro, cmd, base);\n        if st != Status::Ok {{\n            return ([0.0; 2], st);\n        }}\n        let e = [{}, {}];",
+        ee[0], ee[1]
+    );
+    if scheduled {
+        s.push_str("        let k = gain(base);\n");
+    } else {
+        s.push_str("        let _ = base;\n");
+    }
+    let _ = writeln!(s, "        let z = self.z;\n        let u = [\n            {},\n            {},\n        ];", uu[0], uu[1]);
+    let int = |a: &str| {
+        if f32c {
+            format!("integrate(&mut self.z[{a}], &mut self.zc[{a}], e[{a}] * TS);")
+        } else {
+            format!("self.z[{a}] = self.z[{a}] + e[{a}] * TS;")
+        }
+    };
+    if law.limits.torque_max.is_some() {
+        let _ = writeln!(
+            s,
+            "        let slope = [{}, {}];\n        let mut st = Status::Ok;\n        let mut torque = u;\n        for a in 0..2 {{\n            // conditional integration: hold z[a] while u[a] is beyond the limit and integrating\n            // would push it further\n            let push = slope[a] * e[a];\n            let run = !((u[a] > TORQUE_MAX[a] && push > 0.0) || (u[a] < -TORQUE_MAX[a] && push < 0.0));\n            if u[a] > TORQUE_MAX[a] || u[a] < -TORQUE_MAX[a] {{\n                st = Status::Saturated;\n            }}\n            torque[a] = clamp(u[a], -TORQUE_MAX[a], TORQUE_MAX[a]);\n            if run {{\n                {}\n            }}\n        }}\n        (torque, st)\n    }}\n}}",
+            ss[0],
+            ss[1],
+            int("a")
+        );
+    } else {
+        let _ = writeln!(s, "        {}\n        {}\n        (u, Status::Ok)\n    }}\n}}", int("0"), int("1"));
+    }
+    s
 }
 
 /// The shared CSV reader of the tests and the example (inputs are parsed as f64 and then rounded
 /// once to the controller's type, as the vectors' inputs were).
 fn reader(law: &SampledLaw) -> String {
-    let nb = if law.schedules_theta() { 3 } else { 2 };
+    let nb = law.base_len();
     let base_cols = if nb == 3 { "\"base_ax\", \"base_ay\", \"theta\"" } else { "\"base_ax\", \"base_ay\"" };
     format!(
-        "/// One row of the golden vectors: gyro, cmd, base (as f64) and the expected torques.\n\
-         pub struct Row {{\n    pub gyro: [f64; 2],\n    pub cmd: [f64; 2],\n    pub base: [f64; {nb}],\n    pub torque: [f64; 2],\n    pub sim: Option<[f64; 2]>,\n}}\n\n\
+        "/// One row of the golden vectors: reset first, gyro, cmd, base (as f64), the expected torques and\n\
+         /// status.\n\
+         #[allow(dead_code)]\n\
+         pub struct Row {{\n    pub reset: bool,\n    pub gyro: [f64; 2],\n    pub cmd: [f64; 2],\n    pub base: [f64; {nb}],\n    pub torque: [f64; 2],\n    pub status: u8,\n    pub sim: Option<[f64; 2]>,\n}}\n\n\
          /// Parses vectors.csv (columns found by name).\n\
-         pub fn rows(text: &str) -> Vec<Row> {{\n    let mut lines = text.lines();\n    let header: Vec<&str> = lines.next().expect(\"a header\").split(',').collect();\n    let col = |name: &str| header.iter().position(|h| *h == name);\n    let need = |name: &str| col(name).unwrap_or_else(|| panic!(\"vectors.csv has no column {{name}}\"));\n    let g = [need(\"gyro_y\"), need(\"gyro_z\")];\n    let c = [need(\"cmd_y\"), need(\"cmd_z\")];\n    let b = [{base_cols}].map(need);\n    let u = [need(\"torque_el\"), need(\"torque_az\")];\n    let sim = col(\"sim_el\").zip(col(\"sim_az\"));\n    lines\n        .filter(|l| !l.is_empty())\n        .map(|l| {{\n            let v: Vec<f64> = l.split(',').map(|x| x.parse().expect(\"a number\")).collect();\n            Row {{\n                gyro: g.map(|i| v[i]),\n                cmd: c.map(|i| v[i]),\n                base: b.map(|i| v[i]),\n                torque: u.map(|i| v[i]),\n                sim: sim.map(|(a, z)| [v[a], v[z]]),\n            }}\n        }})\n        .collect()\n}}\n"
+         pub fn rows(text: &str) -> Vec<Row> {{\n    let mut lines = text.lines();\n    let header: Vec<&str> = lines.next().expect(\"a header\").split(',').collect();\n    let col = |name: &str| header.iter().position(|h| *h == name);\n    let need = |name: &str| col(name).unwrap_or_else(|| panic!(\"vectors.csv has no column {{name}}\"));\n    let g = [need(\"gyro_y\"), need(\"gyro_z\")];\n    let c = [need(\"cmd_y\"), need(\"cmd_z\")];\n    let b = [{base_cols}].map(need);\n    let u = [need(\"torque_el\"), need(\"torque_az\")];\n    let (reset, status) = (need(\"reset\"), need(\"status\"));\n    let sim = col(\"sim_el\").zip(col(\"sim_az\"));\n    lines\n        .filter(|l| !l.is_empty())\n        .map(|l| {{\n            let v: Vec<f64> = l.split(',').map(|x| x.parse().expect(\"a number\")).collect();\n            Row {{\n                reset: v[reset] != 0.0,\n                gyro: g.map(|i| v[i]),\n                cmd: c.map(|i| v[i]),\n                base: b.map(|i| v[i]),\n                torque: u.map(|i| v[i]),\n                status: v[status] as u8,\n                sim: sim.map(|(a, z)| [v[a], v[z]]),\n            }}\n        }})\n        .collect()\n}}\n"
     )
 }
 
@@ -171,20 +256,37 @@ fn tests_rs(law: &SampledLaw, p: Precision) -> String {
     let t = p.name();
     let mut s = String::new();
     s.push_str(
-        "//! Replays the golden vectors (../vectors.csv, one row per sample of a sampled-data closed-loop\n\
-         //! run of the simulator): every output must be the expected one, bit for bit.\n\n\
-         use gimbal_controller::Controller;\n\n",
+        "//! Replays the golden vectors (../vectors.csv: one row per sample of a sampled-data closed-loop\n\
+         //! run of the simulator, then the corner cases: the scheduling clamp, saturation, faults and\n\
+         //! their recovery, resets): every output and status must be the expected one, bit for bit.\n\
+         //! Then the fault policy, bumpless transfer and the long-run integral.\n\n\
+         use gimbal_controller::{Controller, Status};\n\n",
     );
     s.push_str(&reader(law));
     let _ = writeln!(
         s,
         "\nconst VECTORS: &str = include_str!(\"../../vectors.csv\");\n\n\
-         #[test]\nfn replays_the_golden_vectors_bit_for_bit() {{\n    let rows = rows(VECTORS);\n    assert!(rows.len() > 100, \"{{}} rows\", rows.len());\n    let mut c = Controller::new();\n    for (k, r) in rows.iter().enumerate() {{\n        let u = c.step(r.gyro.map(|v| v as {t}), r.cmd.map(|v| v as {t}), r.base.map(|v| v as {t}));\n        for a in 0..2 {{\n            let want = r.torque[a] as {t};\n            assert_eq!(u[a].to_bits(), want.to_bits(), \"row {{k}}, output {{a}}: {{}} instead of {{}}\", u[a], want);\n        }}\n    }}\n}}"
+         fn inputs(r: &Row) -> ([{t}; 2], [{t}; 2], [{t}; {nb}]) {{\n    (r.gyro.map(|v| v as {t}), r.cmd.map(|v| v as {t}), r.base.map(|v| v as {t}))\n}}\n\n\
+         #[test]\nfn replays_the_golden_vectors_bit_for_bit() {{\n    let rows = rows(VECTORS);\n    assert!(rows.len() > 100, \"{{}} rows\", rows.len());\n    let mut c = Controller::new();\n    for (k, r) in rows.iter().enumerate() {{\n        if r.reset {{\n            c.reset();\n        }}\n        let (g, m, b) = inputs(r);\n        let (u, st) = c.step(g, m, b);\n        assert_eq!(st as u8, r.status, \"row {{k}}: status {{st:?}}\");\n        for a in 0..2 {{\n            let want = r.torque[a] as {t};\n            assert_eq!(u[a].to_bits(), want.to_bits(), \"row {{k}}, output {{a}}: {{}} instead of {{}}\", u[a], want);\n        }}\n    }}\n}}\n\n\
+         /// A one-sample glitch (1e6 rad/s, NaN) in the middle of the run: zero torque and a fault\n\
+         /// status at that sample, the state held, and from the next sample on the outputs of the run\n\
+         /// without that sample (the documented hold policy), bit for bit.\n\
+         #[test]\nfn faults_do_not_latch() {{\n    let rows = rows(VECTORS);\n    let n = rows.iter().position(|r| r.reset || r.status >= 2).unwrap_or(rows.len()).min(6000);\n    let bad_at = n / 2;\n    let mut reference = Controller::new();\n    let mut want = [[0.0; 2]; 6000];\n    for (k, r) in rows[..n].iter().enumerate() {{\n        if k != bad_at {{\n            let (g, m, b) = inputs(r);\n            want[k] = reference.step(g, m, b).0;\n        }}\n    }}\n    for glitch in [1e6, {t}::NAN, {t}::INFINITY] {{\n        let mut c = Controller::new();\n        for (k, r) in rows[..n].iter().enumerate() {{\n            let (mut g, m, b) = inputs(r);\n            if k == bad_at {{\n                g[0] = glitch;\n            }}\n            let before = c;\n            let (u, st) = c.step(g, m, b);\n            assert!(c.state().iter().all(|z| z.is_finite()));\n            if k == bad_at {{\n                assert_eq!(st, Status::GyroFault);\n                assert_eq!(u, [0.0; 2]);\n                assert_eq!(c, before);\n            }} else {{\n                assert_eq!(u.map(|v| v.to_bits()), want[k].map(|v| v.to_bits()), \"row {{k}}\");\n            }}\n        }}\n    }}\n}}\n\n\
+         /// Bumpless transfer: the first step after `bumpless` outputs the requested torque.\n\
+         #[test]\nfn bumpless_transfer_starts_from_the_given_torque() {{\n    let rows = rows(VECTORS);\n    let r = &rows[rows.len() / 3];\n    let (g, m, b) = inputs(r);\n    for u0 in [[0.3, -0.2], [0.0, 0.0], [-0.05, 0.1]] {{\n        let mut c = Controller::new();\n        assert_eq!(c.bumpless(u0, g, m, b), Status::Ok);\n        let (u, _) = c.step(g, m, b);\n        for a in 0..2 {{\n            assert!((u[a] - u0[a]).abs() <= {tol}, \"{{u:?}} vs {{u0:?}}\");\n        }}\n    }}\n    let mut c = Controller::new();\n    assert_eq!(c.set_state([0.5, -0.25]), Status::Ok);\n    assert_eq!(c.bumpless([{t}::NAN, 0.0], g, m, b), Status::InputFault);\n    assert_eq!(c.set_state([{t}::INFINITY, 0.0]), Status::InputFault);\n    assert_eq!(c.state(), [0.5, -0.25]);\n}}\n\n\
+         /// Ten minutes at the sample rate of a constant error of 2e-5 rad/s on one axis from z0 = 0,\n\
+         /// 0.1 and 1 rad (each halved until its torque is within a limit): the integral is within 1e-3\n\
+         /// relative of the exact one. With a torque limit the integrator is held once the torque\n\
+         /// reaches it (anti-windup): the exact integral is then that of the samples before.\n\
+         #[test]\nfn integral_over_ten_minutes_is_accurate() {{\n    let n = (600.0 * gimbal_controller::SAMPLE_RATE_HZ) as usize;\n    let e: {t} = 2e-5;\n    for a in 0..2 {{\n        // the error e on axis a (e = gyro - cmd for the state feedback, cmd - gyro for the PI)\n        let mut err = [0.0; 2];\n        err[a] = e;\n        let (g, m) = {gm};\n        for mut z0 in [0.0, 0.1, 1.0] {{\n            for _ in 0..60 {{\n                let mut probe = Controller::new();\n                assert_eq!(probe.set_state([z0, z0]), Status::Ok);\n                if probe.step(g, m, [0.0; {nb}]).1 == Status::Ok {{\n                    break;\n                }}\n                z0 *= 0.5;\n            }}\n            let mut c = Controller::new();\n            assert_eq!(c.set_state([z0, z0]), Status::Ok);\n            let mut ok = 0usize;\n            for _ in 0..n {{\n                let (_, st) = c.step(g, m, [0.0; {nb}]);\n                assert!(st == Status::Ok || st == Status::Saturated);\n                ok += usize::from(st == Status::Ok);\n            }}\n            assert!(ok >= n / 10, \"z0 = {{z0}}: saturated after {{ok}} samples\");\n            let exact = ok as f64 * e as f64 * gimbal_controller::TS as f64;\n            let got = c.state()[a] as f64 - z0 as f64;\n            let rel = (got - exact).abs() / exact;\n            assert!(rel < 1e-3, \"axis {{a}}, z0 = {{z0}}: {{got}} rad instead of {{exact}} rad ({{rel:e}} relative)\");\n        }}\n    }}\n}}",
+        nb = law.base_len(),
+        gm = if matches!(law.kind, LawKind::Pi { .. }) { "([0.0; 2], err)" } else { "(err, [0.0; 2])" },
+        tol = if p == Precision::F32 { "1e-5" } else { "1e-12" },
     );
     if p == Precision::F32 {
         let _ = writeln!(
             s,
-            "\n/// The f32 controller stays within {F32_TORQUE_BOUND:e} of the largest |torque| of the simulator's\n/// f64 controller.\n#[test]\nfn f32_stays_within_the_stated_bound_of_f64() {{\n    let rows = rows(VECTORS);\n    let peak = rows.iter().map(|r| {{ let s = r.sim.unwrap(); s[0].abs().max(s[1].abs()) }}).fold(0.0, f64::max);\n    let mut c = Controller::new();\n    let mut dev: f64 = 0.0;\n    for r in &rows {{\n        let u = c.step(r.gyro.map(|v| v as f32), r.cmd.map(|v| v as f32), r.base.map(|v| v as f32));\n        let s = r.sim.unwrap();\n        dev = dev.max((u[0] as f64 - s[0]).abs()).max((u[1] as f64 - s[1]).abs());\n    }}\n    assert!(dev <= {} * peak, \"deviation {{dev}} N m, peak {{peak}} N m\");\n}}",
+            "\n/// The f32 controller stays within {F32_TORQUE_BOUND:e} of the largest |torque| of the simulator's\n/// f64 controller.\n#[test]\nfn f32_stays_within_the_stated_bound_of_f64() {{\n    let rows = rows(VECTORS);\n    let peak = rows.iter().map(|r| {{ let s = r.sim.unwrap(); s[0].abs().max(s[1].abs()) }}).fold(0.0, f64::max);\n    let mut c = Controller::new();\n    let mut dev: f64 = 0.0;\n    for r in &rows {{\n        if r.reset {{\n            c.reset();\n        }}\n        let (u, _) = c.step(r.gyro.map(|v| v as f32), r.cmd.map(|v| v as f32), r.base.map(|v| v as f32));\n        let s = r.sim.unwrap();\n        dev = dev.max((u[0] as f64 - s[0]).abs()).max((u[1] as f64 - s[1]).abs());\n    }}\n    assert!(dev <= {} * peak, \"deviation {{dev}} N m, peak {{peak}} N m\");\n}}",
             literal(F32_TORQUE_BOUND, Precision::F64)
         );
     }
@@ -202,7 +304,7 @@ fn bench_rs(law: &SampledLaw, p: Precision) -> String {
     s.push_str(&reader(law));
     let _ = writeln!(
         s,
-        "\nfn main() {{\n    let text = std::fs::read_to_string(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/../vectors.csv\")).expect(\"vectors.csv\");\n    let rows: Vec<_> = rows(&text)\n        .into_iter()\n        .map(|r| (r.gyro.map(|v| v as {t}), r.cmd.map(|v| v as {t}), r.base.map(|v| v as {t})))\n        .collect();\n    let reps = 200;\n    let mut c = Controller::new();\n    let mut sink = 0.0;\n    let start = Instant::now();\n    for _ in 0..reps {{\n        for (g, m, b) in &rows {{\n            let u = c.step(black_box(*g), black_box(*m), black_box(*b));\n            sink += u[0];\n        }}\n    }}\n    let ns = start.elapsed().as_nanos() as f64 / (reps * rows.len()) as f64;\n    black_box(sink);\n    println!(\"{t}: {{ns:.2}} ns per step over {{}} steps\", reps * rows.len());\n}}"
+        "\nfn main() {{\n    let text = std::fs::read_to_string(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/../vectors.csv\")).expect(\"vectors.csv\");\n    let rows: Vec<_> = rows(&text)\n        .into_iter()\n        .map(|r| (r.gyro.map(|v| v as {t}), r.cmd.map(|v| v as {t}), r.base.map(|v| v as {t})))\n        .collect();\n    let reps = 200;\n    let mut c = Controller::new();\n    let mut sink = 0.0;\n    let start = Instant::now();\n    for _ in 0..reps {{\n        for (g, m, b) in &rows {{\n            let (u, _) = c.step(black_box(*g), black_box(*m), black_box(*b));\n            sink += u[0];\n        }}\n    }}\n    let ns = start.elapsed().as_nanos() as f64 / (reps * rows.len()) as f64;\n    black_box(sink);\n    println!(\"{t}: {{ns:.2}} ns per step over {{}} steps\", reps * rows.len());\n}}"
     );
     s
 }

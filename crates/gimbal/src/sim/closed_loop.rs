@@ -26,7 +26,9 @@
 //! each sample instant the sensors are read, the controller produces the torque that is held for
 //! the period, and its state advances by forward Euler (`control::sampled_update`) with
 //! the sample period `Ts = 1/rate` itself (the constant an exported controller carries, see
-//! [`crate::export`]). [`run_experiment_observed`] reports every sample instant (what the controller
+//! [`crate::export`]); with a motor torque limit, the integrators are held by conditional
+//! integration while their axis saturates (`MotorLimit::hold_integrators`, the exported code's
+//! anti-windup). [`run_experiment_observed`] reports every sample instant (what the controller
 //! read and commanded): the golden vectors of an export.
 //!
 //! Recorded and measured signals (every integration step feeds the metrics; every
@@ -875,7 +877,7 @@ pub fn run_experiment_observed(
         let schedule = if sampled {
             if k.is_multiple_of(per_sample) {
                 let xc = xc_of(x);
-                let (u, next) = sampled_update(c, &xc, &m, &inp.cmd, ctrl_ts);
+                let (u, next) = sampled_update(c, &xc, &m, &inp.cmd, ctrl_ts, &exp.hardware.motor_limit);
                 on_sample(&ControllerSample {
                     k: k / per_sample,
                     t: k as f64 * dt,
