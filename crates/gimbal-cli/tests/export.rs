@@ -143,7 +143,11 @@ fn f64_export_is_the_simulators_controller_in_c_and_rust() {
         "gimbal_ctrl_status gimbal_ctrl_step(gimbal_ctrl *c, const double gyro[2], const double cmd[2],\n                                    const double base[2], double torque[2]);"
     ));
     assert!(h.contains("void gimbal_ctrl_init(gimbal_ctrl *c);") && h.contains("} gimbal_ctrl;"));
-    assert!(h.contains("gimbal_ctrl_bumpless(") && h.contains("gimbal_ctrl_set_state(") && h.contains("} gimbal_ctrl_status;"));
+    assert!(
+        h.contains("gimbal_ctrl_bumpless(")
+            && h.contains("gimbal_ctrl_set_state(")
+            && h.contains("} gimbal_ctrl_status;")
+    );
     assert!(h.contains("No torque limit") && h.contains("assumes unlimited torque"), "{h}");
     let c_src = fs::read_to_string(out.join("c/gimbal_controller.c")).unwrap();
     assert!(!c_src.contains("malloc") && !c_src.contains("#include <"), "no dynamic memory, no library");
@@ -226,13 +230,26 @@ fn torque_limit_saturates_with_anti_windup_as_simulated() {
     let f = file.to_str().unwrap();
     let out = export(&dir, &["--sample-rate-hz", "1000", "--scenario", f, "--torque-max", "0.3"]);
     let h = fs::read_to_string(out.join("c/gimbal_controller.h")).unwrap();
-    assert!(h.contains("#define GIMBAL_CTRL_TORQUE_MAX_EL 0.3") && h.contains("conditional integration"), "{h}");
+    assert!(
+        h.contains("#define GIMBAL_CTRL_TORQUE_MAX_EL 0.3") && h.contains("conditional integration"),
+        "{h}"
+    );
     assert!(h.contains("assumes the loop does not saturate") || h.contains("never saturate"), "{h}");
     let (vh, vrows) = csv(&out.join("vectors.csv"));
     corners_are_covered(&vh, &vrows, true);
     let sim_csv = dir.join("sim.csv");
     let d = design().to_str().unwrap();
-    let o = gimbal(&["simulate", "--scenario", f, "--design", d, "--sample-rate-hz", "1000", "--out", sim_csv.to_str().unwrap()]);
+    let o = gimbal(&[
+        "simulate",
+        "--scenario",
+        f,
+        "--design",
+        d,
+        "--sample-rate-hz",
+        "1000",
+        "--out",
+        sim_csv.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let (sh, srows) = csv(&sim_csv);
     let st = col(&vh, "status");
@@ -244,7 +261,10 @@ fn torque_limit_saturates_with_anti_windup_as_simulated() {
     cargo_test_crate(&out);
     // f32 with the limit
     let dir32 = scratch("limit32");
-    let out32 = export(&dir32, &["--sample-rate-hz", "1000", "--scenario", f, "--torque-max", "0.3,0.4", "--precision", "f32"]);
+    let out32 = export(
+        &dir32,
+        &["--sample-rate-hz", "1000", "--scenario", f, "--torque-max", "0.3,0.4", "--precision", "f32"],
+    );
     if have_gcc() {
         replay_c(&out32, "float");
     }
@@ -413,8 +433,16 @@ fn bad_inputs_are_refused_without_output() {
         &out,
         "omega_ax0",
     );
-    refused(&["export", "--design", d, "--sample-rate-hz", "1000", "--torque-max", "0", "--out", o], &out, "--torque-max");
-    refused(&["export", "--design", d, "--sample-rate-hz", "1000", "--gyro-range-deg-s", "0", "--out", o], &out, "gyro");
+    refused(
+        &["export", "--design", d, "--sample-rate-hz", "1000", "--torque-max", "0", "--out", o],
+        &out,
+        "--torque-max",
+    );
+    refused(
+        &["export", "--design", d, "--sample-rate-hz", "1000", "--gyro-range-deg-s", "0", "--out", o],
+        &out,
+        "gyro",
+    );
     // an output that is a file
     let file = dir.join("a-file");
     fs::write(&file, "keep").unwrap();

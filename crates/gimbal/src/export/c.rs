@@ -104,7 +104,10 @@ pub(crate) fn limits_text(law: &SampledLaw, summary: &ExportSummary, precision: 
                 f(c[0]),
                 f(c[1])
             ));
-            v.push("  the limit: certified trajectories never saturate, so the certificate holds as limited.".into());
+            v.push(
+                "  the limit: certified trajectories never saturate, so the certificate holds as limited."
+                    .into(),
+            );
         }
         (Some(c), Some(_)) => {
             v.push(format!(
@@ -112,7 +115,10 @@ pub(crate) fn limits_text(law: &SampledLaw, summary: &ExportSummary, precision: 
                 f(c[0]),
                 f(c[1])
             ));
-            v.push("  N m (el/az), beyond the limit: the guarantee covers the limited loop only while the".into());
+            v.push(
+                "  N m (el/az), beyond the limit: the guarantee covers the limited loop only while the"
+                    .into(),
+            );
             v.push("  torque stays within the limit (no SATURATED status).".into());
         }
         (Some(c), None) => {
@@ -132,7 +138,9 @@ pub(crate) fn limits_text(law: &SampledLaw, summary: &ExportSummary, precision: 
     ));
     v.push("  FAULT_GYRO; a NaN or infinite cmd or base FAULT_INPUT. Then the torque is 0 (the safe".into());
     v.push("  torque: the motors are released, whatever the fault lasts) and the state is held: the".into());
-    v.push("  sample is dropped, nothing of it reaches z, and the next good sample continues as if it".into());
+    v.push(
+        "  sample is dropped, nothing of it reaches z, and the next good sample continues as if it".into(),
+    );
     v.push("  had not been there. Faults never latch.".into());
     let _ = law;
     if precision == Precision::F32 {
@@ -342,7 +350,10 @@ pub(crate) fn source(law: &SampledLaw, p: Precision, meta: &Meta) -> String {
             )
         }
         LawKind::Pi { kp, zero } => {
-            let _ = writeln!(s, "/* Proportional gains (N m s/rad) and zeros (rad/s), elevation then azimuth. */");
+            let _ = writeln!(
+                s,
+                "/* Proportional gains (N m s/rad) and zeros (rad/s), elevation then azimuth. */"
+            );
             let _ = writeln!(s, "static const {t} KP[2] = {{{}, {}}};", l(kp[0]), l(kp[1]));
             let _ = writeln!(s, "static const {t} ZERO[2] = {{{}, {}}};\n", l(zero[0]), l(zero[1]));
             (
@@ -354,8 +365,11 @@ pub(crate) fn source(law: &SampledLaw, p: Precision, meta: &Meta) -> String {
     };
 
     // init, set_state
-    let zc_init =
-        if p == Precision::F32 { format!("\n    c->zc[0] = {zero};\n    c->zc[1] = {zero};") } else { String::new() };
+    let zc_init = if p == Precision::F32 {
+        format!("\n    c->zc[0] = {zero};\n    c->zc[1] = {zero};")
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         s,
         "void gimbal_ctrl_init(gimbal_ctrl *c)\n{{\n    c->z[0] = {zero};\n    c->z[1] = {zero};{zc_init}\n}}\n"
@@ -432,18 +446,28 @@ pub(crate) fn source(law: &SampledLaw, p: Precision, meta: &Meta) -> String {
         let _ = writeln!(
             s,
             "    slope[0] = {};\n    slope[1] = {};\n    for (a = 0; a < 2; ++a) {{\n        /* conditional integration: hold z[a] while u[a] is beyond the limit and integrating\n           would push it further */\n        const {t} push = slope[a] * e[a];\n        const int run = !((u[a] > TMAX[a] && push > {zero}) || (u[a] < -TMAX[a] && push < {zero}));\n        if (u[a] > TMAX[a] || u[a] < -TMAX[a]) {{\n            st = GIMBAL_CTRL_SATURATED;\n        }}\n        torque[a] = gimbal_clamp(u[a], -TMAX[a], TMAX[a]);\n        if (run) {{\n            {int_a}\n        }}\n    }}",
-            ss[0],
-            ss[1],
+            ss[0], ss[1],
         );
     } else {
-        let _ = writeln!(s, "    torque[0] = u[0];\n    torque[1] = u[1];\n    {}\n    {}", integrate(0), integrate(1));
+        let _ = writeln!(
+            s,
+            "    torque[0] = u[0];\n    torque[1] = u[1];\n    {}\n    {}",
+            integrate(0),
+            integrate(1)
+        );
     }
     s.push_str("    return st;\n}\n");
     s
 }
 
 /// The scheduled law's constants and `gimbal_gain` (clamp, weights, blend) in C.
-fn gain_fn(s: &mut String, law: &SampledLaw, gains: &[[[f64; 4]; 2]], sides: &[super::Side; 3], p: Precision) {
+fn gain_fn(
+    s: &mut String,
+    law: &SampledLaw,
+    gains: &[[[f64; 4]; 2]],
+    sides: &[super::Side; 3],
+    p: Precision,
+) {
     let t = ty(p);
     let nb = base_len(law);
     let l = |v: f64| lit(v, p);
@@ -453,7 +477,8 @@ fn gain_fn(s: &mut String, law: &SampledLaw, gains: &[[[f64; 4]; 2]], sides: &[s
     let _ = writeln!(s, "static const {t} GAIN[{n}][2][4] = {{");
     for (j, g) in gains.iter().enumerate() {
         let row = |r: usize| g[r].iter().map(|v| l(*v)).collect::<Vec<_>>().join(", ");
-        let _ = writeln!(s, "    {{{{{}}},\n     {{{}}}}}{}", row(0), row(1), if j + 1 < n { "," } else { "" });
+        let _ =
+            writeln!(s, "    {{{{{}}},\n     {{{}}}}}{}", row(0), row(1), if j + 1 < n { "," } else { "" });
     }
     s.push_str("};\n\n");
     if !sch.is_empty() {
@@ -490,7 +515,8 @@ fn gain_fn(s: &mut String, law: &SampledLaw, gains: &[[[f64; 4]; 2]], sides: &[s
     }
     let idx: Vec<usize> = sch.iter().map(|x| x.0).collect();
     for j in 0..n {
-        let _ = writeln!(s, "    w[{j}] = {};", weight_expr(j, &idx, &sides_levels(sides), p, "l[{}]", "h[{}]"));
+        let _ =
+            writeln!(s, "    w[{j}] = {};", weight_expr(j, &idx, &sides_levels(sides), p, "l[{}]", "h[{}]"));
     }
     let _ = writeln!(
         s,

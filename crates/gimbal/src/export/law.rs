@@ -338,7 +338,13 @@ impl SampledLaw {
     /// The unlimited torques, what each integrator integrates, and du/dz of each axis' own
     /// integrator, at state `z`.
     #[inline]
-    fn unlimited<T: Real>(&self, z: [T; 2], gyro: [T; 2], cmd: [T; 2], base: [T; 3]) -> ([T; 2], [T; 2], [T; 2]) {
+    fn unlimited<T: Real>(
+        &self,
+        z: [T; 2],
+        gyro: [T; 2],
+        cmd: [T; 2],
+        base: [T; 3],
+    ) -> ([T; 2], [T; 2], [T; 2]) {
         match &self.kind {
             LawKind::Scheduled { gains, sides } => {
                 let e = [gyro[0] - cmd[0], gyro[1] - cmd[1]];
@@ -364,7 +370,13 @@ impl SampledLaw {
     /// is beyond the limit and integrating would push it further (conditional integration,
     /// [`crate::control::integrates`]).
     #[inline]
-    pub fn step<T: Real>(&self, s: &mut LawState<T>, gyro: [T; 2], cmd: [T; 2], base: [T; 3]) -> ([T; 2], Status) {
+    pub fn step<T: Real>(
+        &self,
+        s: &mut LawState<T>,
+        gyro: [T; 2],
+        cmd: [T; 2],
+        base: [T; 3],
+    ) -> ([T; 2], Status) {
         let status = self.check(gyro, cmd, base);
         if status != Status::Ok {
             return ([T::ZERO; 2], status);
@@ -650,7 +662,8 @@ mod tests {
                 }
             }
             let pi = Pi::paper();
-            let law = ExportedController::new("x", SampledLaw::pi(&pi, ts).with_limits(limits), Precision::F64);
+            let law =
+                ExportedController::new("x", SampledLaw::pi(&pi, ts).with_limits(limits), Precision::F64);
             for _ in 0..2000 {
                 let (xc, m, cmd) = random_case(&mut seed);
                 let (u0, n0) = sampled_update(&pi, &xc, &m, &cmd, ts, &motor);
@@ -701,7 +714,10 @@ mod tests {
             for (a, z) in s.z.iter().enumerate() {
                 let got = f64::from(*z) - f64::from([z0, -z0][a]);
                 let rel = (got - exact).abs() / exact;
-                assert!(rel < 1e-3, "z0 = {z0}: integral {got} rad, exact {exact} rad, relative error {rel:e}");
+                assert!(
+                    rel < 1e-3,
+                    "z0 = {z0}: integral {got} rad, exact {exact} rad, relative error {rel:e}"
+                );
             }
         }
     }

@@ -62,7 +62,11 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
         literal(meta.rate_hz, Precision::F64)
     );
     let _ = writeln!(s, "/// Sample period, s.\npub const TS: {t} = {};", l(law.ts));
-    let _ = writeln!(s, "/// Gyro range, rad/s: a reading beyond it is a fault.\npub const GYRO_MAX: {t} = {};", l(law.limits.gyro_max));
+    let _ = writeln!(
+        s,
+        "/// Gyro range, rad/s: a reading beyond it is a fault.\npub const GYRO_MAX: {t} = {};",
+        l(law.limits.gyro_max)
+    );
     if let Some(m) = law.limits.torque_max {
         let _ = writeln!(
             s,
@@ -117,8 +121,7 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
                 let _ = writeln!(s, "/// Scheduled sides of the box ({}): low ends.", list.join(", "));
                 let _ = writeln!(s, "pub const LO: [{t}; {m}] = [{}];", arr(&|sd| sd.lo));
                 let _ = writeln!(s, "/// High ends.\npub const HI: [{t}; {m}] = [{}];", arr(&|sd| sd.hi));
-                let _ =
-                    writeln!(s, "/// HI - LO.\npub const WIDTH: [{t}; {m}] = [{}];", arr(&|sd| sd.width));
+                let _ = writeln!(s, "/// HI - LO.\npub const WIDTH: [{t}; {m}] = [{}];", arr(&|sd| sd.width));
             }
             let _ = writeln!(
                 s,
@@ -137,7 +140,8 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
             }
             let idx: Vec<usize> = sch.iter().map(|x| x.0).collect();
             let levels = sides_levels(sides);
-            let ws: Vec<String> = (0..n).map(|j| weight_expr(j, &idx, &levels, p, "l[{}]", "h[{}]")).collect();
+            let ws: Vec<String> =
+                (0..n).map(|j| weight_expr(j, &idx, &levels, p, "l[{}]", "h[{}]")).collect();
             let _ = writeln!(s, "    let w: [{t}; {n}] = [{}];", ws.join(", "));
             let _ = writeln!(
                 s,
@@ -215,7 +219,11 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
     } else {
         s.push_str("        let _ = base;\n");
     }
-    let _ = writeln!(s, "        let z = self.z;\n        let u = [\n            {},\n            {},\n        ];", uu[0], uu[1]);
+    let _ = writeln!(
+        s,
+        "        let z = self.z;\n        let u = [\n            {},\n            {},\n        ];",
+        uu[0], uu[1]
+    );
     let int = |a: &str| {
         if f32c {
             format!("integrate(&mut self.z[{a}], &mut self.zc[{a}], e[{a}] * TS);")
@@ -232,7 +240,8 @@ fn lib_rs(law: &SampledLaw, p: Precision, meta: &Meta, summary: &ExportSummary) 
             int("a")
         );
     } else {
-        let _ = writeln!(s, "        {}\n        {}\n        (u, Status::Ok)\n    }}\n}}", int("0"), int("1"));
+        let _ =
+            writeln!(s, "        {}\n        {}\n        (u, Status::Ok)\n    }}\n}}", int("0"), int("1"));
     }
     s
 }
