@@ -189,7 +189,7 @@ fn f64_export_is_the_simulators_controller_in_c_and_rust() {
 /// The vectors' torques are simulate's `u_el, u_az` columns, bit for bit, over the run's rows.
 fn same_torques(vh: &[String], vrows: &[Vec<f64>], sh: &[String], srows: &[Vec<f64>]) {
     for (name_v, name_s) in [("torque_el", "u_el"), ("torque_az", "u_az")] {
-        let (a, b) = (col(&vh, name_v), col(&sh, name_s));
+        let (a, b) = (col(vh, name_v), col(sh, name_s));
         for (i, (v, s)) in vrows.iter().zip(srows).enumerate() {
             assert_eq!(
                 v[a].to_bits(),

@@ -735,7 +735,8 @@ mod tests {
                 let t = k as f64 * 1e-3;
                 ([0.01 * (3.0 * t).sin(), -0.02 * t.cos()], [0.005, 0.0], [0.3 * t.sin(), -0.2, 0.0])
             };
-            let bad: [(usize, [f64; 2], [f64; 2], [f64; 3], Status); 5] = [
+            type Bad = (usize, [f64; 2], [f64; 2], [f64; 3], Status);
+            let bad: [Bad; 5] = [
                 (0, [1e6, 0.0], [0.0; 2], [0.0; 3], Status::GyroFault),
                 (0, [0.0, f64::NAN], [0.0; 2], [0.0; 3], Status::GyroFault),
                 (0, [0.0, f64::NEG_INFINITY], [0.0; 2], [0.0; 3], Status::GyroFault),
@@ -755,7 +756,7 @@ mod tests {
             }
             for (which, g_bad, m_bad, b_bad, status) in bad {
                 let mut s = LawState::<f64>::default();
-                for k in 0..1000 {
+                for (k, want_k) in want.iter().enumerate() {
                     let (mut g, mut m, mut b) = input(k);
                     if k == 500 {
                         match which {
@@ -773,7 +774,7 @@ mod tests {
                         assert_eq!(u, [0.0; 2], "the safe torque is zero");
                     } else {
                         assert!(!st.is_fault());
-                        assert_eq!(u.map(f64::to_bits), want[k].map(f64::to_bits), "sample {k}");
+                        assert_eq!(u.map(f64::to_bits), want_k.map(f64::to_bits), "sample {k}");
                     }
                 }
             }

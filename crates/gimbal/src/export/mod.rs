@@ -131,7 +131,7 @@ pub struct ExportSummary {
     /// f32 only: the largest relative change of a closed-loop metric (f32 controller against f64).
     pub f32_metrics_change: Option<f64>,
     /// The torque limit (T_el, T_az), N m, and where it comes from.
-    pub torque_limit: Option<([f64; 2], String)>,
+    pub torque_limit: Option<TorqueLimit>,
     /// The gyro range, rad/s.
     pub gyro_max: f64,
     /// The largest torque per axis on the certificate's region x'Rx < c2^2 (the FTB design),
@@ -521,12 +521,18 @@ fn replay(
     Ok(rows)
 }
 
+/// One corner row's inputs: reset first, gyro, cmd, base.
+type CornerInput = (bool, [f64; 2], [f64; 2], [f64; 3]);
+
+/// A torque limit (T_el, T_az), N m, and where it comes from.
+type TorqueLimit = ([f64; 2], String);
+
 /// The inputs of the corner cases after the closed-loop run: (reset first, gyro, cmd, base).
 /// A reset, the scheduling point swept to twice the box on every scheduled side (the clamp), an
 /// error large enough to saturate either way and back (the anti-windup), one-sample faults (1e6
 /// rad/s, NaN, -inf, beyond the range, at the range, a NaN command and scheduling input) each
 /// followed by good samples (the recovery), and a reset in the middle of a run.
-fn corner_inputs(law: &SampledLaw) -> Vec<(bool, [f64; 2], [f64; 2], [f64; 3])> {
+fn corner_inputs(law: &SampledLaw) -> Vec<CornerInput> {
     let sides = match &law.kind {
         LawKind::Scheduled { sides, .. } => *sides,
         LawKind::Pi { .. } => [Side { lo: -0.5, hi: 0.5, width: 1.0 }; 3],
@@ -655,7 +661,7 @@ fn limits_of(
     design: &Design,
     opts: &ExportOptions,
     file: Option<&Path>,
-) -> Result<(Option<([f64; 2], String)>, Limits)> {
+) -> Result<(Option<TorqueLimit>, Limits)> {
     let torque = match (opts.torque_max, &design.budget) {
         (Some(t), _) => {
             if let Some(v) = t.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
