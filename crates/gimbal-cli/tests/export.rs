@@ -469,3 +469,260 @@ fn crate_builds_for_thumbv7em() {
         assert!(o.status.success(), "{}", text(&o.stderr));
     }
 }
+
+/// Whether the tools are on PATH; under CI=true a missing one is a failure.
+fn have_tools(tools: &[&str], what: &str) -> bool {
+    let missing: Vec<&str> = tools
+        .iter()
+        .copied()
+        .filter(|t| Command::new(t).arg("--version").output().map(|o| !o.status.success()).unwrap_or(true))
+        .collect();
+    if !missing.is_empty() {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "{missing:?} missing, and CI=true: {what} must run (.ci/run installs them)"
+        );
+        eprintln!("{missing:?} not found: {what} skipped (it fails under CI=true)");
+    }
+    missing.is_empty()
+}
+
+/// The golden vectors as C arrays of bit patterns (inputs rounded once to the precision, as the
+/// drivers do): `IN[ROWS][4 + base]`, `OUT[ROWS][2]`, `STATUS`, `RESET`.
+fn vectors_as_c(out: &Path, f32: bool) -> String {
+    let (h, rows) = csv(&out.join("vectors.csv"));
+    let mut inputs = vec!["gyro_y", "gyro_z", "cmd_y", "cmd_z", "base_ax", "base_ay"];
+    if h.iter().any(|c| c == "theta") {
+        inputs.push("theta");
+    }
+    let bits = |v: f64| {
+        if f32 { format!("0x{:08x}u", (v as f32).to_bits()) } else { format!("0x{:016x}u", v.to_bits()) }
+    };
+    let list = |r: &Vec<f64>, names: &[&str]| {
+        names.iter().map(|n| bits(r[col(&h, n)])).collect::<Vec<_>>().join(",")
+    };
+    let mut s = format!("#define ROWS {}\nstatic const BITS IN[ROWS][{}] = {{\n", rows.len(), inputs.len());
+    for r in &rows {
+        s.push_str(&format!("{{{}}},\n", list(r, &inputs)));
+    }
+    s.push_str("};\nstatic const BITS OUT[ROWS][2] = {\n");
+    for r in &rows {
+        s.push_str(&format!("{{{}}},\n", list(r, &["torque_el", "torque_az"])));
+    }
+    for (name, c) in [("STATUS", "status"), ("RESET", "reset")] {
+        let v: Vec<String> = rows.iter().map(|r| (r[col(&h, c)] as u8).to_string()).collect();
+        s.push_str(&format!("}};\nstatic const unsigned char {name}[ROWS] = {{{}", v.join(",")));
+    }
+    s.push_str("};\n");
+    s
+}
+
+/// The Rust crate as a static library for the Cortex-M4F, behind two C functions
+/// (`pil_rust_reset`, `pil_rust_step`), built with cargo for thumbv7em-none-eabihf.
+fn rust_staticlib(dir: &Path, out: &Path, t: &str, nb: usize) -> PathBuf {
+    let shim = dir.join("pil-shim");
+    fs::create_dir_all(&shim).unwrap();
+    fs::write(
+        shim.join("Cargo.toml"),
+        format!(
+            "[package]\nname = \"pil_shim\"\nversion = \"0.1.0\"\nedition = \"2021\"\npublish = false\n\n[lib]\npath = \"lib.rs\"\ncrate-type = [\"staticlib\"]\n\n[dependencies]\ngimbal_controller = {{ path = {:?} }}\n\n[profile.release]\npanic = \"abort\"\ncodegen-units = 1\n\n[workspace]\n",
+            out.join("rust").display().to_string()
+        ),
+    )
+    .unwrap();
+    fs::write(
+        shim.join("lib.rs"),
+        format!(
+            "//! The generated crate behind C functions, for the processor-in-the-loop program.\n#![no_std]\n\nuse core::ptr::addr_of_mut;\nuse gimbal_controller::Controller;\n\nstatic mut C: Controller = Controller::new();\n\n#[panic_handler]\nfn panic(_: &core::panic::PanicInfo) -> ! {{\n    loop {{}}\n}}\n\n#[no_mangle]\npub extern \"C\" fn pil_rust_reset() {{\n    unsafe {{ (*addr_of_mut!(C)).reset() }}\n}}\n\n#[no_mangle]\npub extern \"C\" fn pil_rust_step(gyro: &[{t}; 2], cmd: &[{t}; 2], base: &[{t}; {nb}], torque: &mut [{t}; 2]) -> u8 {{\n    let (u, st) = unsafe {{ (*addr_of_mut!(C)).step(*gyro, *cmd, *base) }};\n    *torque = u;\n    st as u8\n}}\n"
+        ),
+    )
+    .unwrap();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let target = dir.join("pil-shim-target");
+    let o = Command::new(cargo)
+        .args(["build", "--offline", "--release", "--target", "thumbv7em-none-eabihf"])
+        .current_dir(&shim)
+        .env("CARGO_TARGET_DIR", &target)
+        .env_remove("RUSTFLAGS")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "the Rust crate does not build for thumbv7em-none-eabihf: {}",
+        text(&o.stderr)
+    );
+    target.join("thumbv7em-none-eabihf/release/libpil_shim.a")
+}
+
+/// Whether rustup's thumbv7em-none-eabihf target is installed (its core library is there).
+fn have_thumb_target() -> bool {
+    let o = Command::new("rustc")
+        .args(["--print", "target-libdir", "--target", "thumbv7em-none-eabihf"])
+        .output();
+    let ok = o.ok().filter(|o| o.status.success()).is_some_and(|o| {
+        let dir = PathBuf::from(text(&o.stdout).trim());
+        fs::read_dir(dir)
+            .map(|d| d.flatten().any(|e| e.file_name().to_string_lossy().starts_with("libcore")))
+            .unwrap_or(false)
+    });
+    if !ok {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "the thumbv7em-none-eabihf target is missing, and CI=true: `rustup target add thumbv7em-none-eabihf`"
+        );
+        eprintln!("thumbv7em-none-eabihf not installed: the Rust part of the PIL test is skipped");
+    }
+    ok
+}
+
+/// Processor in the loop (issue #23): the exported C and the Rust crate built for a Cortex-M4F
+/// (Debian's gcc-arm-none-eabi and newlib, this project's own start-up code and linker script in
+/// tests/export/pil/, the Rust crate as a thumbv7em-none-eabihf static library), run on QEMU's
+/// mps2-an386 board; every golden vector (the run at 1 kHz with a 0.5 N m limit that it hits, and
+/// the corner rows) replayed on the emulated CPU and compared bit for bit, f64 and f32; code size
+/// and stack printed. `cargo test -p gimbal-cli --test export -- --ignored pil_ --nocapture`.
+#[test]
+#[ignore]
+fn pil_cortex_m4f_replays_every_vector_bit_for_bit() {
+    if !have_tools(
+        &["arm-none-eabi-gcc", "arm-none-eabi-size", "arm-none-eabi-nm", "qemu-system-arm"],
+        "the PIL test",
+    ) {
+        return;
+    }
+    let rust = have_thumb_target();
+    let pil = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/pil");
+    let arch = ["-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard"];
+    for (p, real, bits) in [("f64", "double", "uint64_t"), ("f32", "float", "uint32_t")] {
+        let dir = scratch(&format!("pil-{p}"));
+        let out = export(&dir, &["--sample-rate-hz", "1000", "--precision", p, "--torque-max", "0.5"]);
+        let c = out.join("c");
+        fs::write(dir.join("vectors_data.h"), vectors_as_c(&out, p == "f32")).unwrap();
+        // the module alone: its size
+        let obj = dir.join("gimbal_controller.o");
+        let o = Command::new("arm-none-eabi-gcc")
+            .args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-c"])
+            .args(arch)
+            .arg(c.join("gimbal_controller.c"))
+            .arg("-o")
+            .arg(&obj)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "arm-none-eabi-gcc rejects the module: {}", text(&o.stderr));
+        let size = text(&Command::new("arm-none-eabi-size").arg(&obj).output().unwrap().stdout);
+        let nm = text(
+            &Command::new("arm-none-eabi-nm").args(["-S", "--size-sort"]).arg(&obj).output().unwrap().stdout,
+        );
+        let elf = dir.join("pil.elf");
+        let mut cmd = Command::new("arm-none-eabi-gcc");
+        cmd.args(["-std=c99", "-O2", "-Wall", "-Wextra", "-Werror"])
+            .args(arch)
+            .arg(format!("-DREAL={real}"))
+            .arg(format!("-DBITS={bits}"))
+            .arg("-I")
+            .arg(&c)
+            .arg("-I")
+            .arg(&dir)
+            .args(["-nostartfiles", "-Wl,--gc-sections", "--specs=nano.specs", "--specs=rdimon.specs", "-T"])
+            .arg(pil.join("link.ld"))
+            .arg(pil.join("startup.c"))
+            .arg(pil.join("main.c"))
+            .arg(c.join("gimbal_controller.c"));
+        let nb = if csv(&out.join("vectors.csv")).0.iter().any(|h| h == "theta") { 3 } else { 2 };
+        if rust {
+            cmd.arg("-DPIL_RUST").arg(rust_staticlib(&dir, &out, p, nb));
+        }
+        let o = cmd.arg("-o").arg(&elf).output().unwrap();
+        assert!(o.status.success(), "the PIL program does not link: {}", text(&o.stderr));
+        let o = Command::new("timeout")
+            .args([
+                "600",
+                "qemu-system-arm",
+                "-M",
+                "mps2-an386",
+                "-cpu",
+                "cortex-m4",
+                "-nographic",
+                "-monitor",
+                "none",
+            ])
+            .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+            .arg(&elf)
+            .output()
+            .unwrap();
+        let said = text(&o.stdout);
+        eprintln!("PIL {p}: {}", said.trim());
+        eprintln!("PIL {p}: module size (arm-none-eabi-size, -O2):\n{size}symbols:\n{nm}");
+        assert!(
+            o.status.success() && said.contains("mismatches 0 status_mismatches 0"),
+            "{said}{}",
+            text(&o.stderr)
+        );
+        let rows = csv(&out.join("vectors.csv")).1.len();
+        assert!(said.contains(&format!("pil rows {rows} ")), "{said}");
+        if rust {
+            assert!(said.contains("rust_mismatches 0"), "{said}");
+        }
+    }
+}
+
+/// The C module under clang and gcc at -O2, C99 and GNU99, with and without -march=native (FMA
+/// hardware here): 0 outputs or statuses differ from the vectors, f64 and f32; -ffast-math (and
+/// -Ofast) refused with the module's #error. `cargo test -p gimbal-cli --test export -- --ignored
+/// c_compilers --nocapture` (.ci/run installs clang).
+#[test]
+#[ignore]
+fn c_compilers_and_flags_give_the_same_bits_and_fast_math_is_refused() {
+    if !have_tools(&["gcc", "clang"], "the compiler matrix") {
+        return;
+    }
+    let driver = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/driver.c");
+    for (p, real) in [("f64", "double"), ("f32", "float")] {
+        let dir = scratch(&format!("cc-{p}"));
+        let out = export(&dir, &["--sample-rate-hz", "1000", "--precision", p, "--torque-max", "0.5"]);
+        let c = out.join("c");
+        for cc in ["gcc", "clang"] {
+            for std in ["-std=c99", "-std=gnu99"] {
+                for march in [None, Some("-march=native")] {
+                    let exe = dir.join(format!("drv-{cc}{std}{}", march.unwrap_or("")));
+                    let o = Command::new(cc)
+                        .args([std, "-O2", "-Wall", "-Wextra", "-Werror"])
+                        .args(march)
+                        .arg(format!("-DREAL={real}"))
+                        .arg("-I")
+                        .arg(&c)
+                        .arg(&driver)
+                        .arg(c.join("gimbal_controller.c"))
+                        .arg("-o")
+                        .arg(&exe)
+                        .output()
+                        .unwrap();
+                    assert!(o.status.success(), "{cc} {std} {march:?}: {}", text(&o.stderr));
+                    let o = Command::new(&exe).arg(out.join("vectors.csv")).arg("1").output().unwrap();
+                    let said = text(&o.stdout);
+                    eprintln!("{p} {cc} {std} -O2 {}: {}", march.unwrap_or(""), said.trim());
+                    assert!(
+                        o.status.success() && said.contains("mismatches 0 status_mismatches 0"),
+                        "{said}"
+                    );
+                }
+            }
+            for fast in [&["-O2", "-ffast-math"][..], &["-Ofast"][..]] {
+                let o = Command::new(cc)
+                    .arg("-std=c99")
+                    .args(fast)
+                    .arg("-c")
+                    .arg(c.join("gimbal_controller.c"))
+                    .arg("-o")
+                    .arg(dir.join("fast.o"))
+                    .output()
+                    .unwrap();
+                let err = text(&o.stderr);
+                assert!(
+                    !o.status.success() && err.contains("must not be built with -ffast-math"),
+                    "{cc} {fast:?}: {err}"
+                );
+            }
+        }
+    }
+}
