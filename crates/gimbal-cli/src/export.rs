@@ -61,13 +61,15 @@ pub fn run(args: Args) -> Result<()> {
     let controller_name = spec.kind.unwrap_or(gimbal::control::ControllerKind::Ftb).name();
     let opts = ExportOptions {
         sample_rate_hz: args.sample_rate_hz,
-        precision: Precision::parse(&args.precision)?,
+        precision: Precision::parse(&args.precision)
+            .map_err(|e| crate::flag_named(e, &[("precision", "--precision")]))?,
         controller: ControllerSpec { sample_rate_hz: None, ..spec },
         design_file: Some(args.design.clone()),
         torque_max: args.torque_max.as_ref().map(|v| [v[0], *v.last().unwrap_or(&v[0])]),
         gyro_max: Some(args.gyro_range_deg_s.to_radians()),
     };
-    let e = export(&design, &experiment, &opts)?;
+    let e = export(&design, &experiment, &opts)
+        .map_err(|e| crate::flag_named(e, &[("sample_rate_hz", "--sample-rate-hz")]))?;
     e.write(&args.out)?;
     let s = &e.summary;
     let mut so = std::io::stdout().lock();

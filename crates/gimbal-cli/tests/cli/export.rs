@@ -6,25 +6,11 @@
 //!
 //! gcc missing: the C tests say so and pass, except under CI=true, where they fail.
 
+use crate::{gimbal, scratch, text};
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::OnceLock;
-
-fn gimbal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gimbal")).args(args).output().expect("cannot run the gimbal binary")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("export-{name}"));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// The paper design, made once by `gimbal design`.
 fn design() -> &'static Path {
@@ -452,7 +438,7 @@ fn bad_inputs_are_refused_without_output() {
 }
 
 /// The generated crate builds for a Cortex-M4F. Needs `rustup target add thumbv7em-none-eabihf`
-/// (not available offline in CI): `cargo test -p gimbal-cli --test export -- --ignored`.
+/// (not available offline in CI): `cargo test -p gimbal-cli --test cli -- --ignored crate_builds_for_thumbv7em`.
 #[test]
 #[ignore]
 fn crate_builds_for_thumbv7em() {
@@ -580,7 +566,7 @@ fn have_thumb_target() -> bool {
 /// tests/export/pil/, the Rust crate as a thumbv7em-none-eabihf static library), run on QEMU's
 /// mps2-an386 board; every golden vector (the run at 1 kHz with a 0.5 N m limit that it hits, and
 /// the corner rows) replayed on the emulated CPU and compared bit for bit, f64 and f32; code size
-/// and stack printed. `cargo test -p gimbal-cli --test export -- --ignored pil_ --nocapture`.
+/// and stack printed. `cargo test -p gimbal-cli --test cli -- --ignored pil_ --nocapture`.
 #[test]
 #[ignore]
 fn pil_cortex_m4f_replays_every_vector_bit_for_bit() {
@@ -668,7 +654,7 @@ fn pil_cortex_m4f_replays_every_vector_bit_for_bit() {
 
 /// The C module under clang and gcc at -O2, C99 and GNU99, with and without -march=native (FMA
 /// hardware here): 0 outputs or statuses differ from the vectors, f64 and f32; -ffast-math (and
-/// -Ofast) refused with the module's #error. `cargo test -p gimbal-cli --test export -- --ignored
+/// -Ofast) refused with the module's #error. `cargo test -p gimbal-cli --test cli -- --ignored
 /// c_compilers --nocapture` (.ci/run installs clang).
 #[test]
 #[ignore]
