@@ -182,7 +182,7 @@ where
 ///
 /// Anti-windup: a continuous-time controller's integrators keep integrating the error while the
 /// motor saturates, as in the paper's (unsaturated) setting; a sampled-data controller integrates
-/// conditionally ([`MotorLimit::hold_integrators`]), as the exported code does.
+/// conditionally (`MotorLimit::hold_integrators`), as the exported code does.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Hardware {

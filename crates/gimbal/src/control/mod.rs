@@ -105,7 +105,7 @@ pub trait Controller: Send + Sync {
     /// sample instant (before the torque limit) and the internal state at the next one. The
     /// default is the output and one forward-Euler step of [`Controller::state_derivative`],
     /// without anti-windup; the provided controllers override it with conditional integration
-    /// against `limit` ([`MotorLimit::hold_integrators`]), and a controller that runs in another
+    /// against `limit` (`MotorLimit::hold_integrators`), and a controller that runs in another
     /// arithmetic (the f32 law of [`crate::export`]) with its own.
     #[inline]
     fn sample(
@@ -163,7 +163,7 @@ pub trait Controller: Send + Sync {
 /// torque limit; the motor then saturates it and holds it over the period) and the internal state
 /// at the next sample instant, by forward Euler (exact for integrators of a held input; see the
 /// module documentation), with conditional integration against `limit` (anti-windup, see
-/// [`MotorLimit::hold_integrators`]; no limit, no change).
+/// `MotorLimit::hold_integrators`; no limit, no change).
 #[inline]
 pub(crate) fn sampled_update(
     c: &dyn Controller,
