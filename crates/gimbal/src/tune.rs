@@ -16,6 +16,7 @@
 //! steps on an axis that no longer meets them with the other axis at its final gains.
 //! `tests/synthesis/pi_best.rs` compares the result with a dense `kp x z` grid.
 
+use crate::control::compensation::{Compensated, Compensation};
 use crate::control::{Pi, Sampling};
 use crate::error::{Error, Result};
 use crate::lpv::{LpvModel, SchedulingPoint};
@@ -122,6 +123,7 @@ struct Search<'a> {
     runs: std::sync::atomic::AtomicUsize,
     checks: std::sync::atomic::AtomicUsize,
     run_ns: std::sync::atomic::AtomicU64,
+    compensation: Option<&'a Compensation>,
 }
 
 /// The axis gains every margin edge is computed with on the other axis: the paper's PI.
@@ -174,7 +176,11 @@ impl Search<'_> {
         let out = crate::shard::par_map_indexed(&jobs, None, |j| {
             let (kp, zero) = pairs[j / n];
             let t0 = Instant::now();
-            let r = Pi::new(PI_BEST, kp, zero).and_then(|pi| run_experiment(&self.experiments[j % n], &pi));
+            let exp = &self.experiments[j % n];
+            let r = Pi::new(PI_BEST, kp, zero).and_then(|pi| match self.compensation {
+                None => run_experiment(exp, &pi),
+                Some(c) => run_experiment(exp, &Compensated::new(std::sync::Arc::new(pi), c.clone())),
+            });
             self.run_ns.fetch_add(t0.elapsed().as_nanos() as u64, std::sync::atomic::Ordering::Relaxed);
             r.ok().map(|r| (r.metrics.pitch.iae, r.metrics.yaw.iae, r.metrics.peak_torque))
         });
@@ -220,6 +226,19 @@ pub fn tune_pi(
     experiments: &[Experiment],
     spec: &LoopSpec,
 ) -> Result<PiBest> {
+    tune_pi_with(model, points, experiments, spec, None)
+}
+
+/// [`tune_pi`] with a compensation in every simulation (`pi-best` with `compensation`: the best PI
+/// *with* that feed-forward). The margins are the PI's own, as without: the feed-forward is outside
+/// the loop they are of ([`crate::control::compensation`]).
+pub fn tune_pi_with(
+    model: &LpvModel,
+    points: &[SchedulingPoint],
+    experiments: &[Experiment],
+    spec: &LoopSpec,
+    compensation: Option<&Compensation>,
+) -> Result<PiBest> {
     spec.validate("loop")?;
     if experiments.is_empty() || points.is_empty() {
         return Err(Error::input(None, "pi-best", "needs at least one experiment and one design point"));
@@ -233,6 +252,7 @@ pub fn tune_pi(
         runs: Default::default(),
         checks: Default::default(),
         run_ns: Default::default(),
+        compensation,
     };
     let (z_lo, z_hi, nz) = (5f64, 400f64, 12usize);
     let zs: Vec<f64> = (0..nz).map(|k| z_lo.ln() + (z_hi / z_lo).ln() * k as f64 / (nz - 1) as f64).collect();

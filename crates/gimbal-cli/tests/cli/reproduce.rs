@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
-const CONTROLLERS: [&str; 7] =
-    ["pi", "pi-matched", "ftb", "ftb-eq48", "ftb-tuned", "pi-matched-tuned", "pi-best"];
+const CONTROLLERS: [&str; 8] =
+    ["pi", "pi-matched", "ftb", "ftb-eq48", "ftb-tuned", "pi-matched-tuned", "pi-best", "pi-best-comp"];
 
 /// One `gimbal reproduce` run shared by the tests of this file: (output dir, stdout).
 fn reproduced() -> &'static (PathBuf, String) {
@@ -301,5 +301,31 @@ fn the_paper_study_writes_what_reproduce_writes() {
             assert_eq!(json(&a), json(&b), "{f} differs");
         }
     }
-    assert_eq!(csvs, 18, "12 of the paper's parts, 4 of ftb-tuned and its matched PI, 2 of pi-best");
+    assert_eq!(
+        csvs, 20,
+        "12 of the paper's parts, 4 of ftb-tuned and its matched PI, 2 of pi-best, 2 of pi-best-comp"
+    );
+}
+
+#[test]
+fn pi_best_comp_meets_issue_22s_targets_with_a_stable_check() {
+    let s = summary();
+    let c = &s["compensation"][0];
+    assert_eq!(c["controller"], "pi-best-comp", "{c}");
+    assert_eq!(c["targets_met"], true, "{c}");
+    assert_eq!(c["check"]["stable"], true, "{c}");
+    let r = c["check"]["worst_spectral_radius"].as_f64().unwrap();
+    assert!(r > 0.5 && r < 1.0, "{r}");
+    for e in EXPERIMENTS {
+        let run = &s["experiments"][e]["pi-best-comp"];
+        for part in ["tracking", "coupling"] {
+            assert!(run[part]["iae"].as_f64().unwrap() > 0.0, "{e} {part}: {run}");
+        }
+    }
+    assert!(text_of_report().contains("Beyond the PI: friction and base-motion feed-forward"));
+}
+
+fn text_of_report() -> String {
+    let (dir, _) = reproduced();
+    fs::read_to_string(dir.join("report.html")).unwrap()
 }

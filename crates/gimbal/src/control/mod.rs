@@ -24,6 +24,7 @@
 //! SI units throughout: rad, rad/s, N m.
 
 mod command;
+pub mod compensation;
 mod hardware;
 mod pi;
 mod spec;

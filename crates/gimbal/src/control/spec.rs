@@ -27,6 +27,7 @@
 //! ([`Against::at`]: `controller[2]` in a study, `controller` in a scenario, nothing for the command
 //! line, which turns a key into its flag).
 
+use super::compensation::{Compensated, Compensation, CompensationSpec};
 use super::{Controller, Pi, Sampling, ScheduledStateFeedback, Scheduling};
 use crate::error::{Error, Result};
 use crate::model::GimbalParams;
@@ -67,7 +68,7 @@ pub enum DesignUse {
 
 /// The keys of a [`ControllerSpec`] beside `name`, `kind` and `sample_rate_hz`, which every kind
 /// takes.
-pub const KEYS: [&str; 5] = ["kp", "zero", "to", "design", "weights"];
+pub const KEYS: [&str; 6] = ["kp", "zero", "to", "design", "weights", "compensation"];
 
 /// One kind, defined once.
 #[derive(Debug, Clone, Copy)]
@@ -93,7 +94,7 @@ pub const KINDS: [KindDef; 6] = [
         kind: ControllerKind::Pi,
         name: "pi",
         about: "PI kp (s + zero) / s per axis (the paper's eq 55: kp = 18, zero = 25)",
-        keys: &["kp", "zero"],
+        keys: &["kp", "zero", "compensation"],
         design: DesignUse::None,
         state_feedback: false,
     },
@@ -101,7 +102,7 @@ pub const KINDS: [KindDef; 6] = [
         kind: ControllerKind::PiMatched,
         name: "pi-matched",
         about: "a PI matched to the FTB design's rate gains",
-        keys: &["to", "design", "weights"],
+        keys: &["to", "design", "weights", "compensation"],
         design: DesignUse::Optional,
         state_feedback: false,
     },
@@ -110,7 +111,7 @@ pub const KINDS: [KindDef; 6] = [
         name: "pi-best",
         about: "the best PI per axis for the study's experiments under PM >= 45 deg, GM >= 6 dB with the \
                 computation delay, and 2 N m (tuned by simulation; default 1 kHz, one sample of delay)",
-        keys: &[],
+        keys: &["compensation"],
         design: DesignUse::None,
         state_feedback: false,
     },
@@ -118,7 +119,7 @@ pub const KINDS: [KindDef; 6] = [
         kind: ControllerKind::Ftb,
         name: "ftb",
         about: "the gain-scheduled FTB state feedback of a design (default: the paper's eq-48 gains)",
-        keys: &["design", "weights"],
+        keys: &["design", "weights", "compensation"],
         design: DesignUse::Optional,
         state_feedback: true,
     },
@@ -126,7 +127,7 @@ pub const KINDS: [KindDef; 6] = [
         kind: ControllerKind::Design,
         name: "design",
         about: "the gain-scheduled state feedback of a design file (TOML, synthesised; or JSON)",
-        keys: &["design", "weights"],
+        keys: &["design", "weights", "compensation"],
         design: DesignUse::Required,
         state_feedback: true,
     },
@@ -134,7 +135,7 @@ pub const KINDS: [KindDef; 6] = [
         kind: ControllerKind::PaperEq48,
         name: "paper-eq48",
         about: "the paper's published gains, eq 48 (the paper's gimbal only)",
-        keys: &["weights"],
+        keys: &["weights", "compensation"],
         design: DesignUse::Eq48,
         state_feedback: true,
     },
@@ -254,6 +255,10 @@ pub struct ControllerSpec {
     /// `k` applied from `k + d`); absent = 0 (`pi-best`: 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub computation_delay_samples: Option<u32>,
+    /// Friction and base-motion feed-forward added to the law at each sample
+    /// ([`super::compensation`]); absent = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<CompensationSpec>,
 }
 
 /// Whether a design may run on a plant it was not made for.
@@ -329,11 +334,21 @@ pub struct BuiltController {
     pub plant_mismatch: Option<String>,
     /// What it is, in words (kind, gains, source).
     pub description: String,
+    /// The law with its compensation, when the spec has one: what the simulator runs.
+    pub compensated: Option<Compensated>,
 }
 
 impl BuiltController {
     /// The controller the simulator runs.
     pub fn controller(&self) -> &dyn Controller {
+        if let Some(c) = &self.compensated {
+            return c;
+        }
+        self.feedback()
+    }
+
+    /// The feedback law alone (without any compensation): what the margins are of.
+    pub fn feedback(&self) -> &dyn Controller {
         match &self.law {
             Law::Pi(p) => p,
             Law::StateFeedback(k) => k.as_ref(),
@@ -342,6 +357,14 @@ impl BuiltController {
 
     /// The same, boxed.
     pub fn boxed(&self) -> Box<dyn Controller> {
+        match &self.compensated {
+            Some(c) => Box::new(c.clone()),
+            None => self.law_boxed(),
+        }
+    }
+
+    /// The law alone, boxed.
+    fn law_boxed(&self) -> Box<dyn Controller> {
         match &self.law {
             Law::Pi(p) => Box::new(p.clone()),
             Law::StateFeedback(k) => Box::new(k.as_ref().clone()),
@@ -406,6 +429,7 @@ impl ControllerSpec {
             weights: over.weights.or(self.weights),
             sample_rate_hz: over.sample_rate_hz.or(self.sample_rate_hz),
             computation_delay_samples: over.computation_delay_samples.or(self.computation_delay_samples),
+            compensation: over.compensation.or(self.compensation),
         }
     }
 
@@ -433,18 +457,38 @@ impl ControllerSpec {
         if !takes("weights") {
             s.weights = None;
         }
+        if !takes("compensation") {
+            s.compensation = None;
+        }
         s
     }
 
     /// The keys of [`KEYS`] this spec gives.
-    pub fn given(&self) -> [(&'static str, bool); 5] {
+    pub fn given(&self) -> [(&'static str, bool); 6] {
         [
             ("kp", self.kp.is_some()),
             ("zero", self.zero.is_some()),
             ("to", self.to.is_some()),
             ("design", self.design.is_some()),
             ("weights", self.weights.is_some()),
+            ("compensation", self.compensation.is_some()),
         ]
+    }
+
+    /// The compensation it asks for on the plant of `with` (checked; see
+    /// [`Compensation::resolve`]): only a sampled controller carries one.
+    pub fn compensation(&self, with: &Against<'_>) -> Result<Option<Compensation>> {
+        let Some(spec) = &self.compensation else { return Ok(None) };
+        let field = with.field("compensation");
+        let c = Compensation::resolve(spec, with.plant, &field, with.file)?;
+        if self.sampling(with)? == Sampling::Continuous {
+            return Err(with.error(
+                "compensation",
+                "the feed-forward runs with the controller's samples: give sample_rate_hz (a continuous-time \
+                 controller cannot carry it)",
+            ));
+        }
+        Ok(Some(c))
     }
 
     /// The sampling it asks for: a rate within [`crate::limits::SAMPLE_RATE_HZ`], or continuous
@@ -501,6 +545,7 @@ impl ControllerSpec {
     pub fn check(&self, with: &Against<'_>) -> Result<()> {
         self.sampling(with)?;
         self.delay_samples(with)?;
+        self.compensation(with)?;
         for (j, axis) in ["elevation", "azimuth"].iter().enumerate() {
             if let Some(kp) = self.kp {
                 crate::check::positive(with.file, &format!("{} ({axis})", with.field("kp")), kp.pair()[j])?;
@@ -533,6 +578,16 @@ impl ControllerSpec {
     /// [`Error::Input`] for a bad value, a key the kind does not take, a missing kind or design, a
     /// design on another gimbal, the paper's gains or the paper's PI gain on another gimbal.
     pub fn build(&self, name: &str, with: &Against<'_>) -> Result<BuiltController> {
+        let mut built = self.build_law(name, with)?;
+        if let Some(c) = self.compensation(with)? {
+            built.description = format!("{}, with {}", built.description, c.describe());
+            built.compensated = Some(Compensated::new(std::sync::Arc::from(built.law_boxed()), c));
+        }
+        Ok(built)
+    }
+
+    /// [`ControllerSpec::build`] without the compensation.
+    fn build_law(&self, name: &str, with: &Against<'_>) -> Result<BuiltController> {
         self.check(with)?;
         let kind = self.kind.ok_or_else(|| {
             with.error(
@@ -574,6 +629,7 @@ impl ControllerSpec {
                 design: None,
                 plant_mismatch: None,
                 description,
+                compensated: None,
             });
         }
         // The state feedback: of the design given, or the paper's eq 48 on the paper's gimbal.
@@ -634,6 +690,7 @@ impl ControllerSpec {
                 design: Some(design),
                 plant_mismatch,
                 description,
+                compensated: None,
             });
         }
         let k = self.state_feedback(name, &design)?;
@@ -653,6 +710,7 @@ impl ControllerSpec {
             design: Some(design),
             plant_mismatch,
             description,
+            compensated: None,
         })
     }
 

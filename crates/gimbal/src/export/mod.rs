@@ -408,6 +408,14 @@ fn export_controller(
             ),
         ));
     }
+    if spec.compensation.is_some() {
+        return Err(input(
+            "controller.compensation",
+            "the export writes the feedback law only: the friction and base-motion feed-forward is not exported \
+             (yet); remove the section to export the law without it"
+                .to_string(),
+        ));
+    }
     if let (Some(named), Some(given)) = (&spec.design, file)
         && std::fs::canonicalize(named).ok() != std::fs::canonicalize(given).ok()
     {

@@ -75,6 +75,7 @@ pub fn build(rep: &Reproduction) -> Result<Report> {
         t.section(&mut r);
     }
     super::yardstick::section(&mut r, rep);
+    super::yardstick::compensation_section(&mut r, rep);
     crate::study::report::frequency_section(&mut r, &rep.study)?;
     discussion_section(&mut r, rep, &findings);
     files_section(&mut r, rep);

@@ -26,6 +26,10 @@
 //! pi_best:     with a `pi-best` controller: { tuning: {kp, zero, trial, points, analyses, certificate,
 //!                spec, runs, margin_checks, seconds, run_seconds}, yardstick: [ {controller, runs, iae,
 //!                of_pi_best} ] } (cells: pitch tracking, yaw coupling, yaw tracking, pitch coupling)
+//! compensation: with a compensated controller: [ {controller, description, iae, of_pi_best, target,
+//!                targets_met, peak_torque, check: {plant, points: [ {point, spectral_radius,
+//!                spectral_radius_without, feed_forward_slope, plant_slope} ], worst_spectral_radius,
+//!                stable}} ]
 //! ```
 
 use super::design::DesignView;
@@ -170,6 +174,10 @@ pub fn summary(rep: &Reproduction) -> Value {
             "tuning": t,
             "yardstick": super::yardstick::rows(rep),
         });
+    }
+    let comp = super::yardstick::compensated_rows(rep);
+    if !comp.is_empty() {
+        v["compensation"] = serde_json::to_value(comp).unwrap_or(Value::Null);
     }
     v
 }

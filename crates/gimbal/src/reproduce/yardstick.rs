@@ -26,6 +26,64 @@ pub struct YardstickRow {
     pub of_pi_best: [f64; 4],
 }
 
+/// A compensated controller against `pi-best` (issue #22's targets).
+#[derive(Debug, Clone, Serialize)]
+pub struct CompensatedRow {
+    /// The controller's name.
+    pub controller: String,
+    /// What it is, in words (its law and its compensation).
+    pub description: String,
+    /// IAE (rad) in the four cells, as [`YardstickRow::iae`].
+    pub iae: [f64; 4],
+    /// `iae / pi-best's`.
+    pub of_pi_best: [f64; 4],
+    /// The target ratio per cell: [`TRACKING_TARGET`] in the tracking cells, [`COUPLING_TARGET`] in
+    /// the coupling cells.
+    pub target: [f64; 4],
+    /// Every cell within its target.
+    pub targets_met: bool,
+    /// Peak |torque| (elevation, azimuth) over both runs, N m.
+    pub peak_torque: [f64; 2],
+    /// The stability check of its linearised loop near zero joint rate.
+    pub check: Option<crate::metrics::frequency::compensation::CompensationCheck>,
+}
+
+/// Issue #22's target in the tracking cells: at most this times `pi-best`'s IAE.
+pub const TRACKING_TARGET: f64 = 0.67;
+/// Issue #22's target in the coupling cells.
+pub const COUPLING_TARGET: f64 = 0.5;
+
+/// Every controller with a compensation, against `pi-best`.
+pub fn compensated_rows(rep: &Reproduction) -> Vec<CompensatedRow> {
+    let target = CELLS.map(|(_, r)| if r == Role::Tracking { TRACKING_TARGET } else { COUPLING_TARGET });
+    rows(rep)
+        .into_iter()
+        .filter_map(|row| {
+            let (i, c) =
+                rep.study.controllers.iter().enumerate().find(|(_, c)| c.setup.name == row.controller)?;
+            c.setup.spec.compensation?;
+            let peak =
+                rep.study.runs.iter().filter(|r| r.controller == i && r.variant == Variant::Paper).fold(
+                    [0.0f64; 2],
+                    |a, r| {
+                        let p = r.run.metrics.peak_torque;
+                        [a[0].max(p[0]), a[1].max(p[1])]
+                    },
+                );
+            Some(CompensatedRow {
+                controller: row.controller,
+                description: c.description.clone(),
+                iae: row.iae,
+                targets_met: (0..4).all(|k| row.of_pi_best[k] <= target[k]),
+                of_pi_best: row.of_pi_best,
+                target,
+                peak_torque: peak,
+                check: c.compensation_check.clone(),
+            })
+        })
+        .collect()
+}
+
 /// The cells in table order: (experiment, role).
 const CELLS: [(Exp, Role); 4] = [
     (Exp::Pitch, Role::Tracking),
@@ -76,6 +134,55 @@ pub fn rows(rep: &Reproduction) -> Vec<YardstickRow> {
         out.push(YardstickRow { controller: c.setup.name.clone(), runs: runs_as(c), iae, of_pi_best: of });
     }
     out
+}
+
+/// The report's section on the compensated controllers (nothing without one).
+pub fn compensation_section(r: &mut Report, rep: &Reproduction) {
+    let rows = compensated_rows(rep);
+    if rows.is_empty() {
+        return;
+    }
+    r.section("Beyond the PI: friction and base-motion feed-forward");
+    r.para(Text::plain(format!(
+        "A compensated controller adds, at each of its samples and one sample late like its torque, the Coulomb friction \
+         of the model with a smooth sign of the joint rate estimated from the gyros and the encoders (Tc_hat tanh(v / \
+         v_s_hat)) and the torque the measured base rates put on each axis through the model's coupling terms. Its margins \
+         are its feedback's: the feed-forward acts outside the linear loop. Near zero joint rate the friction \
+         feed-forward is delayed positive rate feedback of slope Tc_hat / v_s_hat; the loop linearised there, with the \
+         plant's own friction slope, is checked at every design point and at rest (spectral radius below 1). That is a \
+         local, linear statement: it certifies neither the nonlinear loop nor a plant whose friction is softer than \
+         modelled, nor stick-slip friction. Targets (issue #22): at most {TRACKING_TARGET}x `pi-best`'s IAE in the \
+         tracking cells and {COUPLING_TARGET}x in the coupling cells."
+    )));
+    let mut tab = Table::new("Compensated controllers against `pi-best`: IAE ratio per cell").columns(&[
+        "controller",
+        "pitch tracking",
+        "yaw coupling",
+        "yaw tracking",
+        "pitch coupling",
+        "peak torque (N m)",
+        "spectral radius at rest",
+    ]);
+    for row in &rows {
+        let mut cells = vec![Cell::text(row.controller.clone())];
+        cells.extend((0..4).map(|k| {
+            Cell::num_sig(row.of_pi_best[k], 3).mark(if row.of_pi_best[k] <= row.target[k] {
+                Mark::Good
+            } else {
+                Mark::Bad
+            })
+        }));
+        cells.push(Cell::text(format!("{} / {}", sig(row.peak_torque[0], 3), sig(row.peak_torque[1], 3))));
+        cells.push(match &row.check {
+            Some(c) => Cell::num_sig(c.worst_spectral_radius, 4),
+            None => Cell::text("not checked"),
+        });
+        tab = tab.row(cells);
+    }
+    r.table(tab.note("Marked good: within the issue's target for the cell."));
+    for row in &rows {
+        r.para(Text::new().code(row.controller.clone()).push(format!(": {}.", row.description).as_str()));
+    }
 }
 
 /// The report's section (nothing without a `pi-best` controller).

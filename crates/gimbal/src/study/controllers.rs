@@ -3,8 +3,11 @@
 //! a matched PI right after the design it matches).
 
 use crate::config::study::{ControllerSetup, StudySetup};
+use crate::control::compensation::{Compensated, Compensation};
 use crate::control::{Against, Controller, ControllerKind, Sampling, ScheduledStateFeedback};
 use crate::error::{Error, Result};
+use crate::metrics::frequency::compensation::{CompensationCheck, PlantFriction};
+use crate::model::CoulombModel;
 use crate::synthesis::{Design, FtbDesign};
 use std::path::Path;
 
@@ -31,6 +34,67 @@ pub struct StudyController {
     /// For `pi-best`: the tuning (the rule, the loop at each design point, the sampled certificate,
     /// the search's cost).
     pub tuning: Option<crate::tune::PiBest>,
+    /// With a compensation: the stability check of its linearised loop near zero joint rate at
+    /// the study's design points (`None` without one, or on a plant whose Coulomb friction has no
+    /// tanh slope, where nothing is checked).
+    pub compensation_check: Option<CompensationCheck>,
+}
+
+/// The check of a compensated controller (`feedback` with `comp`) on the study's design points,
+/// against the Coulomb friction of the study's first experiment (when it is tanh): refused when
+/// the linearised loop is unstable at any point.
+fn compensation_check(
+    c: &ControllerSetup,
+    with: &Against<'_>,
+    feedback: &dyn Controller,
+    comp: Option<&Compensation>,
+    tune: &TuneOn<'_>,
+) -> Result<Option<CompensationCheck>> {
+    let Some(comp) = comp else { return Ok(None) };
+    let Some(exp) = tune.experiments.first() else { return Ok(None) };
+    let g = &exp.scenario.gimbal;
+    let CoulombModel::Tanh { velocity_scale } = g.effects.coulomb_model else { return Ok(None) };
+    if !g.effects.coulomb {
+        return Ok(None);
+    }
+    let plant =
+        PlantFriction { coulomb_nm: [g.params.elevation.coulomb, g.params.azimuth.coulomb], velocity_scale };
+    let spec = c.spec.loop_spec(with)?;
+    let points = if tune.points.is_empty() {
+        vec![crate::lpv::SchedulingPoint::new(0.0, 0.0, 0.0)]
+    } else {
+        tune.points.clone()
+    };
+    let check =
+        crate::metrics::frequency::compensation::check(tune.model, feedback, comp, plant, &points, &spec)?;
+    if !check.stable {
+        let worst = check
+            .points
+            .iter()
+            .max_by(|a, b| a.spectral_radius.total_cmp(&b.spectral_radius))
+            .expect("at least one point");
+        return Err(Error::input(
+            with.file,
+            with.field("compensation"),
+            format!(
+                "the friction feed-forward makes the linearised loop of `{}` unstable near zero joint rate: spectral \
+                 radius {:.4} >= 1 at omega_ax = {}, omega_ay = {} rad/s, theta = {} rad (feed-forward slope {:.1} / {:.1} \
+                 N m s/rad against the plant friction's {:.1} / {:.1}, Coulomb tanh scale {} rad/s): raise velocity_scale \
+                 or lower coulomb_nm",
+                c.name,
+                worst.spectral_radius,
+                worst.point.omega_ax,
+                worst.point.omega_ay,
+                worst.point.theta,
+                worst.feed_forward_slope[0],
+                worst.feed_forward_slope[1],
+                worst.plant_slope[0],
+                worst.plant_slope[1],
+                velocity_scale
+            ),
+        ));
+    }
+    Ok(Some(check))
 }
 
 /// What controller `i` of a study waits for before it can be built.
@@ -85,11 +149,19 @@ pub(crate) fn build(
     let field = format!("controller[{i}]");
     let with = Against { at: &field, file: setup.file.as_deref(), ..Against::plant(&setup.gimbal_params) };
     let (sampling, delay_samples) = (c.spec.sampling(&with)?, c.spec.delay_samples(&with)?);
+    let compensation = c.spec.compensation(&with)?;
     if c.kind() == ControllerKind::PiBest {
         let spec = c.spec.loop_spec(&with)?;
-        let best = crate::tune::tune_pi(tune.model, &tune.points, tune.experiments, &spec)?;
+        let best = crate::tune::tune_pi_with(
+            tune.model,
+            &tune.points,
+            tune.experiments,
+            &spec,
+            compensation.as_ref(),
+        )?;
         let pi = best.pi(&c.name)?;
-        let description = format!(
+        let check = compensation_check(c, &with, &pi, compensation.as_ref(), tune)?;
+        let mut description = format!(
             "the best PI for the study's experiments at {} Hz with {} sample(s) of delay, PM >= {} deg, GM >= {} dB, \
              peak torque <= {} / {} N m: kp = {} / {} N m s/rad, z = {} / {} rad/s (found with {} closed-loop runs)",
             crate::format::num(spec.sample_rate_hz),
@@ -104,10 +176,19 @@ pub(crate) fn build(
             crate::format::num(pi.zero()[1]),
             best.runs
         );
+        let pi_gains = Some((pi.kp(), pi.zero()));
+        let controller: Box<dyn Controller> = match compensation {
+            Some(comp) => {
+                description = format!("{description}, with {}", comp.describe());
+                Box::new(Compensated::new(std::sync::Arc::new(pi), comp))
+            }
+            None => Box::new(pi),
+        };
         return Ok(StudyController {
             setup: c.clone(),
-            pi_gains: Some((pi.kp(), pi.zero())),
-            controller: Box::new(pi),
+            pi_gains,
+            controller,
+            compensation_check: check,
             design: None,
             design_json: None,
             synthesis: None,
@@ -141,8 +222,10 @@ pub(crate) fn build(
             (c.spec.build(&c.name, &with)?, None)
         }
     };
+    let check = compensation_check(c, &with, built.feedback(), compensation.as_ref(), tune)?;
     Ok(StudyController {
         setup: c.clone(),
+        compensation_check: check,
         controller: built.boxed(),
         design: built.state_feedback().map(|(k, d)| (k.clone(), d.clone())),
         design_json: synthesis.as_ref().map(Design::to_json).transpose()?,

@@ -10,6 +10,7 @@ mod closed_loop_checks;
 mod closed_loop_no_alloc;
 mod closed_loop_paper;
 mod closed_loop_sampled;
+mod compensation;
 mod friction;
 mod no_alloc;
 mod open_loop;
