@@ -152,13 +152,10 @@ pub(crate) fn build(
     let compensation = c.spec.compensation(&with)?;
     if c.kind() == ControllerKind::PiBest {
         let spec = c.spec.loop_spec(&with)?;
-        let best = crate::tune::tune_pi_with(
-            tune.model,
-            &tune.points,
-            tune.experiments,
-            &spec,
-            compensation.as_ref(),
-        )?;
+        // The compensation is added to the best PI, not tuned with it: tuned with the feed-forward
+        // in the loop (`tune::tune_pi_with`) the PI drops most of its integral action and loses to
+        // the plain PI under a 50 % Coulomb error (docs/experiments.md).
+        let best = crate::tune::tune_pi(tune.model, &tune.points, tune.experiments, &spec)?;
         let pi = best.pi(&c.name)?;
         let check = compensation_check(c, &with, &pi, compensation.as_ref(), tune)?;
         let mut description = format!(
@@ -179,7 +176,7 @@ pub(crate) fn build(
         let pi_gains = Some((pi.kp(), pi.zero()));
         let controller: Box<dyn Controller> = match compensation {
             Some(comp) => {
-                description = format!("{description}, with {}", comp.describe());
+                description = format!("{description}; its gains with {}", comp.describe());
                 Box::new(Compensated::new(std::sync::Arc::new(pi), comp))
             }
             None => Box::new(pi),

@@ -757,7 +757,7 @@ mod tests {
         };
         let ((one, d1), (three, d3)) = (at(1), at(3));
         assert_eq!((one.timing.threads, three.timing.threads), (1, 3));
-        assert_eq!(one.runs.len(), 18);
+        assert_eq!(one.runs.len(), 20);
         for (a, b) in one.runs.iter().zip(&three.runs) {
             assert_eq!((a.experiment, a.controller, a.variant), (b.experiment, b.controller, b.variant));
             assert_eq!(a.run, b.run, "{}", a.csv_name(&one));
@@ -772,7 +772,7 @@ mod tests {
             assert_eq!((&a.setup, &a.description, a.pi_gains), (&b.setup, &b.description, b.pi_gains));
         }
         assert_eq!(format!("{:?}", one.frequency), format!("{:?}", three.frequency));
-        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 18, "one CSV per run, no temporary left");
+        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 20, "one CSV per run, no temporary left");
         let _ = (std::fs::remove_dir_all(d1), std::fs::remove_dir_all(d3));
     }
 

@@ -5,6 +5,7 @@
 use gimbal::GimbalParams;
 use gimbal::control::compensation::{Compensated, Compensation, FrictionFeedForward};
 use gimbal::control::{Channel, CommandProfile, Controller, Pi, Sampling};
+use gimbal::model::CoulombModel;
 use gimbal::sim::{BaseMotion, Experiment, Signal, Sine, Timing, paper_experiment, run_experiment};
 use std::sync::Arc;
 
@@ -61,6 +62,13 @@ fn no_chatter_at_rest_nor_at_slow_reversals() {
         let (a, b) = (iae(e, &pi()), iae(e, &nominal));
         assert!(b <= a * tol, "{name}: {b} with the feed-forward, {a} without");
     }
+    // `gimbal reproduce`'s pi-best-comp (pi-best's gains with the compensation) against pi-best,
+    // the same two runs
+    let (best, comp) = (pi_best(), pi_best_comp());
+    for (name, e) in [("rest", &rest), ("slow reversals", &slow)] {
+        let (a, b) = (iae(e, &best), iae(e, &comp));
+        assert!(b <= a * 1.01, "{name}: pi-best-comp {b}, pi-best {a}");
+    }
     // a feed-forward sharper than the plant's friction (v_s_hat = v_s / 2): its linearised loop is
     // unstable (metrics::frequency::compensation) and it chatters at rest
     let sharp = |vs: f64| {
@@ -72,4 +80,115 @@ fn no_chatter_at_rest_nor_at_slow_reversals() {
     let a = iae(&rest, &pi());
     let b = iae(&rest, &sharp(5e-4));
     assert!(b > 2.0 * a, "sharp: {b} against {a}");
+}
+
+/// The four cells (pitch tracking, yaw coupling, yaw tracking, pitch coupling) of a controller on
+/// the paper's two runs with the plant `plant` (and its Coulomb model `model`), sampled at 1 kHz,
+/// one sample late.
+fn cells(c: &dyn Controller, plant: &GimbalParams, model: Option<CoulombModel>) -> [f64; 4] {
+    let run = |ch: Channel| {
+        let mut e = sampled(paper_experiment(ch), 13.0);
+        e.scenario.gimbal.params = plant.clone();
+        if let Some(m) = model {
+            e.scenario.gimbal.effects.coulomb_model = m;
+        }
+        run_experiment(&e, c).unwrap().metrics
+    };
+    let (p, y) = (run(Channel::Pitch), run(Channel::Yaw));
+    [p.pitch.iae, p.yaw.iae, y.yaw.iae, y.pitch.iae]
+}
+
+/// `gimbal reproduce`'s `pi-best` (its tuned gains).
+fn pi_best() -> Pi {
+    Pi::new("pi-best", [115.543, 301.676], [90.831, 87.802]).unwrap()
+}
+
+/// `gimbal reproduce`'s `pi-best-comp`: `pi-best` with the compensation of the nominal gimbal.
+fn pi_best_comp() -> Compensated {
+    Compensated::new(Arc::new(pi_best()), Compensation::nominal(&GimbalParams::paper()))
+}
+
+/// The perturbed plants of issue #22: (name, parameters, Coulomb model).
+fn perturbed() -> Vec<(&'static str, GimbalParams, Option<CoulombModel>)> {
+    let nominal = GimbalParams::paper();
+    let scaled = |k: f64| {
+        let mut p = nominal.clone();
+        for i in [&mut p.inner, &mut p.outer] {
+            (i.xx, i.yy, i.zz) = (i.xx * k, i.yy * k, i.zz * k);
+        }
+        p
+    };
+    let coulomb = |k: f64| {
+        let mut p = nominal.clone();
+        p.elevation.coulomb *= k;
+        p.azimuth.coulomb *= k;
+        p
+    };
+    vec![
+        ("nominal", nominal.clone(), None),
+        ("inertia -20 %", scaled(0.8), None),
+        ("inertia +20 %", scaled(1.2), None),
+        ("Coulomb -50 %", coulomb(0.5), None),
+        ("Coulomb +50 %", coulomb(1.5), None),
+        ("Karnopp friction", nominal.clone(), Some(CoulombModel::Karnopp { velocity_window: 1e-3 })),
+    ]
+}
+
+/// Issue #22's robustness runs: `pi-best-comp` (the compensation on the *nominal* gimbal) on
+/// plants whose inertias are off by +/- 20 % or whose Coulomb levels are off by +/- 50 % keeps at
+/// most 0.8x the IAE of `pi-best` on the nominal plant in every cell. With Karnopp stick-slip
+/// friction instead of tanh it keeps less than `pi-best` but misses 0.8x (0.85-0.90, measured;
+/// docs/experiments.md).
+#[test]
+fn pi_best_comp_is_robust_to_the_model_it_inverts() {
+    let nominal = GimbalParams::paper();
+    let yardstick = cells(&pi_best(), &nominal, None);
+    let comp = pi_best_comp();
+    let mut failures = Vec::new();
+    for (name, plant, model) in perturbed() {
+        let c = cells(&comp, &plant, model);
+        let ratio: Vec<f64> = (0..4).map(|k| c[k] / yardstick[k]).collect();
+        eprintln!("{name:18} ratios to pi-best on the nominal plant: {ratio:.3?}");
+        let target = if model.is_some() { 0.95 } else { 0.8 };
+        if ratio.iter().any(|r| *r > target) {
+            failures.push(format!("{name}: {ratio:.3?} above {target}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// Why `pi-best-comp` is `pi-best`'s gains and not a PI tuned with the feed-forward in the loop:
+/// the retuned PI (`tune::tune_pi_with`) is better on the nominal plant but drops most of its
+/// integral action (zeros 7 / 12 rad/s instead of 91 / 88) and loses to `pi-best` itself under a
+/// 50 % Coulomb error. Tunes (about 100 closed-loop runs):
+/// `cargo test --release -p gimbal --test sim retuned_with_the_feed_forward -- --ignored --nocapture`
+#[test]
+#[ignore = "tunes a PI: about 100 closed-loop runs"]
+fn retuned_with_the_feed_forward_is_fragile_to_the_coulomb_level() {
+    use gimbal::lpv::{LpvForm, LpvModel, SchedulingPoint};
+    use gimbal::synthesis::loop_spec::LoopSpec;
+    let nominal = GimbalParams::paper();
+    let model = LpvModel::new(nominal.clone(), LpvForm::Derived);
+    let theta = 20f64.to_radians();
+    let points: Vec<SchedulingPoint> = [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5)]
+        .iter()
+        .map(|&(a, b)| SchedulingPoint::new(a, b, theta))
+        .collect();
+    let exps = [paper_experiment(Channel::Pitch), paper_experiment(Channel::Yaw)];
+    let comp = Compensation::nominal(&nominal);
+    let spec = LoopSpec::default();
+    let t = gimbal::tune::tune_pi_with(&model, &points, &exps, &spec, Some(&comp)).unwrap();
+    eprintln!("retuned with the feed-forward: kp = {:?}, zero = {:?}", t.kp, t.zero);
+    let retuned = Compensated::new(Arc::new(t.pi("retuned").unwrap()), comp);
+    let yardstick = cells(&pi_best(), &nominal, None);
+    let mut worst_coulomb: f64 = 0.0;
+    for (name, plant, m) in perturbed() {
+        let c = cells(&retuned, &plant, m);
+        let ratio: Vec<f64> = (0..4).map(|k| c[k] / yardstick[k]).collect();
+        eprintln!("{name:18} retuned, ratios to pi-best on the nominal plant: {ratio:.3?}");
+        if name.starts_with("Coulomb") {
+            worst_coulomb = ratio.iter().copied().fold(worst_coulomb, f64::max);
+        }
+    }
+    assert!(worst_coulomb > 1.0, "the retuned PI held up under a 50 % Coulomb error: {worst_coulomb}");
 }
