@@ -214,6 +214,10 @@ pub fn design_answer(toml: &str) -> DesignAnswer {
                     a.verdict = format!("invalid input: {e}");
                     a.error = Some(FieldError { field: None, message: e.to_string() });
                 }
+                Error::Interrupted => {
+                    a.status = "interrupted";
+                    a.verdict = e.to_string();
+                }
             }
         }
     }

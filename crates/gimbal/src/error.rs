@@ -1,7 +1,7 @@
 //! Errors for people: every error names what went wrong, where, and why, and maps to an exit code.
 //!
 //! Exit codes (documented in the README): 0 success, 1 usage or input error (including I/O),
-//! 2 infeasible design, 3 numerical failure.
+//! 2 infeasible design, 3 numerical failure; 130 for work interrupted on request.
 
 use std::path::PathBuf;
 
@@ -15,6 +15,8 @@ pub mod exit {
     pub const INFEASIBLE: i32 = 2;
     /// A numerical failure: solver trouble, a simulation that diverged, a failed certificate.
     pub const NUMERICAL: i32 = 3;
+    /// The work was interrupted (`crate::progress::cancel`; 128 + SIGINT, the shell's convention).
+    pub const INTERRUPTED: i32 = 130;
 }
 
 /// Every error the library reports.
@@ -55,6 +57,10 @@ pub enum Error {
     /// A numerical failure (solver status, diverging simulation, certificate that does not pass).
     #[error("numerical failure: {}", cut(.0, MAX_REPORT_CHARS))]
     Numerical(String),
+    /// The work was stopped on request ([`crate::progress::cancel`], e.g. Ctrl-C in Python) before
+    /// it finished; nothing it would have written is written.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 /// The longest field name or path quoted in a message, in characters.
@@ -105,6 +111,7 @@ impl Error {
             Error::Input { .. } | Error::Parse { .. } | Error::Io { .. } => exit::INPUT,
             Error::Infeasible(_) => exit::INFEASIBLE,
             Error::Numerical(_) => exit::NUMERICAL,
+            Error::Interrupted => exit::INTERRUPTED,
         }
     }
 }

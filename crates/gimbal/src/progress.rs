@@ -6,6 +6,7 @@
 //! worker threads (a sweep's experiments and searches) stay quiet.
 
 use std::cell::Cell;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// A progress bar on stderr if stderr is a terminal (and a label is given), else `None`.
 pub(crate) fn bar(len: u64, label: Option<&str>) -> Option<indicatif::ProgressBar> {
@@ -58,6 +59,28 @@ pub(crate) const MIN_STEPS: u64 = 1 << 20;
 /// The bar of a simulation of `steps` RK4 steps: see [`here`] and [`MIN_STEPS`].
 pub(crate) fn steps(steps: u64, label: &str) -> Option<indicatif::ProgressBar> {
     if steps < MIN_STEPS { None } else { here(steps, label) }
+}
+
+/// A request to stop, seen by every long loop of the process (see [`cancel`]).
+static CANCEL: AtomicBool = AtomicBool::new(false);
+
+/// Asks the long loops running anywhere in the process (simulation steps, Monte-Carlo batches,
+/// alpha-search solves) to stop at their next check with [`crate::Error::Interrupted`]. For a host
+/// that runs gimbal on a worker thread and wants Ctrl-C to work (the Python package); the command
+/// line leaves Ctrl-C to the operating system. Stays set until [`reset_cancel`].
+pub fn cancel() {
+    CANCEL.store(true, Ordering::Relaxed);
+}
+
+/// Clears a [`cancel`] request, once the interrupted work has returned.
+pub fn reset_cancel() {
+    CANCEL.store(false, Ordering::Relaxed);
+}
+
+/// `Err(Interrupted)` if [`cancel`] was called: the check of the long loops (one relaxed load; a
+/// simulation makes it every [`STEP_CHUNK`] steps).
+pub(crate) fn check_cancel() -> crate::error::Result<()> {
+    if CANCEL.load(Ordering::Relaxed) { Err(crate::error::Error::Interrupted) } else { Ok(()) }
 }
 
 #[cfg(test)]

@@ -589,6 +589,7 @@ fn line_search(
         if let Some(p) = points.iter().find(|p| p.alpha == alpha) {
             return Ok(p.c2.unwrap_or(f64::INFINITY));
         }
+        crate::progress::check_cancel()?;
         *solves += 1;
         if let Some(b) = &bar {
             b.inc(1);
