@@ -61,9 +61,9 @@ pub fn run(args: Args) -> Result<()> {
                 "merged {} shards of a verification into {}: {}",
                 args.dirs.len(),
                 args.out.display(),
-                crate::verify::describe(&s)
+                s.describe()
             );
-            crate::verify::verdict(&s)
+            s.verdict()
         }
         other => Err(Error::input(None, "merge", format!("unknown kind of run `{other}` in the manifests"))),
     }

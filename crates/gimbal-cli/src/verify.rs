@@ -1,13 +1,10 @@
 //! `gimbal verify`: check a design beyond its vertices and beyond one simulation.
 
-use gimbal::error::{Error, Result};
-use gimbal::report::{num, qty};
+use gimbal::error::Result;
+use gimbal::report::qty;
 use gimbal::shard::Shard;
 use gimbal::synthesis::FtbDesign;
-use gimbal::verify::grid::GridSettings;
-use gimbal::verify::{
-    DisturbanceKind, InitialSet, McSettings, PlantSet, Summary, VerifySettings, run_verify,
-};
+use gimbal::verify::{InitialSet, PlantSet, VerifySettings, run_verify};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -82,70 +79,28 @@ pub struct Args {
     only: Option<usize>,
 }
 
-/// The most Monte-Carlo runs one verification may ask for.
-pub const MAX_RUNS: usize = 10_000_000;
-/// The most grid points per side of the scheduling box (and of the theta range).
-pub const MAX_GRID: usize = 1001;
-
-/// One line about a summary.
-pub fn describe(s: &Summary) -> String {
-    format!(
-        "verdict {}: grid {} points, {} LMI failures (worst margin {}), {} unstable; {} runs ({} covered), \
-         max x'Rx/c2^2 = {} (median {}), {} covered and {} uncovered violations",
-        s.verdict,
-        s.grid_points,
-        s.grid_lmi_failures,
-        num(s.grid_worst_margin),
-        s.grid_hurwitz_failures,
-        s.runs,
-        s.covered_runs,
-        num(s.ratio_all.max),
-        num(s.ratio_all.median),
-        s.violations_covered,
-        s.violations_uncovered
-    )
-}
-
-/// Exit status of a verdict: `fail` is a numerical failure (exit 3).
-pub fn verdict(s: &Summary) -> Result<()> {
-    if s.verdict == "pass" {
-        Ok(())
-    } else {
-        Err(Error::Numerical(format!("verification failed: {}", s.reasons.join("; "))))
-    }
-}
-
 pub fn run(args: Args) -> Result<()> {
     let threads = crate::threads(args.threads)?;
     let shard = match &args.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::WHOLE,
     };
-    if args.runs == 0 || args.runs > MAX_RUNS {
-        return Err(Error::input(None, "--runs", format!("must be in 1..={MAX_RUNS}, got {}", args.runs)));
-    }
-    for (flag, n) in [("--grid", args.grid), ("--theta-grid", args.theta_grid)] {
-        if n == 0 || n > MAX_GRID {
-            return Err(Error::input(
-                None,
-                flag,
-                format!("must be in 1..={MAX_GRID} points per side, got {n}"),
-            ));
-        }
-    }
-    let kinds = args
-        .kinds
-        .iter()
-        .map(|k| {
-            DisturbanceKind::from_name(k.trim()).ok_or_else(|| {
-                Error::input(
-                    None,
-                    "--kinds",
-                    format!("unknown kind `{k}` (sine, step, pulse, noise, worst-case)"),
-                )
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let settings = VerifySettings::checked(
+        args.runs,
+        args.seed,
+        args.dt,
+        args.grid,
+        args.theta_grid,
+        match args.plant {
+            PlantArg::Covered => PlantSet::Covered,
+            PlantArg::Full => PlantSet::Full,
+        },
+        match args.initial {
+            InitialArg::Surface => InitialSet::Surface,
+            InitialArg::Ball => InitialSet::Ball,
+        },
+        &args.kinds,
+    )?;
     gimbal::io::note_input(&args.design);
     if args.only.is_none() {
         gimbal::io::check_output_dir(&args.out)?;
@@ -160,24 +115,7 @@ pub fn run(args: Args) -> Result<()> {
         gimbal::config::check::positive(None, "--claim-c2", c2)?;
         target = target.with_claimed_c2(c2);
     }
-    let settings = VerifySettings {
-        mc: McSettings {
-            runs: args.runs,
-            seed: args.seed,
-            dt: args.dt,
-            initial: match args.initial {
-                InitialArg::Surface => InitialSet::Surface,
-                InitialArg::Ball => InitialSet::Ball,
-            },
-            kinds,
-            plant: match args.plant {
-                PlantArg::Covered => PlantSet::Covered,
-                PlantArg::Full => PlantSet::Full,
-            },
-            ..McSettings::default()
-        },
-        grid: GridSettings { per_side: args.grid, theta_points: args.theta_grid },
-    };
+
     if let Some(g) = args.only {
         let prepared = gimbal::verify::Prepared::new(&target, &settings.mc)?;
         let r = prepared.run(g)?;
@@ -193,8 +131,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut out = std::io::stdout().lock();
     match &output.summary {
         Some(s) => {
-            let _ = writeln!(out, "{} ({}); wrote {}", describe(s), qty(elapsed, "s"), args.out.display());
-            verdict(s)
+            let _ = writeln!(out, "{} ({}); wrote {}", s.describe(), qty(elapsed, "s"), args.out.display());
+            s.verdict()
         }
         None => {
             let _ = writeln!(

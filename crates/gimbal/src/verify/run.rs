@@ -41,6 +41,57 @@ pub struct VerifySettings {
     pub grid: GridSettings,
 }
 
+/// The most Monte-Carlo runs one verification may ask for.
+pub const MAX_RUNS: usize = 10_000_000;
+/// The most grid points per side of the scheduling box (and of the theta range).
+pub const MAX_GRID: usize = 1001;
+
+impl VerifySettings {
+    /// The settings of a request (`gimbal verify`'s flags, the Python package's arguments), each
+    /// checked with an error naming its flag: `runs` in `1..=MAX_RUNS`, grid sides in
+    /// `1..=MAX_GRID`, known disturbance kinds. The other Monte-Carlo settings are the defaults.
+    #[allow(clippy::too_many_arguments)]
+    pub fn checked(
+        runs: usize,
+        seed: u64,
+        dt: f64,
+        per_side: usize,
+        theta_points: usize,
+        plant: super::PlantSet,
+        initial: super::InitialSet,
+        kinds: &[String],
+    ) -> Result<VerifySettings> {
+        if runs == 0 || runs > MAX_RUNS {
+            return Err(Error::input(None, "--runs", format!("must be in 1..={MAX_RUNS}, got {runs}")));
+        }
+        for (flag, n) in [("--grid", per_side), ("--theta-grid", theta_points)] {
+            if n == 0 || n > MAX_GRID {
+                return Err(Error::input(
+                    None,
+                    flag,
+                    format!("must be in 1..={MAX_GRID} points per side, got {n}"),
+                ));
+            }
+        }
+        let kinds = kinds
+            .iter()
+            .map(|k| {
+                super::DisturbanceKind::from_name(k.trim()).ok_or_else(|| {
+                    Error::input(
+                        None,
+                        "--kinds",
+                        format!("unknown kind `{k}` (sine, step, pulse, noise, worst-case)"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(VerifySettings {
+            mc: McSettings { runs, seed, dt, initial, kinds, plant, ..McSettings::default() },
+            grid: GridSettings { per_side, theta_points },
+        })
+    }
+}
+
 /// The header of `grid.csv`.
 pub(crate) const GRID_HEADER: &str =
     "index,omega_ax,omega_ay,theta_deg,lmi_margin,max_real,lmi_holds,hurwitz";
@@ -201,6 +252,9 @@ fn run_rows_batched(
     let rows = indices
         .par_chunks(LANES)
         .flat_map_iter(|gs| {
+            if crate::progress::check_cancel().is_err() {
+                return gs.iter().map(|_| Err(crate::error::Error::Interrupted)).collect();
+            }
             let rows: Vec<Result<String>> =
                 prepared.run_batch(gs).into_iter().map(|r| r.map(|r| run_row(&r, plant))).collect();
             if let Some(b) = &bar {

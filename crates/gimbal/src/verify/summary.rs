@@ -113,6 +113,38 @@ pub struct Summary {
     pub violations: Vec<Violation>,
 }
 
+impl Summary {
+    /// One line about a summary.
+    pub fn describe(&self) -> String {
+        let s = self;
+        format!(
+            "verdict {}: grid {} points, {} LMI failures (worst margin {}), {} unstable; {} runs ({} covered), \
+             max x'Rx/c2^2 = {} (median {}), {} covered and {} uncovered violations",
+            s.verdict,
+            s.grid_points,
+            s.grid_lmi_failures,
+            crate::report::num(s.grid_worst_margin),
+            s.grid_hurwitz_failures,
+            s.runs,
+            s.covered_runs,
+            crate::report::num(s.ratio_all.max),
+            crate::report::num(s.ratio_all.median),
+            s.violations_covered,
+            s.violations_uncovered
+        )
+    }
+
+    /// Exit status of a verdict: `fail` is a numerical failure (exit 3).
+    pub fn verdict(&self) -> Result<()> {
+        let s = self;
+        if s.verdict == "pass" {
+            Ok(())
+        } else {
+            Err(Error::Numerical(format!("verification failed: {}", s.reasons.join("; "))))
+        }
+    }
+}
+
 fn col(t: &Table, name: &str) -> Result<usize> {
     t.column(name).ok_or_else(|| Error::Numerical(format!("table without a `{name}` column")))
 }
