@@ -1,104 +1,16 @@
-//! The closed-loop part of `gimbal simulate`: builds the experiment and the controller, runs it,
-//! writes the CSV (and optionally the metrics as JSON) and prints a summary.
+//! The closed-loop part of `gimbal simulate`: runs the experiment with the controller that
+//! [`gimbal::config::closed_loop::prepare_closed_loop`] built, writes the CSV (and optionally the
+//! metrics as JSON) and prints a summary.
 
-use gimbal::control::{Against, BuiltController, ControllerKind, ControllerSpec, PlantPolicy};
-use gimbal::error::{Error, Result};
-use gimbal::metrics::{Metrics, MetricsRecord};
-use gimbal::model::GimbalParams;
+pub use gimbal::config::closed_loop::Built;
+use gimbal::error::Result;
+use gimbal::metrics::Metrics;
 use gimbal::report::{num, qty};
 use gimbal::sim::{Experiment, run_experiment};
 use gimbal::synthesis::FtbDesign;
 use std::io::Write;
 use std::path::Path;
 use std::time::Instant;
-
-/// The flag that gives each key of a controller spec.
-const FLAGS: [(&str, &str); 4] = [
-    ("kind", "--controller"),
-    ("design", "--design"),
-    ("weights", "--weights"),
-    ("sample_rate_hz", "--sample-rate-hz"),
-];
-
-/// The controller and where it came from.
-pub struct Built {
-    pub built: BuiltController,
-    /// The design file, `paper eq 48`, or `none`.
-    pub design: String,
-}
-
-/// Builds the controller of the flags over the file's `[controller]` (the flags take precedence;
-/// a flag's kind over another kind of the file leaves out the file's keys of its kind). A design
-/// is refused on a plant it was not made for, unless `allow_mismatch`.
-pub fn build_controller(
-    flags: &ControllerSpec,
-    file: &ControllerSpec,
-    plant: &GimbalParams,
-    allow_mismatch: bool,
-) -> Result<Built> {
-    let kind = flags.kind.or(file.kind).ok_or_else(|| {
-        Error::input(
-            None,
-            "controller",
-            format!("no controller given: use --controller {}", ControllerKind::names().join("|")),
-        )
-    })?;
-    let spec = file.as_kind(kind).overridden_by(flags);
-    if kind == ControllerKind::Pi {
-        // The paper's PI has no design and no scheduling: these flags would be silently ignored.
-        if flags.design.is_some() {
-            return Err(Error::input(
-                None,
-                "--design",
-                "does not apply to --controller pi (the PI of eq 55 uses no design; use pi-matched or ftb)",
-            ));
-        }
-        if flags.weights.is_some() {
-            return Err(Error::input(None, "--weights", "does not apply to --controller pi (no scheduling)"));
-        }
-    }
-    // A design file is loaded with its certificate re-verified against its own vertices.
-    let loaded = match &spec.design {
-        Some(d) => Some((
-            FtbDesign::from_design(&gimbal::config::design::read_design_json(d)?)?,
-            d.display().to_string(),
-        )),
-        None => None,
-    };
-    let how = "use --plant-mismatch allow for a study on a perturbed plant; the outputs then record it";
-    let with = Against {
-        design: loaded.as_ref().map(|(d, label)| (d, label.as_str())),
-        mismatch: if allow_mismatch { PlantPolicy::Allow } else { PlantPolicy::Refuse(how) },
-        ..Against::plant(plant)
-    };
-    let built = spec.build(kind.name(), &with).map_err(|e| flag_field(e, flags, file))?;
-    let design = match (&built.design, &loaded) {
-        (_, Some((_, label))) => label.clone(),
-        (Some(_), None) => "paper eq 48".to_string(),
-        (None, None) => "none".to_string(),
-    };
-    Ok(Built { built, design })
-}
-
-/// A spec key in an error as the user gave it: `controller.KEY` when the scenario file gave it,
-/// else its flag (which is also how to give a missing one).
-fn flag_field(e: Error, flags: &ControllerSpec, file: &ControllerSpec) -> Error {
-    match e {
-        Error::Input { file: None, field, reason } => {
-            let from_file = |key: &str| {
-                let f = file.given().iter().any(|(k, g)| *k == key && *g);
-                let o = flags.given().iter().any(|(k, g)| *k == key && *g);
-                f && !o
-            };
-            let field = match FLAGS.iter().find(|(k, _)| *k == field) {
-                Some((k, flag)) if !from_file(k) => flag.to_string(),
-                _ => format!("controller.{field}"),
-            };
-            Error::input(None, field, reason)
-        }
-        other => other,
-    }
-}
 
 /// Runs the experiment, writes the outputs and prints the summary.
 pub fn run(
@@ -115,15 +27,7 @@ pub fn run(
     run.trajectory.write_csv(out)?;
     let plant = &exp.scenario.gimbal.params;
     if let Some(path) = metrics_out {
-        let record = MetricsRecord {
-            scenario: &run.experiment,
-            gimbal: &plant.name,
-            gimbal_hash: plant.param_hash(),
-            controller: &run.controller,
-            design: &built.design,
-            plant_mismatch: built.built.plant_mismatch.as_deref(),
-            metrics: &run.metrics,
-        };
+        let record = built.metrics_record(&run, plant);
         let json = record.to_json_pretty();
         gimbal::io::write_atomic_with(path, |w| writeln!(w, "{json}"))?;
     }

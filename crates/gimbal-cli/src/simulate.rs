@@ -1,9 +1,10 @@
 //! `gimbal simulate`: an open-loop run of the full nonlinear model, written as CSV.
 
-use crate::closed_loop::{self, build_controller};
-use gimbal::config::scenario::{experiment_named, load_scenario};
+use crate::closed_loop;
+use gimbal::config::closed_loop::prepare_closed_loop;
+use gimbal::config::scenario::{experiment_named, load_scenario, refuse_closed_loop_flags, with_dt_flag};
 use gimbal::control::{ControllerSpec, Scheduling};
-use gimbal::error::{Error, Result};
+use gimbal::error::Result;
 use gimbal::report::qty;
 use gimbal::sim::Experiment;
 use gimbal::sim::{Trajectory, simulate};
@@ -61,15 +62,6 @@ pub struct Args {
     dt: Option<f64>,
 }
 
-/// `timing` on the step `--dt` if given; errors name `--dt`.
-fn regrid(timing: gimbal::sim::Timing, dt: Option<f64>) -> Result<gimbal::sim::Timing> {
-    let Some(dt) = dt else { return Ok(timing) };
-    timing.with_dt(dt).map_err(|e| match e {
-        Error::Input { reason, .. } => Error::input(None, "--dt", reason),
-        other => other,
-    })
-}
-
 pub fn run(args: Args) -> Result<()> {
     // Inputs first, so that no output can land on one of them (gimbal::io's rule).
     gimbal::io::note_input(&args.scenario);
@@ -85,12 +77,12 @@ pub fn run(args: Args) -> Result<()> {
     }
     gimbal::io::check_distinct(&outputs)?;
     if let Some(mut experiment) = experiment_named(&args.scenario, args.controller.is_some())? {
-        experiment.0.scenario.timing = regrid(experiment.0.scenario.timing, args.dt)?;
+        experiment.0.scenario.timing = with_dt_flag(experiment.0.scenario.timing, args.dt)?;
         return run_closed_loop(&args, experiment);
     }
     let mut scenario = load_scenario(&args.scenario)?;
-    scenario.timing = regrid(scenario.timing, args.dt)?;
-    refuse_closed_loop_flags(&args)?;
+    scenario.timing = with_dt_flag(scenario.timing, args.dt)?;
+    refuse_closed_loop_flags(&args.scenario, &closed_loop_flags(&args))?;
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(p) = &args.plot {
         gimbal::io::prepare_output_file(p)?;
@@ -121,30 +113,18 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// An open-loop run has no controller: the flags that configure one, or its metrics, do not apply.
-fn refuse_closed_loop_flags(args: &Args) -> Result<()> {
-    let given = [
+/// The closed-loop flags given, for [`refuse_closed_loop_flags`].
+fn closed_loop_flags(args: &Args) -> [(&'static str, bool); 5] {
+    [
         ("--metrics", args.metrics.is_some()),
         ("--design", args.design.is_some()),
         ("--weights", args.weights.is_some()),
         ("--sample-rate-hz", args.sample_rate_hz.is_some()),
         ("--plant-mismatch", args.plant_mismatch.is_some()),
-    ];
-    match given.iter().find(|(_, g)| *g) {
-        Some((flag, _)) => Err(Error::input(
-            None,
-            *flag,
-            format!(
-                "does not apply to an open-loop run ({} has no [command], [controller] or [sensors] and no \
-                 --controller was given)",
-                args.scenario.display()
-            ),
-        )),
-        None => Ok(()),
-    }
+    ]
 }
 
-fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerSpec)) -> Result<()> {
+fn run_closed_loop(args: &Args, (exp, request): (Experiment, ControllerSpec)) -> Result<()> {
     let flags = ControllerSpec {
         kind: args.controller.as_deref().map(crate::controller_kind).transpose()?,
         design: args.design.clone(),
@@ -155,16 +135,8 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerSpec)
         sample_rate_hz: args.sample_rate_hz,
         ..ControllerSpec::default()
     };
-    if let Some(rate) = args.sample_rate_hz {
-        let (lo, hi) = gimbal::limits::SAMPLE_RATE_HZ;
-        gimbal::config::check::in_range(None, "--sample-rate-hz", rate, lo, hi)?;
-        exp.sampling = gimbal::control::Sampling::Sampled { rate_hz: rate };
-    }
     let allow_mismatch = args.plant_mismatch.as_deref() == Some("allow");
-    let built = build_controller(&flags, &request, &exp.scenario.gimbal.params, allow_mismatch)?;
-    // A state feedback's run is judged against the FTB settings of the design it runs (its own c1,
-    // c2, R, d); the certificate speaks of the state feedback only: no FTB check for a PI run.
-    exp.certificate = built.built.state_feedback().map(|(_, d)| d.clone());
+    let (exp, built) = prepare_closed_loop(exp, &request, &flags, allow_mismatch, None)?;
     // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(m) = &args.metrics {

@@ -32,10 +32,14 @@
 
 use super::check;
 use crate::control::{
-    Against, CommandProfile, ControllerSpec, GyroModel, Hardware, MotorLimit, PayloadGyros, RateProfile,
-    Sampling,
+    Against, BuiltController, CommandProfile, ControllerKind, ControllerSpec, GyroModel, Hardware,
+    MotorLimit, PayloadGyros, PlantPolicy, RateProfile, Sampling,
 };
 use crate::error::{Error, Result};
+use crate::metrics::MetricsRecord;
+use crate::model::GimbalParams;
+use crate::sim::{ClosedLoopRun, Experiment};
+use crate::synthesis::FtbDesign;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -209,6 +213,143 @@ pub(crate) fn scenario_controller(
         _ => p,
     });
     Ok((spec.sampling(&with)?, spec))
+}
+
+/// The flag that gives each key of a controller spec.
+const FLAGS: [(&str, &str); 4] = [
+    ("kind", "--controller"),
+    ("design", "--design"),
+    ("weights", "--weights"),
+    ("sample_rate_hz", "--sample-rate-hz"),
+];
+
+/// The controller of a closed-loop run and where its design came from.
+pub struct Built {
+    /// The controller.
+    pub built: BuiltController,
+    /// The design file, `paper eq 48`, or `none`.
+    pub design: String,
+}
+
+/// Builds the controller of the flags (`gimbal simulate`'s, or a host's arguments) over the file's
+/// `[controller]` (the flags take precedence; a flag's kind over another kind of the file leaves
+/// out the file's keys of its kind). A design is refused on a plant it was not made for, unless
+/// `allow_mismatch`. `in_memory` is a design already loaded (the Python package's `Design`) and
+/// how outputs name it: it stands for `--design`.
+pub fn build_controller(
+    flags: &ControllerSpec,
+    file: &ControllerSpec,
+    plant: &GimbalParams,
+    allow_mismatch: bool,
+    in_memory: Option<(FtbDesign, String)>,
+) -> Result<Built> {
+    // an in-memory design counts as `--design` in messages
+    let in_design = in_memory.as_ref().map(|(_, label)| std::path::PathBuf::from(label));
+    let kind = flags.kind.or(file.kind).ok_or_else(|| {
+        Error::input(
+            None,
+            "controller",
+            format!("no controller given: use --controller {}", ControllerKind::names().join("|")),
+        )
+    })?;
+    let spec = file.as_kind(kind).overridden_by(flags);
+    if kind == ControllerKind::Pi {
+        // The paper's PI has no design and no scheduling: these flags would be silently ignored.
+        if flags.design.is_some() || in_memory.is_some() {
+            return Err(Error::input(
+                None,
+                "--design",
+                "does not apply to --controller pi (the PI of eq 55 uses no design; use pi-matched or ftb)",
+            ));
+        }
+        if flags.weights.is_some() {
+            return Err(Error::input(None, "--weights", "does not apply to --controller pi (no scheduling)"));
+        }
+    }
+    // A design file is loaded with its certificate re-verified against its own vertices.
+    let loaded = match (in_memory, &spec.design) {
+        (Some(given), _) => Some(given),
+        (None, Some(d)) => {
+            Some((FtbDesign::from_design(&super::design::read_design_json(d)?)?, d.display().to_string()))
+        }
+        (None, None) => None,
+    };
+    let how = "use --plant-mismatch allow for a study on a perturbed plant; the outputs then record it";
+    let with = Against {
+        design: loaded.as_ref().map(|(d, label)| (d, label.as_str())),
+        mismatch: if allow_mismatch { PlantPolicy::Allow } else { PlantPolicy::Refuse(how) },
+        ..Against::plant(plant)
+    };
+    let flags_given = ControllerSpec { design: flags.design.clone().or(in_design), ..flags.clone() };
+    let built = spec.build(kind.name(), &with).map_err(|e| flag_field(e, &flags_given, file))?;
+    let design = match (&built.design, &loaded) {
+        (_, Some((_, label))) => label.clone(),
+        (Some(_), None) => "paper eq 48".to_string(),
+        (None, None) => "none".to_string(),
+    };
+    Ok(Built { built, design })
+}
+
+/// A spec key in an error as the user gave it: `controller.KEY` when the scenario file gave it,
+/// else its flag (which is also how to give a missing one).
+fn flag_field(e: Error, flags: &ControllerSpec, file: &ControllerSpec) -> Error {
+    match e {
+        Error::Input { file: None, field, reason } => {
+            let from_file = |key: &str| {
+                let f = file.given().iter().any(|(k, g)| *k == key && *g);
+                let o = flags.given().iter().any(|(k, g)| *k == key && *g);
+                f && !o
+            };
+            let field = match FLAGS.iter().find(|(k, _)| *k == field) {
+                Some((k, flag)) if !from_file(k) => flag.to_string(),
+                _ => format!("controller.{field}"),
+            };
+            Error::input(None, field, reason)
+        }
+        other => other,
+    }
+}
+
+impl Built {
+    /// The metrics record of `run`, a run of this controller on `plant` (what `gimbal simulate
+    /// --metrics` writes): the run, the gimbal, the controller, the design and any plant mismatch.
+    pub fn metrics_record<'a>(
+        &'a self,
+        run: &'a ClosedLoopRun,
+        plant: &'a GimbalParams,
+    ) -> MetricsRecord<'a> {
+        MetricsRecord {
+            scenario: &run.experiment,
+            gimbal: &plant.name,
+            gimbal_hash: plant.param_hash(),
+            controller: &run.controller,
+            design: &self.design,
+            plant_mismatch: self.built.plant_mismatch.as_deref(),
+            metrics: &run.metrics,
+        }
+    }
+}
+
+/// The closed-loop run `gimbal simulate` makes of an experiment: the sample rate
+/// (`--sample-rate-hz`, checked against [`crate::limits::SAMPLE_RATE_HZ`]), the controller
+/// ([`build_controller`]) and the design its run is judged against: a state feedback's run is
+/// judged against the FTB settings of the design it runs (its own c1, c2, R, d); the certificate
+/// speaks of the state feedback only, so a PI run has none.
+pub fn prepare_closed_loop(
+    mut exp: Experiment,
+    file: &ControllerSpec,
+    flags: &ControllerSpec,
+    allow_mismatch: bool,
+    in_memory: Option<(FtbDesign, String)>,
+) -> Result<(Experiment, Built)> {
+    if let Some(rate) = flags.sample_rate_hz {
+        let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
+        check::in_range(None, "--sample-rate-hz", rate, lo, hi)?;
+        exp.sampling = Sampling::Sampled { rate_hz: rate };
+    }
+    let built = build_controller(flags, file, &exp.scenario.gimbal.params, allow_mismatch, in_memory)?;
+    exp.certificate = built.built.state_feedback().map(|(_, d)| d.clone());
+    Ok((exp, built))
 }
 
 #[cfg(test)]

@@ -398,6 +398,32 @@ pub fn experiment_from(
     Ok((exp, request))
 }
 
+/// `timing` on the step `--dt` if given; errors name `--dt`.
+pub fn with_dt_flag(timing: Timing, dt: Option<f64>) -> Result<Timing> {
+    let Some(dt) = dt else { return Ok(timing) };
+    timing.with_dt(dt).map_err(|e| match e {
+        Error::Input { reason, .. } => Error::input(None, "--dt", reason),
+        other => other,
+    })
+}
+
+/// An open-loop run has no controller: the flags that configure one (`given`: each flag and
+/// whether it was given), or its metrics, do not apply. `scenario` is the `--scenario` argument.
+pub fn refuse_closed_loop_flags(scenario: &Path, given: &[(&str, bool)]) -> Result<()> {
+    match given.iter().find(|(_, g)| *g) {
+        Some((flag, _)) => Err(Error::input(
+            None,
+            *flag,
+            format!(
+                "does not apply to an open-loop run ({} has no [command], [controller] or [sensors] and no \
+                 --controller was given)",
+                scenario.display()
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
