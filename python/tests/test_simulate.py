@@ -103,15 +103,15 @@ def test_flags_that_do_not_apply_raise_the_cli_message(cli, paper_design_json, t
     same_error(cli, gimbal.InputError,
                ["simulate", "--scenario", "paper-pitch", "--controller", "ftb", "--sample-rate-hz", "0", "--out", x],
                lambda: gimbal.simulate("paper-pitch", "ftb", sample_rate_hz=0.0))
-    with pytest.raises(gimbal.InputError, match="^--controller: `lqr` is not one of pi, pi-matched, ftb"):
+    with pytest.raises(gimbal.InputError, match="^--controller: unknown controller kind `lqr`"):
         gimbal.simulate("paper-pitch", "lqr")
 
 
-def test_a_diverging_run_raises_numerical_error(cli, tmp_path):
-    # the paper's PI on a 5 ms RK4 step: the state leaves the physical range
+def test_a_step_rk4_cannot_take_is_refused_before_the_run(cli, tmp_path):
+    # the paper's PI on a 5 ms RK4 step: friction too stiff for it, refused before any work
     args = ["simulate", "--scenario", "paper-pitch", "--controller", "pi", "--dt", "0.005", "--out", tmp_path / "w.csv"]
-    e = same_error(cli, gimbal.NumericalError, args, lambda: gimbal.simulate("paper-pitch", "pi", dt=0.005), expect=3)
-    assert "numerical failure" in str(e)
+    e = same_error(cli, gimbal.InputError, args, lambda: gimbal.simulate("paper-pitch", "pi", dt=0.005))
+    assert "too fast for RK4" in str(e)
 
 
 def test_ctrl_c_interrupts_a_long_run():
