@@ -445,11 +445,17 @@ def verify(design: Union[Design, PathLike], runs: int = 1000, seed: int = 1, *, 
 
 
 def export(design: Union[Design, PathLike], sample_rate_hz: float, out: PathLike, *, precision: str = "f64",
-           controller: str = "ftb", scenario: PathLike = "paper-pitch") -> Dict[str, Any]:
+           controller: str = "ftb", scenario: PathLike = "paper-pitch",
+           torque_max: Union[None, float, Sequence[float]] = None,
+           gyro_range_deg_s: float = 2000.0) -> Dict[str, Any]:
     """``gimbal export``: the design (or the paper's PI, ``controller="pi"``) as a C99 module and a
-    ``no_std`` Rust crate with golden vectors, into ``out``. Returns what was measured (rows,
-    per-step operation counts, sizes, the sampled loop's spectral radius per vertex, ...)."""
+    ``no_std`` Rust crate with golden vectors, into ``out``. ``torque_max`` (N m, one value or
+    ``(T_el, T_az)``; default the design's budget) saturates the torque with anti-windup; a gyro
+    reading beyond ``gyro_range_deg_s`` (deg/s) or non-finite is a fault. Returns what was measured
+    (rows, per-step operation counts, sizes, the sampled loop's spectral radius per vertex, ...)."""
     d = _design_of(design)
+    if torque_max is not None:
+        torque_max = [float(torque_max)] if isinstance(torque_max, (int, float)) else [float(t) for t in torque_max]
     summary = _native.export(d._d, float(sample_rate_hz), os.fspath(out), precision, controller,
-                             os.fspath(scenario))
+                             os.fspath(scenario), torque_max, float(gyro_range_deg_s))
     return json.loads(summary)

@@ -670,7 +670,8 @@ fn verify(
 
 /// `gimbal export --design ... --sample-rate-hz HZ --out DIR`: what was measured (JSON).
 #[pyfunction]
-#[pyo3(signature = (design, sample_rate_hz, out, precision, controller, scenario))]
+#[pyo3(signature = (design, sample_rate_hz, out, precision, controller, scenario, torque_max, gyro_range_deg_s))]
+#[allow(clippy::too_many_arguments)]
 fn export(
     py: Python<'_>,
     design: &NativeDesign,
@@ -679,6 +680,8 @@ fn export(
     precision: &str,
     controller: &str,
     scenario: PathBuf,
+    torque_max: Option<Vec<f64>>,
+    gyro_range_deg_s: f64,
 ) -> PyResult<String> {
     use gimbal::export::{ExportOptions, Precision};
     gimbal::io::check_output_tree(&out).map_err(py_err)?;
@@ -693,6 +696,19 @@ fn export(
         precision: Precision::parse(precision).map_err(|e| py_err(as_flag(e, "--precision")))?,
         controller: ControllerSpec { sample_rate_hz: None, ..file_spec.as_kind(kind) },
         design_file: design.source.clone(),
+        // as `--torque-max NM[,NM]`: one value for both axes or (T_el, T_az)
+        torque_max: match torque_max.as_deref() {
+            None => None,
+            Some([t]) => Some([*t, *t]),
+            Some([el, az]) => Some([*el, *az]),
+            Some(v) => {
+                return Err(InputError::new_err(format!(
+                    "torque_max: give one value for both axes or two (T_el, T_az), N m; got {} values",
+                    v.len()
+                )))
+            }
+        },
+        gyro_max: Some(gyro_range_deg_s.to_radians()),
     };
     let record = &design.record;
     let s = run_released(py, || {

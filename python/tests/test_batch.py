@@ -49,6 +49,14 @@ def test_export_writes_the_cli_files(cli, paper_design_json, tmp_path):
     with pytest.raises(gimbal.InputError, match="f16"):
         gimbal.export(paper_design_json, 1000, tmp_path / "bad", precision="f16")
     assert not (tmp_path / "bad").exists()
+    # the torque limit and gyro range, as --torque-max 1.5,2 --gyro-range-deg-s 500
+    run_cli(cli, "export", "--design", paper_design_json, "--sample-rate-hz", "1000", "--out", tmp_path / "cli-lim",
+            "--torque-max", "1.5,2", "--gyro-range-deg-s", "500")
+    gimbal.export(paper_design_json, 1000, tmp_path / "py-lim", torque_max=(1.5, 2), gyro_range_deg_s=500)
+    for f in ("vectors.csv", "c/gimbal_controller.h"):
+        assert (tmp_path / "py-lim" / f).read_text() == (tmp_path / "cli-lim" / f).read_text(), f
+    with pytest.raises(gimbal.InputError, match="torque_max"):
+        gimbal.export(paper_design_json, 1000, tmp_path / "bad3", torque_max=(1, 2, 3))
 
 
 def test_study_writes_the_cli_summary(cli, tmp_path):
