@@ -705,7 +705,7 @@ fn export(
                 return Err(InputError::new_err(format!(
                     "torque_max: give one value for both axes or two (T_el, T_az), N m; got {} values",
                     v.len()
-                )))
+                )));
             }
         },
         gyro_max: Some(gyro_range_deg_s.to_radians()),
