@@ -392,8 +392,14 @@ pub fn experiment_from(
     let hardware = f.sensors.clone().unwrap_or_default().validate(file)?;
     let (sampling, request) =
         super::closed_loop::scenario_controller(&f.controller.clone().unwrap_or_default(), file)?;
-    let exp =
-        Experiment { scenario, command, hardware, sampling, certificate: Some(FtbDesign::paper_eq48()) };
+    let exp = Experiment {
+        scenario,
+        command,
+        hardware,
+        sampling,
+        computation_delay_samples: 0,
+        certificate: Some(FtbDesign::paper_eq48()),
+    };
     exp.check().map_err(|e| in_file(e, file))?;
     Ok((exp, request))
 }

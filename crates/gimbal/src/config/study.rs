@@ -340,7 +340,8 @@ impl StudyFile {
             };
             // What needs no design file is built now, so that a bad value stops the study before
             // it starts (the paper's gains or PI gain on another gimbal).
-            if design.is_none() && kind != ControllerKind::PiMatched {
+            // (`pi-best` is tuned over the study's experiments when the study runs.)
+            if design.is_none() && !matches!(kind, ControllerKind::PiMatched | ControllerKind::PiBest) {
                 c.build(&name, &with)?;
             }
             controllers.push(ControllerSetup { name, spec: c.clone(), design });

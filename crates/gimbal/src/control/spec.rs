@@ -41,6 +41,9 @@ pub enum ControllerKind {
     Pi,
     /// A PI matched to a state feedback's rate gains ([`Pi::matched`]).
     PiMatched,
+    /// The best PI for the loop as it runs, tuned by a study over its experiments
+    /// ([`crate::tune::tune_pi`]).
+    PiBest,
     /// The gain-scheduled state feedback of a design (the paper's eq 48 without one).
     Ftb,
     /// The gain-scheduled state feedback of a design file (a study's name for `ftb` with a design).
@@ -85,7 +88,7 @@ pub struct KindDef {
 }
 
 /// Every kind: its name, what it is, its keys and its design.
-pub const KINDS: [KindDef; 5] = [
+pub const KINDS: [KindDef; 6] = [
     KindDef {
         kind: ControllerKind::Pi,
         name: "pi",
@@ -100,6 +103,15 @@ pub const KINDS: [KindDef; 5] = [
         about: "a PI matched to the FTB design's rate gains",
         keys: &["to", "design", "weights"],
         design: DesignUse::Optional,
+        state_feedback: false,
+    },
+    KindDef {
+        kind: ControllerKind::PiBest,
+        name: "pi-best",
+        about: "the best PI per axis for the study's experiments under PM >= 45 deg, GM >= 6 dB with the \
+                computation delay, and 2 N m (tuned by simulation; default 1 kHz, one sample of delay)",
+        keys: &[],
+        design: DesignUse::None,
         state_feedback: false,
     },
     KindDef {
@@ -130,8 +142,8 @@ pub const KINDS: [KindDef; 5] = [
 
 impl ControllerKind {
     /// Every kind, in [`KINDS`] order.
-    pub const ALL: [ControllerKind; 5] = {
-        let mut all = [ControllerKind::Pi; 5];
+    pub const ALL: [ControllerKind; 6] = {
+        let mut all = [ControllerKind::Pi; 6];
         let mut i = 0;
         while i < KINDS.len() {
             all[i] = KINDS[i].kind;
@@ -234,9 +246,14 @@ pub struct ControllerSpec {
     /// Scheduling weights of a state feedback (default: the design's own).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub weights: Option<Scheduling>,
-    /// Sampled-data controller with zero-order hold at this rate, Hz; absent = continuous time.
+    /// Sampled-data controller with zero-order hold at this rate, Hz; absent = continuous time
+    /// (`pi-best`: 1000).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sample_rate_hz: Option<f64>,
+    /// Whole samples of computation delay of a sampled controller (the torque computed at sample
+    /// `k` applied from `k + d`); absent = 0 (`pi-best`: 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub computation_delay_samples: Option<u32>,
 }
 
 /// Whether a design may run on a plant it was not made for.
@@ -388,6 +405,7 @@ impl ControllerSpec {
             design: over.design.clone().or_else(|| self.design.clone()),
             weights: over.weights.or(self.weights),
             sample_rate_hz: over.sample_rate_hz.or(self.sample_rate_hz),
+            computation_delay_samples: over.computation_delay_samples.or(self.computation_delay_samples),
         }
     }
 
@@ -429,9 +447,12 @@ impl ControllerSpec {
         ]
     }
 
-    /// The sampling it asks for: a rate within [`crate::limits::SAMPLE_RATE_HZ`], or continuous.
+    /// The sampling it asks for: a rate within [`crate::limits::SAMPLE_RATE_HZ`], or continuous
+    /// (`pi-best` runs sampled, at 1 kHz unless given).
     pub fn sampling(&self, with: &Against<'_>) -> Result<Sampling> {
-        Ok(match self.sample_rate_hz {
+        let default = (self.kind == Some(ControllerKind::PiBest))
+            .then_some(crate::synthesis::loop_spec::DEFAULT_SAMPLE_RATE_HZ);
+        Ok(match self.sample_rate_hz.or(default) {
             None => Sampling::Continuous,
             Some(r) => {
                 let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
@@ -442,10 +463,44 @@ impl ControllerSpec {
         })
     }
 
+    /// The computation delay it asks for, samples (checked: at most
+    /// [`crate::limits::MAX_DELAY_SAMPLES`], and only for a sampled controller).
+    pub fn delay_samples(&self, with: &Against<'_>) -> Result<u32> {
+        let default = if self.kind == Some(ControllerKind::PiBest) {
+            crate::synthesis::loop_spec::DEFAULT_DELAY_SAMPLES
+        } else {
+            0
+        };
+        let d = self.computation_delay_samples.unwrap_or(default);
+        let key = "computation_delay_samples";
+        if d > crate::limits::MAX_DELAY_SAMPLES {
+            return Err(
+                with.error(key, format!("must be at most {}, got {d}", crate::limits::MAX_DELAY_SAMPLES))
+            );
+        }
+        if d > 0 && self.sampling(with)? == Sampling::Continuous {
+            return Err(
+                with.error(key, "a computation delay needs a sampled controller: give sample_rate_hz")
+            );
+        }
+        Ok(d)
+    }
+
+    /// The loop `pi-best` is tuned for: its sampling and delay, the default margins and torque.
+    pub fn loop_spec(&self, with: &Against<'_>) -> Result<crate::synthesis::loop_spec::LoopSpec> {
+        let mut spec = crate::synthesis::loop_spec::LoopSpec::default();
+        if let Sampling::Sampled { rate_hz } = self.sampling(with)? {
+            spec.sample_rate_hz = rate_hz;
+        }
+        spec.computation_delay_samples = self.delay_samples(with)?;
+        Ok(spec)
+    }
+
     /// Checks the values and that every key given applies to the kind (no key is silently
     /// ignored). Without a kind only the values are checked.
     pub fn check(&self, with: &Against<'_>) -> Result<()> {
         self.sampling(with)?;
+        self.delay_samples(with)?;
         for (j, axis) in ["elevation", "azimuth"].iter().enumerate() {
             if let Some(kp) = self.kp {
                 crate::check::positive(with.file, &format!("{} ({axis})", with.field("kp")), kp.pair()[j])?;
@@ -486,6 +541,12 @@ impl ControllerSpec {
             )
         })?;
         let paper = GimbalParams::paper();
+        if kind == ControllerKind::PiBest {
+            return Err(with.error(
+                "kind",
+                "`pi-best` is tuned over a study's experiments: use it in a study (`gimbal study`, `gimbal reproduce`)",
+            ));
+        }
         if kind == ControllerKind::Pi {
             let kp = match self.kp {
                 Some(kp) => kp.pair(),
