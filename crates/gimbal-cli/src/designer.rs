@@ -37,10 +37,10 @@ const PRESETS: [(&str, &str, &str); 3] = [
 ];
 
 pub fn run(args: Args) -> Result<()> {
-    gimbal::io::check_output_dir(&args.out)?;
+    gimbal::io::check_output_tree(&args.out)?;
     let page = page()?;
     let path = args.out.join("designer.html");
-    gimbal::io::write_atomic(&path, page.as_bytes())?;
+    gimbal::io::write_tree(&args.out, &[(PathBuf::from("designer.html"), page.as_bytes())])?;
     println!(
         "wrote {} ({:.1} MB, WebAssembly module {:.1} MB): open it in a browser, no network needed",
         path.display(),

@@ -67,6 +67,7 @@ impl Command {
 
 fn main() -> ExitCode {
     install_panic_hook();
+    install_signal_handler();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
@@ -112,6 +113,26 @@ fn in_pool<T: Send>(
 
 fn exit_code(code: i32) -> ExitCode {
     ExitCode::from(u8::try_from(code).unwrap_or(1))
+}
+
+/// SIGINT (Ctrl-C) and SIGTERM (`kill`, a cluster's time limit) end the run cleanly: the temporary
+/// files and staging directories are removed (`gimbal::io::remove_temporaries`, which lets an
+/// output directory being moved into place finish first), the outputs stay as they were before
+/// the run, and the exit code is 128 + the signal's number, as a shell reports it.
+fn install_signal_handler() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            let removed = gimbal::io::remove_temporaries();
+            let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
+            eprintln!(
+                "\nerror: interrupted by {name}: {removed} temporary output(s) removed; the outputs are as they were \
+                 before the run"
+            );
+            std::process::exit(128 + signal);
+        }
+    });
 }
 
 /// A panic is a bug: say so in one line, without a backtrace.

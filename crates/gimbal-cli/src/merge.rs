@@ -37,13 +37,20 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let merged = merge_shards(&args.dirs)?;
-    gimbal::io::check_output_dir(&args.out)?;
-    merged.write(&args.out)?;
+    gimbal::io::check_output_tree(&args.out)?;
+    let plan = match merged.manifest.kind.as_str() {
+        gimbal::sweep::summary::KIND_SWEEP => gimbal::sweep::run::output_plan(gimbal::shard::Shard::WHOLE),
+        _ => gimbal::verify::run::output_plan(gimbal::shard::Shard::WHOLE),
+    };
+    plan.check(&args.out)?;
+    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
+    merged.write(out_dir.path())?;
     let m = &merged.manifest;
     let mut out = std::io::stdout().lock();
     match m.kind.as_str() {
         gimbal::sweep::summary::KIND_SWEEP => {
-            let s = gimbal::sweep::summary::finish(&args.out, m, &merged.tables[0])?;
+            let s = gimbal::sweep::summary::finish(out_dir.path(), m, &merged.tables[0])?;
+            out_dir.commit()?;
             let _ = writeln!(
                 out,
                 "merged {} shards of a sweep: {} points ({}) into {}",
@@ -55,7 +62,8 @@ pub fn run(args: Args) -> Result<()> {
             Ok(())
         }
         gimbal::verify::run::KIND => {
-            let s = gimbal::verify::run::finish(&args.out, m, &merged.tables[0], &merged.tables[1])?;
+            let s = gimbal::verify::run::finish(out_dir.path(), m, &merged.tables[0], &merged.tables[1])?;
+            out_dir.commit()?;
             let _ = writeln!(
                 out,
                 "merged {} shards of a verification into {}: {}",

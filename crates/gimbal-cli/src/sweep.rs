@@ -45,11 +45,14 @@ pub fn run(args: Args) -> Result<()> {
         None => Shard::WHOLE,
     };
     gimbal::io::note_input(&args.config);
-    gimbal::io::check_output_dir(&args.out)?;
+    gimbal::io::check_output_tree(&args.out)?;
     let sweep = load_sweep(&args.config)?;
+    gimbal::sweep::run::output_plan(shard).check(&args.out)?;
     let started = std::time::Instant::now();
-    let work = || run_sweep(&sweep, shard, &args.out, Some("points"));
+    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
+    let work = || run_sweep(&sweep, shard, out_dir.path(), Some("points"));
     let output = crate::in_pool(threads, work)?;
+    out_dir.commit()?;
     let elapsed = started.elapsed().as_secs_f64();
     let mut out = std::io::stdout().lock();
     match &output.summary {

@@ -26,6 +26,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// One input file of this process: its canonical path and, on Unix, its device and inode.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -250,10 +251,7 @@ where
     let mut created = false;
     let result = (|| -> Result<()> {
         let _ = fs::remove_file(&tmp); // a stale temporary of an earlier, killed run of this PID
-        let file = fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)
+        let file = create_temporary(&tmp, |t| fs::OpenOptions::new().write(true).create_new(true).open(t))
             .map_err(io_err("cannot create output file"))?;
         created = true;
         let mut w = std::io::BufWriter::new(file);
@@ -267,6 +265,9 @@ where
     })();
     if result.is_err() && created {
         let _ = fs::remove_file(&tmp);
+    }
+    if created {
+        forget_temporary(&tmp);
     }
     result
 }
@@ -302,47 +303,328 @@ pub fn check_output_tree(dir: &Path) -> Result<()> {
     probe_dir(&ancestor, dir)
 }
 
-/// Writes a tree of files (paths relative to `dir`). A new `dir` is assembled under a temporary
-/// name beside it and renamed into place when complete, so it appears whole or not at all; into an
-/// existing directory each file is written atomically ([`write_atomic`]).
+/// Writes a tree of files (paths relative to `dir`) as one unit ([`OutputDir`]): a new `dir`
+/// appears whole or not at all; into an existing directory the files are moved into place when all
+/// are written, and files an earlier run of gimbal wrote there that this one does not are removed.
 pub fn write_tree(dir: &Path, files: &[(PathBuf, &[u8])]) -> Result<()> {
-    let write_all = |root: &Path| -> Result<()> {
-        for (rel, bytes) in files {
-            let path = root.join(rel);
-            if let Some(p) = path.parent() {
-                fs::create_dir_all(p).map_err(|source| Error::Io {
-                    path: p.to_path_buf(),
-                    action: "cannot create output directory",
-                    source,
-                })?;
+    let out = OutputDir::create(dir)?;
+    for (rel, bytes) in files {
+        let path = out.path().join(rel);
+        if let Some(p) = path.parent() {
+            fs::create_dir_all(p).map_err(|source| Error::Io {
+                path: p.to_path_buf(),
+                action: "cannot create output directory",
+                source,
+            })?;
+        }
+        write_atomic(&path, bytes)?;
+    }
+    out.commit().map(|_| ())
+}
+
+// ---- temporaries, interruption, output directories as one unit ----
+
+/// Every temporary file and directory of this process that is not yet moved into place.
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Set by [`remove_temporaries`]: no new temporary is created after it.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+/// Held while a finished output directory is moved into place, so that an interruption never
+/// leaves it half moved (the signal handler waits for it).
+static COMMIT: Mutex<()> = Mutex::new(());
+/// Tells the staging directories of one process apart.
+static STAGING_COUNT: AtomicUsize = AtomicUsize::new(0);
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn interrupted_error(path: &Path) -> std::io::Error {
+    let _ = path;
+    std::io::Error::other("the run was interrupted")
+}
+
+/// Creates the temporary `path` with `create` and notes it, both under one lock, so that
+/// [`remove_temporaries`] sees every temporary that exists (and none is created after it ran).
+fn create_temporary<T>(path: &Path, create: impl FnOnce(&Path) -> std::io::Result<T>) -> std::io::Result<T> {
+    let mut list = lock(&TEMPORARIES);
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        return Err(interrupted_error(path));
+    }
+    let made = create(path)?;
+    list.push(path.to_path_buf());
+    Ok(made)
+}
+
+fn forget_temporary(path: &Path) {
+    lock(&TEMPORARIES).retain(|p| p != path);
+}
+
+/// For a signal handler (SIGINT, SIGTERM): stops every output of this process. Waits for an output
+/// directory being moved into place, then removes every temporary file and staging directory, and
+/// refuses new ones. Returns how many were removed. The caller then exits.
+pub fn remove_temporaries() -> usize {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+    // an output directory being moved into place is let finish: it is then whole
+    let commit = lock(&COMMIT);
+    let list = std::mem::take(&mut *lock(&TEMPORARIES));
+    for p in &list {
+        match fs::symlink_metadata(p) {
+            Ok(m) if m.is_dir() => {
+                // a worker may still add a file while it goes: try again
+                for _ in 0..5 {
+                    if fs::remove_dir_all(p).is_ok() || !p.exists() {
+                        break;
+                    }
+                }
             }
-            write_atomic(&path, bytes)?;
+            Ok(_) => {
+                let _ = fs::remove_file(p);
+            }
+            Err(_) => {}
+        }
+    }
+    // never released: the process ends, and no commit may start
+    std::mem::forget(commit);
+    list.len()
+}
+
+/// Whether [`remove_temporaries`] has run (the process is being interrupted).
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// The file in an output directory that lists what gimbal wrote there (one relative path a line),
+/// so that a later run into the same directory removes its own stale files and keeps all others.
+pub const OWNED_LIST: &str = ".gimbal-outputs";
+
+/// An output directory written as one unit. Files are written into [`OutputDir::path`], a staging
+/// directory; [`OutputDir::commit`] moves them into place when all are written:
+///
+/// - a **new** directory is staged beside it (at its nearest existing ancestor) and renamed into
+///   place whole: it appears complete or not at all;
+/// - an **existing** directory is staged inside (`DIR/.gimbal-staging-PID-N`, on the same file
+///   system): every file is checked by the module's rule, then moved over its target; the files
+///   that the previous gimbal run listed in [`OWNED_LIST`] and this one did not write are removed
+///   (a full run's summary beside a shard's new rows, a sweep's old figure); files gimbal did not
+///   write are kept.
+///
+/// A run that fails (the value is dropped without commit) or is interrupted
+/// ([`remove_temporaries`]) removes the staging directory and leaves the target as it was.
+#[derive(Debug)]
+pub struct OutputDir {
+    target: PathBuf,
+    staging: PathBuf,
+    fresh: bool,
+    done: bool,
+}
+
+impl OutputDir {
+    /// Checks `target` as an output directory ([`check_output_tree`]: nothing is created there)
+    /// and creates the staging directory.
+    pub fn create(target: &Path) -> Result<OutputDir> {
+        check_output_tree(target)?;
+        let fresh = !target.exists();
+        let base = if fresh { nearest_existing_ancestor(target) } else { target.to_path_buf() };
+        let n = STAGING_COUNT.fetch_add(1, Ordering::SeqCst);
+        let staging = base.join(format!(".gimbal-staging-{}-{n}", std::process::id()));
+        let _ = fs::remove_dir_all(&staging); // a stale one of an earlier, killed run of this PID
+        create_temporary(&staging, |p| fs::create_dir(p)).map_err(|source| Error::Io {
+            path: target.to_path_buf(),
+            action: "cannot create output directory",
+            source,
+        })?;
+        Ok(OutputDir { target: target.to_path_buf(), staging, fresh, done: false })
+    }
+
+    /// Where the files are written until [`OutputDir::commit`].
+    pub fn path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// The directory the files end up in.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Moves every file written into [`OutputDir::path`] into place (see the type's
+    /// documentation). Returns their paths in the target, sorted.
+    pub fn commit(mut self) -> Result<Vec<PathBuf>> {
+        let io = |path: &Path, action: &'static str| {
+            let path = path.to_path_buf();
+            move |source| Error::Io { path, action, source }
+        };
+        let mut files = Vec::new();
+        list_files(&self.staging, Path::new(""), &mut files)
+            .map_err(io(&self.target, "cannot list output files"))?;
+        files.sort();
+        let guard = lock(&COMMIT);
+        if interrupted() {
+            return Err(Error::Io {
+                path: self.target.clone(),
+                action: "cannot write output directory",
+                source: interrupted_error(&self.target),
+            });
+        }
+        for f in &files {
+            check_target(&self.target.join(f))?;
+        }
+        let listing: String = files.iter().map(|f| format!("{}\n", f.display())).collect();
+        if self.fresh {
+            write_atomic(&self.staging.join(OWNED_LIST), listing.as_bytes())?;
+            if let Some(parent) = self.target.parent().filter(|p| !p.as_os_str().is_empty()) {
+                fs::create_dir_all(parent).map_err(io(parent, "cannot create output directory"))?;
+            }
+            fs::rename(&self.staging, &self.target)
+                .map_err(io(&self.target, "cannot move output directory into place"))?;
+        } else {
+            let old = fs::read_to_string(self.target.join(OWNED_LIST)).unwrap_or_default();
+            for f in &files {
+                let to = self.target.join(f);
+                if let Some(parent) = to.parent() {
+                    fs::create_dir_all(parent).map_err(io(parent, "cannot create output directory"))?;
+                }
+                fs::rename(self.staging.join(f), &to)
+                    .map_err(io(&to, "cannot move output file into place"))?;
+            }
+            for stale in old.lines().filter_map(owned_entry) {
+                if files.iter().all(|f| *f != stale) {
+                    let p = self.target.join(&stale);
+                    if fs::symlink_metadata(&p).is_ok_and(|m| m.is_file()) {
+                        let _ = fs::remove_file(&p);
+                    }
+                }
+            }
+            let _ = fs::remove_dir_all(&self.staging);
+            write_atomic(&self.target.join(OWNED_LIST), listing.as_bytes())?;
+        }
+        forget_temporary(&self.staging);
+        self.done = true;
+        drop(guard);
+        Ok(files.iter().map(|f| self.target.join(f)).collect())
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = fs::remove_dir_all(&self.staging);
+            forget_temporary(&self.staging);
+        }
+    }
+}
+
+/// A relative path of [`OWNED_LIST`], if it is a plain one inside the directory (an edited list
+/// never sends a removal outside it).
+fn owned_entry(line: &str) -> Option<PathBuf> {
+    let p = Path::new(line.trim_end());
+    let plain = !line.trim().is_empty()
+        && p.components().all(|c| matches!(c, std::path::Component::Normal(_)))
+        && p != Path::new(OWNED_LIST);
+    plain.then(|| p.to_path_buf())
+}
+
+/// The regular files under `dir` (relative to it, prefixed by `rel`), recursively.
+fn list_files(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    for entry in fs::read_dir(dir)? {
+        let entry = entry?;
+        let name = rel.join(entry.file_name());
+        let ft = entry.file_type()?;
+        if ft.is_dir() {
+            list_files(&entry.path(), &name, out)?;
+        } else if ft.is_file() && name != Path::new(OWNED_LIST) {
+            out.push(name);
+        }
+    }
+    Ok(())
+}
+
+fn nearest_existing_ancestor(dir: &Path) -> PathBuf {
+    let mut ancestor = parent_dir(dir);
+    while !ancestor.exists() {
+        ancestor = match ancestor.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+    }
+    ancestor
+}
+
+/// The longest file name most file systems accept, in bytes.
+pub const MAX_FILE_NAME_BYTES: usize = 255;
+
+/// Every file a command will write into its output directory, known before any work, with what
+/// writes it (`the run of paper-pitch with pi`): two outputs on one name are refused naming both,
+/// names are checked (see [`OutputPlan::add`]), and [`OutputPlan::check`] refuses an output that
+/// would overwrite an input of the run.
+#[derive(Debug, Clone, Default)]
+pub struct OutputPlan {
+    entries: Vec<(String, String)>,
+}
+
+impl OutputPlan {
+    /// An empty plan.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds the file `name` (relative, `/`-separated) written by `source`. Refuses a name that is
+    /// already planned (naming both sources), and a name that is not a plain relative path of
+    /// letters, digits, `-`, `_` and `.` with components of at most [`MAX_FILE_NAME_BYTES`] bytes.
+    pub fn add(&mut self, name: &str, source: impl Into<String>) -> Result<()> {
+        let source = source.into();
+        let bad = |why: String| {
+            Error::input(
+                None,
+                "output",
+                format!("{source} would write `{}`: {why}", crate::error::cut(name, 80)),
+            )
+        };
+        for part in name.split('/') {
+            if part.is_empty() || part == "." || part == ".." {
+                return Err(bad("not a plain relative file name".into()));
+            }
+            if part.len() > MAX_FILE_NAME_BYTES {
+                return Err(bad(format!(
+                    "a file name of {} bytes, more than the {MAX_FILE_NAME_BYTES} file systems accept; use shorter names",
+                    part.len()
+                )));
+            }
+            if let Some(c) =
+                part.chars().find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')))
+            {
+                return Err(bad(format!(
+                    "the character {c:?} is not allowed in an output file name (letters, digits, `-`, `_`, `.`)"
+                )));
+            }
+        }
+        if let Some((_, first)) = self.entries.iter().find(|(n, _)| n == name) {
+            return Err(Error::input(
+                None,
+                "output",
+                format!(
+                    "two outputs of this run are named `{name}`: {first}, and {source}; one would silently \
+                     replace the other: give them different names"
+                ),
+            ));
+        }
+        self.entries.push((name.to_string(), source));
+        Ok(())
+    }
+
+    /// The planned names, in the order added.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.entries.iter().map(|(n, _)| n.as_str())
+    }
+
+    /// Checks every planned file in `dir` by the module's rule before any work: none is an input
+    /// of this run (the study file, a scenario or design it names), a directory, a link or a
+    /// special file.
+    pub fn check(&self, dir: &Path) -> Result<()> {
+        for (name, _) in &self.entries {
+            check_target(&dir.join(name))?;
         }
         Ok(())
-    };
-    if dir.is_dir() {
-        return write_all(dir);
     }
-    let parent = parent_dir(dir);
-    fs::create_dir_all(&parent).map_err(|source| Error::Io {
-        path: parent.clone(),
-        action: "cannot create output directory",
-        source,
-    })?;
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let staging = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&staging);
-    let result = write_all(&staging).and_then(|()| {
-        fs::rename(&staging, dir).map_err(|source| Error::Io {
-            path: dir.to_path_buf(),
-            action: "cannot move output directory into place",
-            source,
-        })
-    });
-    if result.is_err() {
-        let _ = fs::remove_dir_all(&staging);
-    }
-    result
 }
 
 #[cfg(test)]

@@ -41,6 +41,7 @@ mod table;
 
 pub(crate) use hash::config_hash;
 pub use hash::{Fnv64, sha256};
+pub(crate) use manifest::MANIFEST;
 pub use manifest::{Manifest, TableInfo};
 pub use merge::{Merged, merge_shards};
 pub use par::par_map_indexed;

@@ -279,6 +279,26 @@ pub struct SweepOutput {
     pub summary: Option<super::summary::SweepSummary>,
 }
 
+/// Every file a sweep (or a shard of one) may write into its output directory (the figures only
+/// for a whole sweep, some only when the points ask for them).
+pub fn output_plan(shard: Shard) -> crate::io::OutputPlan {
+    let mut plan = crate::io::OutputPlan::new();
+    let mut names = vec![POINTS_CSV, crate::shard::MANIFEST];
+    if shard.is_whole() {
+        names.extend([
+            super::summary::SUMMARY_JSON,
+            "c2-bandwidth.svg",
+            "c2-gain.svg",
+            "c2-coupling.svg",
+            "feasibility-alpha-c2.svg",
+        ]);
+    }
+    for n in names {
+        plan.add(n, format!("the sweep's {n}")).expect("fixed names are distinct and valid");
+    }
+    plan
+}
+
 /// Runs the points of `shard` and writes `points.csv` and the manifest into `out_dir` (which
 /// must exist); a whole sweep also writes the summary and the plots.
 pub fn run_sweep(sweep: &Sweep, shard: Shard, out_dir: &Path, label: Option<&str>) -> Result<SweepOutput> {
