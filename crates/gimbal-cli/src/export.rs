@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.json")]
     design: PathBuf,
     /// Controller sample rate, Hz (one step call per sample)
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     sample_rate_hz: f64,
     /// Output directory (created; an existing directory gets its files replaced)
     #[arg(long, value_name = "DIR")]
@@ -40,9 +40,14 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     gimbal::io::check_output_tree(&args.out)?;
     let design = gimbal::config::design::read_design_json(&args.design)?;
-    let Some((experiment, _)) = experiment_named(&args.scenario, true)? else {
+    let Some((mut experiment, _)) = experiment_named(&args.scenario, true)? else {
         unreachable!("a required experiment is given or refused")
     };
+    if !args.scenario.exists() {
+        // a built-in experiment runs on the design's own gimbal (as in a study)
+        experiment.scenario.gimbal.params = design.settings.gimbal_params.clone();
+        experiment.check()?;
+    }
     let opts = ExportOptions {
         sample_rate_hz: args.sample_rate_hz,
         precision: Precision::parse(&args.precision)?,

@@ -31,7 +31,7 @@ pub struct Args {
     no_sensitivity: bool,
     /// RK4 step, s (default 2e-4, the built-in experiments' own: every reported metric within 1e-4
     /// relative of a 1e-5 s step; docs/performance.md has the convergence study)
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// A CSV row every N integration steps (default: every 1 ms, 5 steps at dt = 2e-4 s); the
     /// metrics always use every step
@@ -41,29 +41,28 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let mut opts = run_options(args.threads, &args.out, args.dt, args.csv_every)?;
-    gimbal::io::check_output_dir(&args.out)?;
+    let mut opts = run_options(args.threads, args.dt, args.csv_every)?;
+    gimbal::io::check_output_tree(&args.out)?;
     opts.sensitivity = !args.no_sensitivity;
-    let mut finished = gimbal::reproduce::run(&paper_study()?, &opts)?;
-    let written = finished.write(&args.out, true)?;
+    let setup = paper_study()?;
+    gimbal::study::output_plan(&setup, &opts)?.check(&args.out)?;
+    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
+    opts.csv_dir = Some(out_dir.path().to_path_buf());
+    let mut finished = gimbal::reproduce::run(&setup, &opts)?;
+    finished.write(out_dir.path(), true)?;
+    let written = out_dir.commit()?;
     let Finished::Paper(rep) = &finished else { unreachable!("the paper study has [paper]") };
     print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
     Ok(())
 }
 
-/// The run options `reproduce` and `study` share: threads (capped), each run's CSV into `out` as
-/// it finishes, the RK4 step and CSV stride, and a progress bar.
-pub fn run_options(
-    threads: Option<usize>,
-    out: &std::path::Path,
-    dt: Option<f64>,
-    csv_every: Option<u64>,
-) -> Result<Options> {
+/// The run options `reproduce` and `study` share: threads (capped), the RK4 step and CSV stride,
+/// and a progress bar (the caller sets where each run's CSV goes as it finishes).
+pub fn run_options(threads: Option<usize>, dt: Option<f64>, csv_every: Option<u64>) -> Result<Options> {
     let mut opts = Options::default();
     if let Some(n) = crate::threads(threads)? {
         opts.threads = n;
     }
-    opts.csv_dir = Some(out.to_path_buf());
     opts.dt = dt;
     opts.csv_every = csv_every;
     opts.progress = true;

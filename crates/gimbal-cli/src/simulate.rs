@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, value_name = "RULE", value_enum)]
     weights: Option<WeightsArg>,
     /// Run the controller sampled at this rate with zero-order hold (default: continuous time)
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_hyphen_values = true)]
     sample_rate_hz: Option<f64>,
     /// Run a design on a plant other than the one it was made for (`allow`, e.g. a robustness study
     /// on a perturbed gimbal; the outputs record it). Default: refuse.
@@ -59,14 +59,14 @@ pub struct Args {
     metrics: Option<PathBuf>,
     /// RK4 step, s, instead of the scenario's dt (the built-in experiments': 2e-4); rows keep
     /// their spacing in time
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: Option<f64>,
 }
 
 /// `timing` on the step `--dt` if given; errors name `--dt`.
 fn regrid(timing: gimbal::sim::Timing, dt: Option<f64>) -> Result<gimbal::sim::Timing> {
     let Some(dt) = dt else { return Ok(timing) };
-    timing.with_dt(dt).map_err(|e| match e {
+    timing.with_dt_keeping_rows(dt).map_err(|e| match e {
         Error::Input { reason, .. } => Error::input(None, "--dt", reason),
         other => other,
     })
@@ -86,6 +86,15 @@ pub fn run(args: Args) -> Result<()> {
         outputs.push(("--plot", p.as_path()));
     }
     gimbal::io::check_distinct(&outputs)?;
+    if let Some(p) = &args.plot
+        && !p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+    {
+        return Err(Error::input(
+            None,
+            "--plot",
+            format!("{}: the figure is written as SVG: name it FILE.svg", p.display()),
+        ));
+    }
     if let Some(mut experiment) = experiment_named(&args.scenario, args.controller.is_some())? {
         experiment.0.scenario.timing = regrid(experiment.0.scenario.timing, args.dt)?;
         return run_closed_loop(&args, experiment);
@@ -93,6 +102,10 @@ pub fn run(args: Args) -> Result<()> {
     let mut scenario = load_scenario(&args.scenario)?;
     scenario.timing = regrid(scenario.timing, args.dt)?;
     refuse_closed_loop_flags(&args)?;
+    // the columns, and the figure's copies of four series and their times
+    let row_bytes = 8.0 * gimbal::sim::COLUMNS.len() as f64 + if args.plot.is_some() { 64.0 } else { 0.0 };
+    gimbal::sim::estimate_rows(&scenario.timing, row_bytes, "the rows of duration / (dt x output_every)")
+        .check()?;
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(p) = &args.plot {
         gimbal::io::prepare_output_file(p)?;
@@ -169,6 +182,11 @@ fn run_closed_loop(args: &Args, (mut exp, request): (Experiment, ControllerReque
     } else {
         None
     };
+    // the columns, and the figure's copies of eight series and their times
+    let row_bytes =
+        8.0 * gimbal::sim::CLOSED_LOOP_COLUMNS.len() as f64 + if args.plot.is_some() { 128.0 } else { 0.0 };
+    gimbal::sim::estimate_rows(&exp.scenario.timing, row_bytes, "the rows of duration / (dt x output_every)")
+        .check()?;
     // Every input is read now (scenario, gimbal file, design): the outputs may be checked.
     gimbal::io::prepare_output_file(&args.out)?;
     if let Some(m) = &args.metrics {

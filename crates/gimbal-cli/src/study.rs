@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// RK4 step, s, of every experiment (default: each experiment's own)
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// A CSV row every N integration steps (default: every 1 ms when --dt is given, else each
     /// experiment's own); the metrics always use every step
@@ -41,10 +41,14 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let setup = gimbal::config::study::load_study(&args.config)?;
-    gimbal::io::check_output_dir(&args.out)?;
-    let opts = crate::reproduce::run_options(args.threads, &args.out, args.dt, args.csv_every)?;
+    gimbal::io::check_output_tree(&args.out)?;
+    let mut opts = crate::reproduce::run_options(args.threads, args.dt, args.csv_every)?;
+    gimbal::study::output_plan(&setup, &opts)?.check(&args.out)?;
+    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
+    opts.csv_dir = Some(out_dir.path().to_path_buf());
     let mut finished = gimbal::reproduce::run(&setup, &opts)?;
-    let written = finished.write(&args.out, true)?;
+    finished.write(out_dir.path(), true)?;
+    let written = out_dir.commit()?;
     if let gimbal::reproduce::Finished::Paper(rep) = &finished {
         crate::reproduce::print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
         return Ok(());

@@ -50,7 +50,7 @@ pub struct Args {
     /// RK4 step of the Monte-Carlo runs, s. The disturbances are drawn on this grid (pulse widths,
     /// the worst-case input, the noise samples), so the step changes the inputs, not only the
     /// integration: 1e-4 stays the default (docs/performance.md, "Step size")
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
     dt: f64,
     /// Grid points per side for omega_ax and omega_ay
     #[arg(long, default_value_t = 41)]
@@ -71,10 +71,10 @@ pub struct Args {
     #[arg(long)]
     threads: Option<usize>,
     /// What-if: multiply every vertex gain by this factor before verifying (a broken design)
-    #[arg(long, value_name = "FACTOR")]
+    #[arg(long, value_name = "FACTOR", allow_hyphen_values = true)]
     scale_gains: Option<f64>,
     /// What-if: verify against this c2 instead of the certified one (a broken claim)
-    #[arg(long, value_name = "C2")]
+    #[arg(long, value_name = "C2", allow_hyphen_values = true)]
     claim_c2: Option<f64>,
     /// Replay one Monte-Carlo run (its global index, e.g. a violation's) and print its row; writes
     /// nothing. Give the same --seed, --dt, --plant, --initial, --kinds as the original run.
@@ -148,7 +148,8 @@ pub fn run(args: Args) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
     gimbal::io::note_input(&args.design);
     if args.only.is_none() {
-        gimbal::io::check_output_dir(&args.out)?;
+        gimbal::verify::run::output_plan(shard).check(&args.out)?;
+        gimbal::io::check_output_tree(&args.out)?;
     }
     let design = gimbal::config::design::read_design_json(&args.design)?;
     let mut target = FtbDesign::from_design(&design)?;
@@ -157,7 +158,8 @@ pub fn run(args: Args) -> Result<()> {
         target = target.with_gains_scaled(f);
     }
     if let Some(c2) = args.claim_c2 {
-        gimbal::config::check::positive(None, "--claim-c2", c2)?;
+        let (lo, hi) = gimbal::synthesis::spec::LEVELS;
+        gimbal::config::check::in_range(None, "--claim-c2", c2, lo, hi)?;
         target = target.with_claimed_c2(c2);
     }
     let settings = VerifySettings {
@@ -178,6 +180,9 @@ pub fn run(args: Args) -> Result<()> {
         },
         grid: GridSettings { per_side: args.grid, theta_points: args.theta_grid },
     };
+    let in_flight =
+        if args.only.is_some() { 1 } else { threads.unwrap_or_else(gimbal::limits::available_threads) };
+    gimbal::verify::estimate(&target, &settings, shard, in_flight)?.check()?;
     if let Some(g) = args.only {
         let prepared = gimbal::verify::Prepared::new(&target, &settings.mc)?;
         let r = prepared.run(g)?;
@@ -187,8 +192,10 @@ pub fn run(args: Args) -> Result<()> {
         return Ok(());
     }
     let started = std::time::Instant::now();
-    let work = || run_verify(&target, &settings, shard, &args.out, Some("runs"));
+    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
+    let work = || run_verify(&target, &settings, shard, out_dir.path(), Some("runs"));
     let output = crate::in_pool(threads, work)?;
+    out_dir.commit()?;
     let elapsed = started.elapsed().as_secs_f64();
     let mut out = std::io::stdout().lock();
     match &output.summary {

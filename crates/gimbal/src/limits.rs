@@ -7,6 +7,11 @@
 //! [`MAX_NAME_CHARS`] (names), [`MAX_MATRIX_DIM`] (matrix rows and columns), [`SAMPLE_RATE_HZ`]
 //! (controller sample rates).
 //! Threads are capped here, at the available parallelism.
+//!
+//! Products of sizes (grid points from `--grid` and `--theta-grid`, golden vectors from a sample
+//! rate and a run's duration, the memory of runs on a small step on every thread) are checked
+//! before any work by an [`Estimate`] of each command, against [`MAX_MEMORY_BYTES`] and the limits
+//! here.
 
 use crate::error::{Error, Result};
 
@@ -56,6 +61,164 @@ pub fn check_name(file: Option<&std::path::Path>, field: &str, name: &str) -> Re
         ));
     }
     Ok(())
+}
+
+/// The memory one command may plan to use, bytes: the estimate of every command ([`Estimate`])
+/// stays under it, so that its peak (the estimate's allowance for what it does not count, the
+/// program itself, allocator slack) stays under 2 GB.
+pub const MAX_MEMORY_BYTES: f64 = 1.5e9;
+
+/// The most grid points of one `gimbal verify` grid check (`--grid` squared times `--theta-grid`):
+/// about 10 s of CPU on one core at 5 us a point.
+pub const MAX_GRID_POINTS: f64 = 2e6;
+
+/// The most golden-vector rows of one `gimbal export` (samples of its closed-loop run): 200 MB of
+/// vectors.csv.
+pub const MAX_VECTOR_ROWS: f64 = 1e6;
+
+/// One part of a command's resource estimate: how many of something the flags and files ask for,
+/// their limit, and the memory each takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// What is counted, plural: `grid points`, `golden-vector rows`.
+    pub what: String,
+    /// The flags or fields whose product it is, with their values: `--grid 1001 x --grid 1001`.
+    pub flags: String,
+    /// How many.
+    pub count: f64,
+    /// The most allowed (`f64::INFINITY`: bounded by memory only).
+    pub limit: f64,
+    /// The name of the limit, for the message (`MAX_GRID_POINTS`).
+    pub limit_name: &'static str,
+    /// Bytes of memory each takes at the command's peak.
+    pub bytes_each: f64,
+    /// What fits instead, for the message: `--grid 308 fits`.
+    pub fits: String,
+}
+
+/// A command's resource estimate, made before any work: every part within its limit, the memory of
+/// all together within [`MAX_MEMORY_BYTES`]. The message of a refusal names the flags whose product
+/// is too large and what fits.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Estimate {
+    /// The parts.
+    pub parts: Vec<Part>,
+}
+
+/// `x` rounded up to 3 significant digits (for a bound a person copies: `--dt >= 5.55e-6`).
+pub fn round_up_3(x: f64) -> f64 {
+    round_3(x, true)
+}
+
+fn round_3(x: f64, up: bool) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let e = x.log10().floor() as i32;
+    let m = x / 10f64.powi(e - 2);
+    let digits = if up { (m * (1.0 - 1e-12)).ceil() } else { (m * (1.0 + 1e-12)).floor() };
+    // through text, so that the result is the double nearest the 3-digit decimal
+    format!("{digits}e{}", e - 2).parse().unwrap_or(x)
+}
+
+/// A byte count for a person, 3 significant digits: `1.2 GB`, `3.2e6 GB`.
+pub fn bytes_text(b: f64) -> String {
+    let (v, unit) = if b >= 1e9 {
+        (b / 1e9, "GB")
+    } else if b >= 1e6 {
+        (b / 1e6, "MB")
+    } else {
+        (b / 1e3, "kB")
+    };
+    format!("{} {unit}", crate::float::fmt_f64(round_up_3(v)))
+}
+
+fn count_text(n: f64) -> String {
+    if n < 1e7 { format!("{n:.0}") } else { format!("{:e}", round_up_3(n)) }
+}
+
+impl Estimate {
+    /// An empty estimate.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a part.
+    #[allow(clippy::too_many_arguments)]
+    pub fn part(
+        mut self,
+        what: impl Into<String>,
+        flags: impl Into<String>,
+        count: f64,
+        (limit, limit_name): (f64, &'static str),
+        bytes_each: f64,
+        fits: impl Into<String>,
+    ) -> Self {
+        self.parts.push(Part {
+            what: what.into(),
+            flags: flags.into(),
+            count,
+            limit,
+            limit_name,
+            bytes_each,
+            fits: fits.into(),
+        });
+        self
+    }
+
+    /// The memory of every part together, bytes.
+    pub fn bytes(&self) -> f64 {
+        self.parts.iter().map(|p| p.count * p.bytes_each).sum()
+    }
+
+    /// Refuses a part over its limit, then a total over [`MAX_MEMORY_BYTES`] (naming the largest
+    /// part's flags).
+    pub fn check(&self) -> Result<()> {
+        for p in &self.parts {
+            if !(p.count <= p.limit) {
+                return Err(Error::input(
+                    None,
+                    p.flags.clone(),
+                    format!(
+                        "together they ask for {} {}, more than the limit of {} ({}); {}",
+                        count_text(p.count),
+                        p.what,
+                        count_text(p.limit),
+                        p.limit_name,
+                        p.fits
+                    ),
+                ));
+            }
+        }
+        let total = self.bytes();
+        if !(total <= MAX_MEMORY_BYTES) {
+            let big = self
+                .parts
+                .iter()
+                .max_by(|a, b| (a.count * a.bytes_each).total_cmp(&(b.count * b.bytes_each)))
+                .expect("a total above zero has a part");
+            let each: Vec<String> = self
+                .parts
+                .iter()
+                .filter(|p| p.count * p.bytes_each >= 1e6)
+                .map(|p| {
+                    format!("{} {} ({})", count_text(p.count), p.what, bytes_text(p.count * p.bytes_each))
+                })
+                .collect();
+            return Err(Error::input(
+                None,
+                big.flags.clone(),
+                format!(
+                    "the run would need about {} of memory ({}), more than the limit of {} (MAX_MEMORY_BYTES); {}",
+                    bytes_text(total),
+                    each.join(", "),
+                    bytes_text(MAX_MEMORY_BYTES),
+                    big.fits
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -177,6 +177,26 @@ pub enum ExperimentSource {
     File(PathBuf),
 }
 
+impl ExperimentSource {
+    /// The experiment's name: the built-in's, or the scenario file's stem.
+    pub fn name(&self) -> String {
+        match self {
+            ExperimentSource::Builtin(n) => n.clone(),
+            ExperimentSource::File(p) => {
+                p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+            }
+        }
+    }
+
+    /// Where it comes from, in words.
+    pub fn describe(&self) -> String {
+        match self {
+            ExperimentSource::Builtin(n) => format!("built-in `{n}`"),
+            ExperimentSource::File(p) => format!("scenario file {}", p.display()),
+        }
+    }
+}
+
 /// What a controller is.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ControllerSpec {
@@ -365,6 +385,7 @@ impl StudyFile {
                     format!("`{name}` must be non-empty letters, digits, `-` or `_` (it names files)"),
                 ));
             }
+            crate::limits::check_name(file, &format!("{field}.name"), &name)?;
             if controllers.iter().any(|x| x.name == name) {
                 return Err(err(format!("{field}.name"), format!("two controllers are named `{name}`")));
             }

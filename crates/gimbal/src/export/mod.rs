@@ -230,6 +230,7 @@ fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(V
     let min_rate = MIN_SAMPLES_PER_POLE * fastest / (2.0 * std::f64::consts::PI);
     let worst = loops.iter().map(|l| l.spectral_radius).fold(0.0, f64::max);
     if rate < min_rate || worst >= 1.0 {
+        let rate = crate::float::fmt_f64(rate);
         return Err(input(
             "--sample-rate-hz",
             format!(
@@ -257,9 +258,29 @@ fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(V
 pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) -> Result<Export> {
     let rate = opts.sample_rate_hz;
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(input("--sample-rate-hz", format!("must be a finite rate > 0 Hz, got {rate}")));
+        return Err(input(
+            "--sample-rate-hz",
+            format!("must be a finite rate > 0 Hz, got {}", crate::float::fmt_f64(rate)),
+        ));
     }
     let file = opts.design_file.as_deref();
+    let (made_for, plant) = (&design.settings.gimbal_params, &experiment.scenario.gimbal.params);
+    if !made_for.same_plant(plant) {
+        return Err(input(
+            "--scenario",
+            format!(
+                "the golden vectors' run `{}` is on the gimbal {}, but the design was made for the gimbal {} \
+                 (they differ in {}): \
+                 the vectors would come from a plant the design is not certified for (run a built-in \
+                 experiment, which takes the design's gimbal, or a scenario file with the design's gimbal)",
+                experiment.scenario.name,
+                plant.identity(),
+                made_for.identity(),
+                made_for.differences(plant).join(", ")
+            ),
+        ));
+    }
+    estimate(experiment, rate)?.check()?;
     if !design.certificate.certified {
         return Err(Error::input(
             file,
@@ -355,6 +376,35 @@ pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) ->
     ];
     files.extend(rust::crate_files(&law, opts.precision, &meta, &summary));
     Ok(Export { law, precision: opts.precision, files, summary })
+}
+
+/// Memory of one golden-vector row at the peak (the run's sample, the replayed row, its CSV text
+/// and the file's copy), bytes; measured: docs/robustness.md, "Resource estimates".
+const VECTOR_ROW_BYTES: f64 = 700.0;
+
+/// The resource estimate of an export at `rate_hz` (see [`crate::limits::Estimate`]): one
+/// golden-vector row per sample of the run, at most [`crate::limits::MAX_VECTOR_ROWS`].
+pub fn estimate(experiment: &Experiment, rate_hz: f64) -> Result<crate::limits::Estimate> {
+    let duration = experiment.scenario.timing.duration();
+    let rows = (duration * rate_hz).ceil() + 1.0;
+    let max = crate::limits::MAX_VECTOR_ROWS;
+    let fits = ((max - 1.0) / duration).floor();
+    Ok(crate::limits::Estimate::new().part(
+        "golden-vector rows",
+        format!(
+            "--sample-rate-hz {} x the {} s of `{}`",
+            crate::float::fmt_f64(rate_hz),
+            crate::float::fmt_f64(duration),
+            experiment.scenario.name
+        ),
+        rows,
+        (max, "MAX_VECTOR_ROWS"),
+        VECTOR_ROW_BYTES,
+        format!(
+            "--sample-rate-hz {} fits with this scenario, or a shorter scenario",
+            crate::float::fmt_f64(fits)
+        ),
+    ))
 }
 
 /// Where the generated files say they come from.

@@ -236,24 +236,12 @@ impl Reproduction {
     /// The design files: `design.json` for the FTB design, `design-NAME.json` for every other
     /// design controller, with their JSON.
     pub(crate) fn design_files(&self) -> Vec<(String, &str)> {
-        let ftb = self.controller(Ctl::Ftb);
-        let tuned = self.tuned().map(|t| t.0);
         self.study
             .controllers
             .iter()
             .enumerate()
             .filter_map(|(i, c)| {
-                let json = c.design_json.as_deref()?;
-                Some((
-                    if i == ftb {
-                        "design.json".to_string()
-                    } else if Some(i) == tuned {
-                        "design-tuned.json".to_string()
-                    } else {
-                        format!("design-{}.json", c.setup.name)
-                    },
-                    json,
-                ))
+                Some((crate::study::design_file_name(&self.study.setup, i)?, c.design_json.as_deref()?))
             })
             .collect()
     }

@@ -717,9 +717,10 @@ impl Experiment {
                     None,
                     field,
                     format!(
-                        "a bandwidth of {} Hz (time constant {tau:.3e} s) is too fast for RK4 at dt = {dt} s: use \
+                        "a bandwidth of {} Hz (time constant {tau:.3e} s) is too fast for RK4 at dt = {} s: use \
                          dt <= {:.3e} s or a lower bandwidth",
-                        g.bandwidth_hz.unwrap_or_default(),
+                        crate::float::fmt_f64(g.bandwidth_hz.unwrap_or_default()),
+                        crate::float::fmt_f64(dt),
                         super::MAX_STIFFNESS_DT * tau
                     ),
                 ));

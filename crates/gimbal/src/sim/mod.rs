@@ -73,7 +73,8 @@ impl Timing {
         crate::check::positive(None, "duration", duration)?;
         crate::check::positive(None, "dt", dt)?;
         if dt > duration {
-            return bad("dt", format!("must be <= duration ({duration} s), got {dt} s"));
+            let fmt = crate::float::fmt_f64;
+            return bad("dt", format!("must be <= duration ({} s), got {} s", fmt(duration), fmt(dt)));
         }
         if output_every == 0 {
             return bad("output_every", "must be >= 1 (write every Nth step), got 0".to_string());
@@ -139,10 +140,66 @@ impl Timing {
         Timing::new(self.duration, dt, every)
     }
 
+    /// The same run on the step `dt`, s, with rows exactly `output_every x dt` s apart still (what
+    /// `simulate --dt` promises): refused, with the nearest steps that do, when `dt` does not
+    /// divide that spacing (to 1e-9).
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming `dt`; as [`Timing::new`].
+    pub fn with_dt_keeping_rows(&self, dt: f64) -> Result<Timing> {
+        crate::check::positive(None, "dt", dt)?;
+        let spacing = self.output_every as f64 * self.dt;
+        let ratio = spacing / dt;
+        let every = ratio.round();
+        if every < 1.0 || (ratio - every).abs() > 1e-9 * every {
+            let fmt = crate::float::fmt_f64;
+            let finer = spacing / ratio.ceil();
+            let coarser =
+                if ratio >= 1.0 { format!(" or {} s", fmt(spacing / ratio.floor())) } else { String::new() };
+            return Err(Error::input(
+                None,
+                "dt",
+                format!(
+                    "{} s does not divide the scenario's row spacing of {} s (output_every x dt), so the rows \
+                     could not keep their spacing: give a step that divides it, e.g. {} s{coarser}",
+                    fmt(dt),
+                    fmt(spacing),
+                    fmt(finer)
+                ),
+            ));
+        }
+        Timing::new(self.duration, dt, every as u64)
+    }
+
     /// Number of recorded rows, `ceil(steps / output_every) + 1`.
     pub fn rows(&self) -> usize {
         (self.steps.div_ceil(self.output_every) + 1) as usize
     }
+}
+
+/// The resource estimate of one run that keeps its `timing.rows()` rows in memory, each of
+/// `bytes_per_row` (its columns, and the figure's copies when one is drawn); `source` names what
+/// sets the rows (`the scenario's duration / (dt x output_every)`).
+pub fn estimate_rows(timing: &Timing, bytes_per_row: f64, source: &str) -> crate::limits::Estimate {
+    let rows = timing.rows() as f64;
+    let need = (timing.output_every() as f64 * rows * bytes_per_row / crate::limits::MAX_MEMORY_BYTES).ceil();
+    crate::limits::Estimate::new().part(
+        "rows in memory",
+        format!(
+            "{source}: {} s / ({} s x {})",
+            crate::float::fmt_f64(timing.duration()),
+            crate::float::fmt_f64(timing.dt()),
+            timing.output_every()
+        ),
+        rows,
+        (f64::INFINITY, "MAX_MEMORY_BYTES"),
+        bytes_per_row,
+        format!(
+            "output_every >= {} fits (a row every {} s)",
+            need.max(1.0),
+            crate::float::fmt_f64(need.max(1.0) * timing.dt())
+        ),
+    )
 }
 
 /// An open-loop simulation: everything [`simulate`] needs.
@@ -285,9 +342,12 @@ fn check_signal(field: &str, s: &Signal, dt: f64) -> Result<()> {
                 None,
                 f_field,
                 format!(
-                    "{f} Hz is too fast for dt = {dt} s: RK4 needs at least {MIN_STEPS_PER_PERIOD} steps per \
-                     period, so frequencies up to {f_max} Hz, or dt <= {} s for this one",
-                    1.0 / (MIN_STEPS_PER_PERIOD * f)
+                    "{} Hz is too fast for dt = {} s: RK4 needs at least {MIN_STEPS_PER_PERIOD} steps per \
+                     period, so frequencies up to {} Hz, or dt <= {} s for this one",
+                    crate::float::fmt_f64(f),
+                    crate::float::fmt_f64(dt),
+                    crate::float::fmt_f64(f_max),
+                    crate::float::fmt_f64(1.0 / (MIN_STEPS_PER_PERIOD * f))
                 ),
             ));
         }

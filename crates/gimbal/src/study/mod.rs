@@ -103,6 +103,61 @@ fn csv_name(experiment: &str, variant: Variant, controller: &str) -> String {
     format!("{experiment}{}-{controller}.csv", variant.suffix())
 }
 
+/// The design file controller `i` writes, if it is a design: `design.json` for a `[paper]`
+/// study's FTB design, `design-tuned.json` for its tuned design, `design-NAME.json` for any other.
+pub fn design_file_name(setup: &StudySetup, i: usize) -> Option<String> {
+    let c = setup.controllers.get(i)?;
+    if !matches!(c.spec, ControllerSpec::Design { .. }) {
+        return None;
+    }
+    Some(match &setup.paper {
+        Some(p) if p.ftb == c.name => "design.json".to_string(),
+        Some(p) if p.tuned.as_deref() == Some(c.name.as_str()) => "design-tuned.json".to_string(),
+        _ => format!("design-{}.json", c.name),
+    })
+}
+
+/// Every file a study writes into its output directory, known before any work (see
+/// [`crate::io::OutputPlan`]): one CSV a run, the design files, `summary.json` and `report.html`.
+///
+/// # Errors
+/// [`Error::Input`] when two of them have one name (two file experiments with one stem, an
+/// experiment named like a built-in, a controller named like a run of the no-Coulomb check, the
+/// same experiment twice, ...), naming both, or a name that is not a valid file name.
+pub fn output_plan(setup: &StudySetup, opts: &RunOptions) -> Result<crate::io::OutputPlan> {
+    let file = setup.file.as_deref();
+    let in_file = |e: Error| match e {
+        Error::Input { field, reason, .. } => Error::input(file, field, reason),
+        other => other,
+    };
+    let mut plan = crate::io::OutputPlan::new();
+    for (e, c, variant) in jobs(setup, opts, setup.experiments.len()) {
+        let exp = &setup.experiments[e];
+        let name = csv_name(&exp.name(), variant, &setup.controllers[c].name);
+        let source = format!(
+            "the run of experiment[{e}] ({}){} with controller `{}`",
+            exp.describe(),
+            if variant == Variant::NoCoulomb { " without Coulomb friction" } else { "" },
+            setup.controllers[c].name
+        );
+        plan.add(&name, source).map_err(in_file)?;
+    }
+    for i in 0..setup.controllers.len() {
+        if let Some(name) = design_file_name(setup, i) {
+            plan.add(&name, format!("the design of controller `{}`", setup.controllers[i].name))
+                .map_err(in_file)?;
+        }
+    }
+    for name in ["summary.json", "report.html"] {
+        plan.add(name, format!("the study's {name}")).map_err(in_file)?;
+    }
+    Ok(plan)
+}
+
+/// Memory of one trajectory row of a study's run at the peak (18 columns of 8 bytes, with slack),
+/// bytes.
+const ROW_BYTES: f64 = 160.0;
+
 /// Wall times of a study's parts, s.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Timing {
@@ -211,13 +266,10 @@ fn base_frequencies(e: &Experiment) -> Vec<f64> {
 fn build_experiments(setup: &StudySetup, opts: &RunOptions) -> Result<Vec<StudyExperiment>> {
     let mut experiments = Vec::new();
     for src in &setup.experiments {
-        let (name, source, mut exp) = match src {
-            ExperimentSource::Builtin(n) => (n.clone(), format!("built-in `{n}`"), builtin_experiment(n)?),
-            ExperimentSource::File(p) => {
-                let (e, _) = crate::config::scenario::load_experiment(p)?;
-                let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-                (stem, format!("scenario file {}", p.display()), e)
-            }
+        let (name, source) = (src.name(), src.describe());
+        let mut exp = match src {
+            ExperimentSource::Builtin(n) => builtin_experiment(n)?,
+            ExperimentSource::File(p) => crate::config::scenario::load_experiment(p)?.0,
         };
         exp.scenario.gimbal.params = setup.gimbal_params.clone();
         exp.check()?;
@@ -254,6 +306,7 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     let started = Instant::now();
     let experiments = build_experiments(setup, opts)?;
     let jobs = jobs(setup, opts, experiments.len());
+    estimate(&experiments, &jobs, opts)?.check()?;
     let threads = opts.threads.clamp(1, jobs.len().max(1));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -344,6 +397,47 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     };
     let frequency = frequency.into_inner().expect("set when the last design ended");
     Ok(Study { setup: setup.clone(), experiments, controllers, frequency, runs, timing })
+}
+
+/// The resource estimate of a study (see [`crate::limits::Estimate`]): every run's trajectory is
+/// kept until the report is built, one row every `output_every` steps.
+fn estimate(
+    experiments: &[StudyExperiment],
+    jobs: &[Job],
+    opts: &RunOptions,
+) -> Result<crate::limits::Estimate> {
+    let rows: f64 =
+        jobs.iter().map(|&(e, _, _)| experiments[e].experiment.scenario.timing.rows() as f64).sum();
+    let (most, e) = experiments
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (x.experiment.scenario.timing.rows(), i))
+        .max()
+        .unwrap_or((0, 0));
+    let x = &experiments[e.min(experiments.len().saturating_sub(1))];
+    let t = x.experiment.scenario.timing;
+    let flags = match (opts.dt, opts.csv_every) {
+        (None, None) => format!(
+            "{} runs x the rows of `{}` ({most} rows: duration / (dt x output_every))",
+            jobs.len(),
+            x.name
+        ),
+        _ => format!(
+            "--dt {} with --csv-every {} over {} runs",
+            crate::float::fmt_f64(t.dt()),
+            t.output_every(),
+            jobs.len()
+        ),
+    };
+    let scale = rows * ROW_BYTES / crate::limits::MAX_MEMORY_BYTES;
+    Ok(crate::limits::Estimate::new().part(
+        "trajectory rows",
+        flags,
+        rows,
+        (f64::INFINITY, "MAX_MEMORY_BYTES"),
+        ROW_BYTES,
+        format!("--csv-every {} fits", (t.output_every() as f64 * scale).ceil().max(1.0)),
+    ))
 }
 
 /// One closed-loop run: experiment, controller, plant variant.
@@ -644,9 +738,9 @@ impl Study {
     /// The files [`Study::write`] writes into `dir`.
     pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = self.runs.iter().map(|r| dir.join(r.csv_name(self))).collect();
-        for c in &self.controllers {
-            if c.design_json.is_some() {
-                v.push(dir.join(format!("design-{}.json", c.setup.name)));
+        for i in 0..self.controllers.len() {
+            if let Some(name) = design_file_name(&self.setup, i) {
+                v.push(dir.join(name));
             }
         }
         v.extend(["summary.json", "report.html"].map(|f| dir.join(f)));
@@ -661,8 +755,9 @@ impl Study {
         let designs: Vec<_> = self
             .controllers
             .iter()
-            .filter_map(|c| {
-                Some((dir.join(format!("design-{}.json", c.setup.name)), c.design_json.as_deref()?))
+            .enumerate()
+            .filter_map(|(i, c)| {
+                Some((dir.join(design_file_name(&self.setup, i)?), c.design_json.as_deref()?))
             })
             .collect();
         let this = &*self;

@@ -116,8 +116,10 @@ impl DisturbanceSettings {
                     None,
                     field,
                     format!(
-                        "{} Hz is not resolved by dt = {dt} s (at most {nyq} Hz, 10 steps a period)",
-                        r[1]
+                        "{} Hz is not resolved by --dt {} s (at most {} Hz, 10 steps a period)",
+                        crate::float::fmt_f64(r[1]),
+                        crate::float::fmt_f64(dt),
+                        crate::float::fmt_f64(nyq)
                     ),
                 ));
             }
@@ -127,8 +129,10 @@ impl DisturbanceSettings {
                 None,
                 "disturbance.pulse_width_s",
                 format!(
-                    "the shortest pulse must lie in [dt, T] = [{dt}, {t_end}] s, got {} (longer pulses are cut at T)",
-                    self.pulse_width_s[0]
+                    "the shortest pulse must lie in [dt, T] = [{}, {}] s, got {} (longer pulses are cut at T)",
+                    crate::float::fmt_f64(dt),
+                    crate::float::fmt_f64(t_end),
+                    crate::float::fmt_f64(self.pulse_width_s[0])
                 ),
             ));
         }

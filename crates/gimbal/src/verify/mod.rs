@@ -13,7 +13,7 @@ pub mod summary;
 pub use crate::rng::Rng;
 pub use disturbance::{DisturbanceKind, DisturbanceSettings, InitialSet, LinearLoop, SampledDisturbance};
 pub use monte_carlo::{McSettings, PlantSet, Prepared, RunResult};
-pub use run::{VerifyOutput, VerifySettings, run_verify};
+pub use run::{VerifyOutput, VerifySettings, estimate, run_verify};
 pub use summary::Summary;
 
 use crate::lpv::{LpvForm, LpvModel, Scheduling, SchedulingBox};

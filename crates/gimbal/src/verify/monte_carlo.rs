@@ -164,17 +164,22 @@ pub struct Prepared {
 impl Prepared {
     /// Checks the settings against the target and precomputes what the runs share.
     pub fn new(target: &FtbDesign, settings: &McSettings) -> Result<Prepared> {
-        crate::check::positive(None, "dt", settings.dt)?;
+        // the settings are `gimbal verify`'s flags: errors name them
+        crate::check::positive(None, "--dt", settings.dt)?;
         let steps = (target.t / settings.dt).round();
         if !(1.0..=1e9).contains(&steps) {
             return Err(Error::input(
                 None,
-                "dt",
-                format!("T / dt = {} / {} must give 1 to 1e9 steps", target.t, settings.dt),
+                "--dt",
+                format!(
+                    "T / dt = {} s / {} s must give 1 to 1e9 steps",
+                    crate::float::fmt_f64(target.t),
+                    crate::float::fmt_f64(settings.dt)
+                ),
             ));
         }
         if settings.kinds.is_empty() {
-            return Err(Error::input(None, "kinds", "at least one disturbance kind is needed"));
+            return Err(Error::input(None, "--kinds", "at least one disturbance kind is needed"));
         }
         settings.disturbance.validate(settings.dt, target.t)?;
         let (_, r_inv_half) = sqrt_and_inv_sqrt(&target.r);

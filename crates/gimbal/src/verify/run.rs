@@ -134,6 +134,108 @@ pub(crate) fn canonical(t: &FtbDesign, s: &VerifySettings) -> Result<String> {
     Ok(c)
 }
 
+/// Every file a verification (or a shard of one) writes into its output directory.
+pub fn output_plan(shard: Shard) -> crate::io::OutputPlan {
+    let mut plan = crate::io::OutputPlan::new();
+    let mut names = vec![GRID_CSV, RUNS_CSV, crate::shard::MANIFEST];
+    if shard.is_whole() {
+        names.extend([SUMMARY_JSON, super::plots::HISTOGRAM_SVG, super::plots::REPORT_HTML]);
+    }
+    for n in names {
+        plan.add(n, format!("the verification's {n}")).expect("fixed names are distinct and valid");
+    }
+    plan
+}
+
+/// Memory of one grid point at the peak (its point, its row as text, the row in the table and in
+/// the written CSV), bytes; measured: docs/robustness.md, "Resource estimates".
+const GRID_POINT_BYTES: f64 = 400.0;
+/// Memory of one Monte-Carlo run's row at the peak, bytes (as [`GRID_POINT_BYTES`]).
+const RUN_ROW_BYTES: f64 = 700.0;
+/// Memory of one integration step of one run in flight (its sampled disturbance, two f64, and
+/// the lockstep copies), bytes.
+const STEP_BYTES: f64 = 40.0;
+
+/// The resource estimate of a verification (see [`crate::limits::Estimate`]): grid points,
+/// Monte-Carlo rows and the runs in flight on `threads` threads, each of [`LANES`] runs of
+/// `T / dt` steps.
+pub fn estimate(
+    target: &FtbDesign,
+    s: &VerifySettings,
+    shard: Shard,
+    threads: usize,
+) -> Result<crate::limits::Estimate> {
+    use crate::limits::{Estimate, MAX_GRID_POINTS, MAX_MEMORY_BYTES};
+    let [ax, ay, th] = target.polytope.bounds.sides();
+    let n = |side: (f64, f64), k: usize| if side.1 > side.0 { k as f64 } else { 1.0 };
+    let mut flags = Vec::new();
+    let mut per_side_sides = 0;
+    for (side, flag, k) in [
+        (ax, "--grid", s.grid.per_side),
+        (ay, "--grid", s.grid.per_side),
+        (th, "--theta-grid", s.grid.theta_points),
+    ] {
+        if side.1 > side.0 {
+            flags.push(format!("{flag} {k}"));
+            if flag == "--grid" {
+                per_side_sides += 1;
+            }
+        }
+    }
+    let points = n(ax, s.grid.per_side) * n(ay, s.grid.per_side) * n(th, s.grid.theta_points);
+    let shard_share = |total: f64| (total / shard.count as f64).ceil();
+    let theta_n = n(th, s.grid.theta_points);
+    let fits_grid = if per_side_sides > 0 {
+        let side = (MAX_GRID_POINTS / theta_n).powf(1.0 / per_side_sides as f64).floor();
+        format!("--grid {side} fits with --theta-grid {}", s.grid.theta_points)
+    } else {
+        format!("--theta-grid {MAX_GRID_POINTS} fits")
+    };
+    let steps = (target.t / s.mc.dt).round().max(1.0);
+    let in_flight = threads.max(1) as f64 * super::monte_carlo::LANES as f64;
+    let run_rows = shard_share(s.mc.runs as f64);
+    let step_budget = MAX_MEMORY_BYTES / 2.0 / (in_flight * STEP_BYTES);
+    let min_dt = target.t / step_budget;
+    let est = Estimate::new()
+        .part(
+            "grid points",
+            if flags.is_empty() { "--grid".to_string() } else { flags.join(" x ") },
+            points,
+            (MAX_GRID_POINTS, "MAX_GRID_POINTS"),
+            GRID_POINT_BYTES / shard.count as f64,
+            fits_grid,
+        )
+        .part(
+            "Monte-Carlo rows",
+            format!("--runs {}", s.mc.runs),
+            run_rows,
+            (f64::INFINITY, "MAX_MEMORY_BYTES"),
+            RUN_ROW_BYTES,
+            format!(
+                "at most {} runs fit (or split them with --shard I/N)",
+                ((MAX_MEMORY_BYTES / 2.0) / RUN_ROW_BYTES).floor()
+            ),
+        )
+        .part(
+            "integration steps in memory",
+            format!(
+                "--dt {} with T = {} s on {} thread(s) of {} runs each",
+                crate::float::fmt_f64(s.mc.dt),
+                crate::float::fmt_f64(target.t),
+                threads.max(1),
+                super::monte_carlo::LANES
+            ),
+            in_flight * steps,
+            (f64::INFINITY, "MAX_MEMORY_BYTES"),
+            STEP_BYTES,
+            format!(
+                "--dt >= {} s fits (or fewer --threads)",
+                crate::float::fmt_f64(crate::limits::round_up_3(min_dt))
+            ),
+        );
+    Ok(est)
+}
+
 /// What a verification (or a shard of one) computed.
 #[derive(Debug, Clone)]
 pub struct VerifyOutput {
