@@ -80,12 +80,13 @@ pub fn build_controller(
                         None,
                         field,
                         format!(
-                            "{} was made for the gimbal {}, but this run's plant is the gimbal {}: a design is \
-                             certified for its own plant only (use --plant-mismatch allow for a study on a \
-                             perturbed plant; the outputs then record it)",
+                            "{} was made for the gimbal {}, but this run's plant is the gimbal {} (they differ \
+                             in {}): a design is certified for its own plant only (use --plant-mismatch allow \
+                             for a study on a perturbed plant; the outputs then record it)",
                             d.display(),
                             made_for.identity(),
-                            plant.identity()
+                            plant.identity(),
+                            made_for.differences(plant).join(", ")
                         ),
                     ));
                 }

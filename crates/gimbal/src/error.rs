@@ -78,14 +78,14 @@ pub fn cut(s: &str, max: usize) -> std::borrow::Cow<'_, str> {
 }
 
 /// `FILE: field `F`: reason`; for a command-line flag (a field starting with `--` and no file),
-/// `--flag: reason`.
+/// `--flag: reason`; for a value given from Rust (no file), `field `F`: reason`.
 fn describe_input(file: &Option<PathBuf>, field: &str, reason: &str) -> String {
     let field = cut(field, MAX_PATH_CHARS);
     let reason = cut(reason, MAX_MESSAGE_CHARS);
     match file {
         None if field.starts_with("--") => format!("{field}: {reason}"),
         Some(p) => format!("{}: field `{field}`: {reason}", cut(&p.display().to_string(), MAX_PATH_CHARS)),
-        None => format!("built-in settings: field `{field}`: {reason}"),
+        None => format!("field `{field}`: {reason}"),
     }
 }
 

@@ -113,6 +113,34 @@ impl GimbalParams {
             && self.azimuth == other.azimuth
     }
 
+    /// The physical parameters in which `other` differs, for a message: `inner.jyy 0.325 vs 0.33
+    /// kg m^2` (the names of the gimbal files' fields; empty for the same plant).
+    pub fn differences(&self, other: &GimbalParams) -> Vec<String> {
+        let fmt = crate::float::fmt_f64;
+        let mut out = Vec::new();
+        for (part, a, b) in [("inner", self.inner, other.inner), ("outer", self.outer, other.outer)] {
+            for (k, x, y) in [("jxx", a.xx, b.xx), ("jyy", a.yy, b.yy), ("jzz", a.zz, b.zz)] {
+                if x != y {
+                    out.push(format!("{part}.{k} {} vs {} kg m^2", fmt(x), fmt(y)));
+                }
+            }
+        }
+        for (part, a, b) in
+            [("elevation", self.elevation, other.elevation), ("azimuth", self.azimuth, other.azimuth)]
+        {
+            for (k, x, y, unit) in [
+                ("viscous", a.viscous, b.viscous, "N m s/rad"),
+                ("coulomb", a.coulomb, b.coulomb, "N m"),
+                ("cable", a.cable, b.cable, "N m/rad"),
+            ] {
+                if x != y {
+                    out.push(format!("{part}.{k} {} vs {} {unit}", fmt(x), fmt(y)));
+                }
+            }
+        }
+        out
+    }
+
     /// `NAME (sha256:...)`, for messages and outputs.
     pub fn identity(&self) -> String {
         format!("{} ({})", crate::error::cut(&self.name, crate::limits::MAX_NAME_CHARS), self.param_hash())

@@ -73,7 +73,7 @@ pub fn read_toml<T: DeserializeOwned>(path: &Path) -> Result<T> {
 /// Parses TOML text into `T` (see [`read_toml`]); `file` is used in error messages only.
 pub fn parse_toml<T: DeserializeOwned>(text: &str, file: Option<&Path>) -> Result<T> {
     toml::from_str(text).map_err(|e| Error::Parse {
-        file: file.map(|p| p.to_path_buf()).unwrap_or_else(|| "built-in settings".into()),
+        file: file.map(|p| p.to_path_buf()).unwrap_or_else(|| "(text given in memory)".into()),
         message: describe_toml_error(text, &e),
     })
 }
@@ -120,7 +120,7 @@ pub fn parse_json<T: DeserializeOwned>(text: &str, file: Option<&Path>) -> Resul
         // Trailing content after the value is an error too.
         .and_then(|v| de.end().map(|()| v).map_err(|e| describe_json_error(text, &e, Vec::new())));
     value.map_err(|message| Error::Parse {
-        file: file.map(|p| p.to_path_buf()).unwrap_or_else(|| "built-in settings".into()),
+        file: file.map(|p| p.to_path_buf()).unwrap_or_else(|| "(text given in memory)".into()),
         message,
     })
 }
@@ -400,6 +400,11 @@ fn explain(msg: &str, hit: &Hit, blank_file: bool, json: bool) -> String {
     if let Some(rest) = msg.strip_prefix("invalid length ") {
         let (found, expected) = rest.split_once(", expected ").unwrap_or((rest, "?"));
         return format!("{field}wrong length {found}: expected {}", plain_type(expected));
+    }
+    if msg.starts_with("wanted exactly 1 element") {
+        // toml's words for a table given where a name (an enum's value) is wanted
+        let found = if msg.contains("found 0") { "an empty table" } else { "a table of several keys" };
+        return format!("{field}wrong type: expected one of the allowed names as a string, found {found}");
     }
     if let Some(name) = msg.strip_prefix("data did not match any variant of untagged enum ") {
         let forms = UNTAGGED_FORMS

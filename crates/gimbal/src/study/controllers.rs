@@ -156,13 +156,16 @@ fn design_controller(
             crate::synthesis::design(&crate::config::design::parse_design(t, Some(path), None)?)?
         }
     };
-    if d.settings.gimbal_params != setup.gimbal_params {
+    if !d.settings.gimbal_params.same_plant(&setup.gimbal_params) {
         return Err(Error::input(
             Some(path),
             "gimbal",
             format!(
-                "the design is for the gimbal `{}`, the study's gimbal is `{}` (controller `{}`)",
-                d.settings.gimbal_params.name, setup.gimbal_params.name, c.name
+                "the design is for the gimbal {}, the study's gimbal is {} (controller `{}`): they differ in {}",
+                d.settings.gimbal_params.identity(),
+                setup.gimbal_params.identity(),
+                c.name,
+                d.settings.gimbal_params.differences(&setup.gimbal_params).join(", ")
             ),
         ));
     }

@@ -521,6 +521,150 @@ impl Design {
                 ),
             ));
         }
+        self.check_claims(&v, &spec.r, &poly, &gains, file)
+    }
+
+    /// Every number of the certificate the tool prints or copies (the c2 bounds, the margins,
+    /// tmin, the spectra, the guaranteed peaks, the comparison with eq 48), recomputed from the
+    /// file's matrices: an edited claim is refused, naming it and both values.
+    fn check_claims(
+        &self,
+        v: &super::verify::Verification,
+        r: &DMatrix<f64>,
+        poly: &Polytope,
+        gains: &[DMatrix<f64>],
+        file: Option<&Path>,
+    ) -> Result<()> {
+        let differs = |field: &str, stored: f64, derived: f64| -> Result<()> {
+            // the same arithmetic on the same numbers (JSON keeps every bit): only rounding apart
+            let tol = 1e-7 * stored.abs().max(derived.abs()) + 1e-12;
+            if (stored - derived).abs() <= tol {
+                Ok(())
+            } else {
+                Err(Error::input(
+                    file,
+                    field,
+                    format!(
+                        "is {}, but the file's own matrices give {}: the claim was edited or is not this \
+                         design's",
+                        crate::float::fmt_f64(stored),
+                        crate::float::fmt_f64(derived)
+                    ),
+                ))
+            }
+        };
+        let c = &self.certificate;
+        differs("certificate.c2_lmi", c.c2_lmi, v.c2_lmi)?;
+        differs("certificate.c2_lyapunov", c.c2_lyapunov, v.c2_lyapunov)?;
+        differs("certificate.min_margin", c.min_margin, v.min_margin)?;
+        differs("tmin", self.tmin, v.tmin)?;
+        if !c.certified {
+            return Err(Error::input(
+                file,
+                "certificate.certified",
+                "is false, but the independent check passes",
+            ));
+        }
+        if c.conditions.len() != v.checks.len() {
+            return Err(Error::input(
+                file,
+                "certificate.conditions",
+                format!(
+                    "lists {} conditions, the independent check has {}",
+                    c.conditions.len(),
+                    v.checks.len()
+                ),
+            ));
+        }
+        for (i, (a, b)) in c.conditions.iter().zip(&v.checks).enumerate() {
+            if a.name != b.name || a.group != b.group || a.passed != b.passed {
+                return Err(Error::input(
+                    file,
+                    format!("certificate.conditions[{i}]"),
+                    format!(
+                        "is `{}` ({}), the independent check's is `{}` ({})",
+                        a.name,
+                        if a.passed { "passed" } else { "failed" },
+                        b.name,
+                        if b.passed { "passed" } else { "failed" }
+                    ),
+                ));
+            }
+            differs(&format!("certificate.conditions[{i}].margin"), a.margin, b.margin)?;
+            differs(&format!("certificate.conditions[{i}].tolerance"), a.tolerance, b.tolerance)?;
+        }
+        let spectra = super::spectrum::closed_loop_spectra(
+            &self.settings.model(),
+            poly,
+            gains,
+            self.settings.scheduling,
+        )?;
+        let s = &self.spectra;
+        differs("spectra.max_real", s.max_real, spectra.max_real)?;
+        differs("spectra.grid_worst.max_real", s.grid_worst.max_real, spectra.grid_worst.max_real)?;
+        if s.hurwitz != spectra.hurwitz
+            || s.grid_points != spectra.grid_points
+            || s.vertices.len() != spectra.vertices.len()
+        {
+            return Err(Error::input(
+                file,
+                "spectra",
+                "does not match the spectra of the file's own gains and vertices",
+            ));
+        }
+        for (j, (a, b)) in s.vertices.iter().zip(&spectra.vertices).enumerate() {
+            differs(&format!("spectra.vertices[{j}].max_real"), a.max_real, b.max_real)?;
+            if a.eigenvalues.len() != b.eigenvalues.len() {
+                return Err(Error::input(
+                    file,
+                    format!("spectra.vertices[{j}].eigenvalues"),
+                    "has the wrong length",
+                ));
+            }
+            for (k, (x, y)) in a.eigenvalues.iter().zip(&b.eigenvalues).enumerate() {
+                for (part, (p, q)) in ["re", "im"].iter().zip(x.iter().zip(y)) {
+                    differs(&format!("spectra.vertices[{j}].eigenvalues[{k}] ({part})"), *p, *q)?;
+                }
+            }
+        }
+        if let Some(t) = &self.tolerance {
+            let g = super::budget::guaranteed_peak(r, c.c2);
+            for (i, axis) in ["e_y", "e_z"].iter().enumerate() {
+                differs(
+                    &format!("tolerance.guaranteed_peak_deg_s ({axis})"),
+                    t.guaranteed_peak_deg_s[i],
+                    g[i].to_degrees(),
+                )?;
+            }
+        }
+        if let Some(pc) = &self.paper_comparison {
+            let paper: Vec<DMatrix<f64>> =
+                crate::paper::eq48_gains().iter().map(super::spec::gain_to_dmatrix).collect();
+            if pc.paper_gains.len() != paper.len()
+                || pc.relative_difference.len() != gains.len().min(paper.len())
+            {
+                return Err(Error::input(
+                    file,
+                    "paper_comparison",
+                    "does not have one entry per vertex of eq 48",
+                ));
+            }
+            for (j, (stored, p)) in pc.paper_gains.iter().zip(&paper).enumerate() {
+                let m = from_rows(&format!("paper_comparison.paper_gains[{j}]"), stored, 2, 4, file)?;
+                if m != *p {
+                    return Err(Error::input(
+                        file,
+                        format!("paper_comparison.paper_gains[{j}]"),
+                        "is not the paper's eq-48 gain",
+                    ));
+                }
+                differs(
+                    &format!("paper_comparison.relative_difference[{j}]"),
+                    pc.relative_difference[j],
+                    (&gains[j] - p).norm() / p.norm(),
+                )?;
+            }
+        }
         Ok(())
     }
 }

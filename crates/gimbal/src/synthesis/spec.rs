@@ -86,20 +86,43 @@ impl FtbSpec {
                 Err(Error::input(None, f, format!("must be {rule}, got {}", crate::float::fmt_f64(v))))
             }
         };
-        field("c1", self.c1, self.c1 > 0.0, "a finite number > 0")?;
-        field("c2", self.c2, self.c2 > self.c1, &format!("a finite number > c1 = {}", self.c1))?;
+        let (lo, hi) = LEVELS;
+        field(
+            "c1",
+            self.c1,
+            (lo..=hi).contains(&self.c1),
+            &format!("a number in [{lo:e}, {hi:e}] (c1^2 enters the LMIs)"),
+        )?;
+        field(
+            "c2",
+            self.c2,
+            self.c2 > self.c1 && self.c2 <= hi,
+            &format!(
+                "a number > c1 = {} and <= {hi:e} (c2^2 enters the LMIs and must be a finite number)",
+                crate::float::fmt_f64(self.c1)
+            ),
+        )?;
         field(
             "T",
             self.t,
             (MIN_T..=MAX_T).contains(&self.t),
             &format!("a time in [{MIN_T:e}, {MAX_T:e}] s (a finite-time horizon of milliseconds to a day)"),
         )?;
-        field("d", self.d, self.d >= 0.0, "a finite number >= 0")?;
+        field(
+            "d",
+            self.d,
+            (0.0..=hi).contains(&self.d),
+            &format!("a number in [0, {hi:e}] (d^2 enters the LMIs)"),
+        )?;
         field("alpha", self.alpha, self.alpha >= 0.0, "a finite rate >= 0 1/s")?;
         check_weight("R", &self.r)?;
         Ok(())
     }
 }
+
+/// The range of the levels c1, c2 (and the bound of d) accepted: their squares enter the LMIs
+/// and must stay finite, non-zero numbers (c2 = 1e200 squared is infinity).
+pub const LEVELS: (f64, f64) = (1e-100, 1e100);
 
 /// The shortest finite-time horizon T accepted, s: below it no gimbal loop moves at all, and the
 /// cap ln(c2^2/c1^2)/T of alpha becomes astronomical (T = 1e-300 was "certified").
