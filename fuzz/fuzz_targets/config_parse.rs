@@ -69,8 +69,15 @@ fn design_file(text: &str) {
 
 fn design_json(text: &str) {
     match gimbal::config::design::parse_design_json(text, Some(Path::new("fuzz.json"))) {
-        // Anything accepted passed the independent re-verification: its gains are finite.
-        Ok(d) => assert!(d.gains.iter().flatten().flatten().all(|v| v.is_finite())),
+        // Anything accepted passed the independent re-verification: its gains are finite, its
+        // levels within the LMIs' range, and every claim it prints re-derived from its matrices
+        // (issue #24: an edited c2_lmi, c2_lyapunov, min_margin or tmin is refused).
+        Ok(d) => {
+            assert!(d.gains.iter().flatten().flatten().all(|v| v.is_finite()));
+            let (lo, hi) = gimbal::synthesis::spec::LEVELS;
+            assert!((lo..=hi).contains(&d.settings.c1) && d.settings.c2 <= hi && d.certificate.certified);
+            assert!(d.certificate.c2_lmi.is_finite() && d.certificate.c2_lyapunov.is_finite() && d.tmin < 0.0);
+        }
         Err(e) => input_error(&e),
     }
 }
@@ -110,6 +117,21 @@ fn study_file(text: &str) {
                 if let gimbal::config::study::ControllerSpec::Pi { kp, zero } = c.spec {
                     assert!(kp.iter().chain(&zero).all(|v| v.is_finite()));
                 }
+            }
+            for c in &s.controllers {
+                assert!(c.name.chars().count() <= gimbal::limits::MAX_NAME_CHARS);
+            }
+            // Every file the study would write is known before any work: distinct, valid names
+            // (issue #24), or an input error naming both runs.
+            match gimbal::study::output_plan(&s, &gimbal::study::RunOptions::default()) {
+                Ok(plan) => {
+                    let names: Vec<&str> = plan.names().collect();
+                    for (i, n) in names.iter().enumerate() {
+                        assert!(!names[..i].contains(n), "{n} planned twice");
+                        assert!(n.len() <= gimbal::io::MAX_FILE_NAME_BYTES && !n.contains(".."));
+                    }
+                }
+                Err(e) => input_error(&e),
             }
             let p = &s.gimbal_params;
             for v in [p.inner.xx, p.inner.yy, p.inner.zz, p.outer.xx, p.outer.yy, p.outer.zz] {

@@ -150,6 +150,17 @@ fn bad_sweep_configs_are_refused_cleanly() {
     assert!(n >= 15, "sweep corpus shrank: {n} files");
 }
 
+/// Issue #24: study files whose runs or designs would share an output file, whose names are too
+/// long or not file names, or whose values are of the wrong form, are refused before any run;
+/// `study/a`, `study/b` and `study/files` hold the files they name.
+#[test]
+fn bad_study_files_are_refused_before_any_run() {
+    let n = run_corpus("study", "out", |file, out| {
+        ["study", "--config", file, "--out", out, "--dt", "1e-3"].map(String::from).to_vec()
+    });
+    assert!(n >= 9, "study corpus shrank: {n} files");
+}
+
 /// A directory named like a built-in experiment (`paper-pitch` in the working directory) is
 /// refused as a directory by every command that takes `--scenario` (`simulate --controller`
 /// panicked on it), and nothing is written.
@@ -310,6 +321,12 @@ const JSON_CASES: &[(&str, &str)] = &[
     ("tampered-c2.json", "c2"),
     ("too-few-gains.json", "3 gains for 4 vertices"),
     ("r-not-symmetric.json", "symmetric"),
+    // issue #24: every claim the tool prints is re-derived from the matrices
+    ("claim-c2-lmi.json", "field `certificate.c2_lmi`: is 1, but the file's own matrices give"),
+    ("claim-c2-lyapunov.json", "field `certificate.c2_lyapunov`"),
+    ("claim-min-margin.json", "field `certificate.min_margin`"),
+    ("claim-tmin.json", "field `tmin`"),
+    ("claim-spectra.json", "field `spectra.max_real`"),
 ];
 
 #[test]

@@ -4,6 +4,7 @@
 mod bad_inputs;
 mod closed_loop;
 mod design;
+mod reliability;
 mod reproduce;
 mod scenarios;
 mod shard;
