@@ -14,7 +14,7 @@ pub mod report;
 
 pub use controllers::StudyController;
 
-use crate::config::study::{ControllerSpec, ExperimentSource, StudySetup};
+use crate::config::study::{ExperimentSource, StudySetup};
 use crate::control::Sampling;
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, SchedulingPoint};
@@ -103,13 +103,11 @@ fn csv_name(experiment: &str, variant: Variant, controller: &str) -> String {
     format!("{experiment}{}-{controller}.csv", variant.suffix())
 }
 
-/// The design file controller `i` writes, if it is a design: `design.json` for a `[paper]`
+/// The design file controller `i` writes, if it has a design file: `design.json` for a `[paper]`
 /// study's FTB design, `design-tuned.json` for its tuned design, `design-NAME.json` for any other.
 pub fn design_file_name(setup: &StudySetup, i: usize) -> Option<String> {
     let c = setup.controllers.get(i)?;
-    if !matches!(c.spec, ControllerSpec::Design { .. }) {
-        return None;
-    }
+    c.design.as_ref()?;
     Some(match &setup.paper {
         Some(p) if p.ftb == c.name => "design.json".to_string(),
         Some(p) if p.tuned.as_deref() == Some(c.name.as_str()) => "design-tuned.json".to_string(),
@@ -469,8 +467,7 @@ fn jobs(setup: &StudySetup, opts: &RunOptions, experiments: usize) -> Vec<Job> {
 fn run_cost(setup: &StudySetup, experiments: &[StudyExperiment], (e, c, variant): Job) -> f64 {
     let t = experiments[e].experiment.scenario.timing;
     let steps = t.duration() / t.dt();
-    let state_feedback =
-        !matches!(setup.controllers[c].spec, ControllerSpec::Pi { .. } | ControllerSpec::PiMatched { .. });
+    let state_feedback = setup.controllers[c].kind().is_state_feedback();
     steps * if state_feedback { 1.3 } else { 1.0 } * if variant == Variant::NoCoulomb { 0.9 } else { 1.0 }
 }
 
@@ -618,7 +615,7 @@ impl<'a> Work<'a> {
         // state-feedback runs only, each against its own design: they cost as much as the rest of
         // the run.
         x.certificate = ctl.design.as_ref().map(|(_, cert)| cert.clone());
-        x.sampling = match ctl.setup.sample_rate_hz {
+        x.sampling = match ctl.setup.sample_rate_hz() {
             Some(rate_hz) => Sampling::Sampled { rate_hz },
             None => Sampling::Continuous,
         };
@@ -704,7 +701,7 @@ fn frequency_view(
     let opts = FrequencyOptions::default();
     let mut frequency = Vec::new();
     for c in controllers {
-        let sampling = match c.setup.sample_rate_hz {
+        let sampling = match c.setup.sample_rate_hz() {
             Some(rate_hz) => Sampling::Sampled { rate_hz },
             None => Sampling::Continuous,
         };
