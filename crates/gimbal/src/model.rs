@@ -114,8 +114,19 @@ impl GimbalParams {
     }
 
     /// The physical parameters in which `other` differs, for a message: `inner.jyy 0.325 vs 0.33
-    /// kg m^2` (the names of the gimbal files' fields; empty for the same plant).
+    /// kg m^2` (the names of the gimbal files' fields; empty for the same plant), the first three
+    /// and how many more.
     pub fn differences(&self, other: &GimbalParams) -> Vec<String> {
+        let mut all = self.all_differences(other);
+        if all.len() > 3 {
+            let more = all.len() - 3;
+            all.truncate(3);
+            all.push(format!("{more} more"));
+        }
+        all
+    }
+
+    fn all_differences(&self, other: &GimbalParams) -> Vec<String> {
         let fmt = crate::float::fmt_f64;
         let mut out = Vec::new();
         for (part, a, b) in [("inner", self.inner, other.inner), ("outer", self.outer, other.outer)] {

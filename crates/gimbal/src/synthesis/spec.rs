@@ -112,7 +112,7 @@ impl FtbSpec {
             "d",
             self.d,
             (0.0..=hi).contains(&self.d),
-            &format!("a number in [0, {hi:e}] (d^2 enters the LMIs)"),
+            &format!("a number >= 0 and <= {hi:e} (d^2 enters the LMIs)"),
         )?;
         field("alpha", self.alpha, self.alpha >= 0.0, "a finite rate >= 0 1/s")?;
         check_weight("R", &self.r)?;
