@@ -44,13 +44,7 @@ pub fn run(args: Args) -> Result<()> {
     let mut opts = run_options(args.threads, args.dt, args.csv_every)?;
     gimbal::io::check_output_tree(&args.out)?;
     opts.sensitivity = !args.no_sensitivity;
-    let setup = paper_study()?;
-    gimbal::study::output_plan(&setup, &opts)?.check(&args.out)?;
-    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
-    opts.csv_dir = Some(out_dir.path().to_path_buf());
-    let mut finished = gimbal::reproduce::run(&setup, &opts)?;
-    finished.write(out_dir.path(), true)?;
-    let written = out_dir.commit()?;
+    let (finished, written) = gimbal::reproduce::run_into(&paper_study()?, &opts, &args.out)?;
     let Finished::Paper(rep) = &finished else { unreachable!("the paper study has [paper]") };
     print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
     Ok(())

@@ -42,13 +42,8 @@ pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let setup = gimbal::config::study::load_study(&args.config)?;
     gimbal::io::check_output_tree(&args.out)?;
-    let mut opts = crate::reproduce::run_options(args.threads, args.dt, args.csv_every)?;
-    gimbal::study::output_plan(&setup, &opts)?.check(&args.out)?;
-    let out_dir = gimbal::io::OutputDir::create(&args.out)?;
-    opts.csv_dir = Some(out_dir.path().to_path_buf());
-    let mut finished = gimbal::reproduce::run(&setup, &opts)?;
-    finished.write(out_dir.path(), true)?;
-    let written = out_dir.commit()?;
+    let opts = crate::reproduce::run_options(args.threads, args.dt, args.csv_every)?;
+    let (finished, written) = gimbal::reproduce::run_into(&setup, &opts, &args.out)?;
     if let gimbal::reproduce::Finished::Paper(rep) = &finished {
         crate::reproduce::print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
         return Ok(());

@@ -144,7 +144,6 @@ impl Estimate {
     }
 
     /// Adds a part.
-    #[allow(clippy::too_many_arguments)]
     pub fn part(
         mut self,
         what: impl Into<String>,
@@ -175,7 +174,7 @@ impl Estimate {
     /// part's flags).
     pub fn check(&self) -> Result<()> {
         for p in &self.parts {
-            if !(p.count <= p.limit) {
+            if p.count.is_nan() || p.count > p.limit {
                 return Err(Error::input(
                     None,
                     p.flags.clone(),
@@ -191,7 +190,7 @@ impl Estimate {
             }
         }
         let total = self.bytes();
-        if !(total <= MAX_MEMORY_BYTES) {
+        if total.is_nan() || total > MAX_MEMORY_BYTES {
             let big = self
                 .parts
                 .iter()

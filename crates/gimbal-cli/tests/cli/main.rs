@@ -18,6 +18,22 @@ pub fn gimbal(args: &[&str]) -> std::process::Output {
         .expect("cannot run the gimbal binary")
 }
 
+/// A path as `&str`, for arguments.
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The run succeeded (else its exit code, stdout and stderr are shown).
+pub fn ok(o: &std::process::Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 /// Bytes as text, for messages.
 pub fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

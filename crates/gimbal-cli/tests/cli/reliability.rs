@@ -5,26 +5,12 @@
 //! and (`--ignored`, run by `.ci/run`) the peak memory of every command on its largest accepted
 //! inputs stays under 2 GB.
 
-use super::{gimbal, scratch, text, workspace};
+use super::{gimbal, ok, s, scratch, text, workspace};
 use serde_json::Value;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::OnceLock;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        text(&o.stdout),
-        text(&o.stderr)
-    );
-}
 
 /// Every path under `dir` with its bytes (directories as empty), sorted.
 fn tree(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {

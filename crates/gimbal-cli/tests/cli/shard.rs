@@ -1,23 +1,9 @@
 //! End to end through the command line: `verify` and `sweep` in shards, `merge`, and the errors
 //! for bad `--shard` values and incomplete shard sets.
 
-use super::{gimbal, scratch};
+use super::{gimbal, ok, s, scratch};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn ok(o: &Output) {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
+use std::process::Command;
 
 #[test]
 fn verify_shards_merge_to_the_single_run() {

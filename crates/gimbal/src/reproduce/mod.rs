@@ -290,6 +290,20 @@ pub fn run(setup: &StudySetup, opts: &Options) -> Result<Finished> {
     })
 }
 
+/// Runs a study into the output directory `out` as one unit (`gimbal study` and `gimbal
+/// reproduce`): every output name planned and checked first ([`crate::study::output_plan`]), the
+/// runs' CSV files and the rest written into a staging directory ([`crate::io::OutputDir`]) and
+/// moved into place when all are written. Returns the study and the paths written.
+pub fn run_into(setup: &StudySetup, opts: &Options, out: &Path) -> Result<(Finished, Vec<PathBuf>)> {
+    crate::study::output_plan(setup, opts)?.check(out)?;
+    let dir = crate::io::OutputDir::create(out)?;
+    let opts = Options { csv_dir: Some(dir.path().to_path_buf()), ..opts.clone() };
+    let mut finished = run(setup, &opts)?;
+    finished.write(dir.path(), true)?;
+    let written = dir.commit()?;
+    Ok((finished, written))
+}
+
 impl Finished {
     /// The study as run.
     pub fn study(&self) -> &Study {
