@@ -205,6 +205,11 @@ fn every_example_of_the_issue_is_refused_before_work() {
         ));
     }
     fs::write(dir.join("c2-1e200.toml"), "c2 = 1e200\n").unwrap();
+    fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad-inputs/study/files/sampled.toml"),
+        dir.join("sampled.toml"),
+    )
+    .unwrap();
     let fixed: Vec<(Vec<&str>, Vec<&str>)> = vec![
         // resource products
         (
@@ -231,6 +236,21 @@ fn every_example_of_the_issue_is_refused_before_work() {
         (
             vec!["reproduce", "--dt", "1e-5", "--csv-every", "1", "--out", "s"],
             vec!["--dt 0.00001 with --csv-every 1 over 16 runs", "memory", "--csv-every"],
+        ),
+        // settings that would be dropped
+        (
+            vec![
+                "export",
+                "--design",
+                d,
+                "--sample-rate-hz",
+                "1000",
+                "--scenario",
+                "sampled.toml",
+                "--out",
+                "x",
+            ],
+            vec!["controller.sample_rate_hz", "500 Hz", "--sample-rate-hz 1000 Hz"],
         ),
         // edges and messages
         (

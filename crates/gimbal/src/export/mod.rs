@@ -349,6 +349,20 @@ fn export_controller(
     let file = opts.design_file.as_deref();
     let spec = &opts.controller;
     let kind = spec.kind.unwrap_or(ControllerKind::Ftb);
+    // the export's rate is the one sample rate: a scenario's other rate would be silently dropped
+    if let Some(r) = spec.sample_rate_hz
+        && r != opts.sample_rate_hz
+    {
+        return Err(input(
+            "controller.sample_rate_hz",
+            format!(
+                "the scenario's controller is sampled at {} Hz, but the export is at --sample-rate-hz {} Hz: \
+                 give one rate (remove sample_rate_hz from the scenario, or export at its rate)",
+                crate::float::fmt_f64(r),
+                crate::float::fmt_f64(opts.sample_rate_hz)
+            ),
+        ));
+    }
     if kind.def().design == DesignUse::Eq48 {
         return Err(input(
             "controller.kind",

@@ -267,7 +267,32 @@ fn build_experiments(setup: &StudySetup, opts: &RunOptions) -> Result<Vec<StudyE
         let (name, source) = (src.name(), src.describe());
         let mut exp = match src {
             ExperimentSource::Builtin(n) => builtin_experiment(n)?,
-            ExperimentSource::File(p) => crate::config::scenario::load_experiment(p)?.0,
+            ExperimentSource::File(p) => {
+                let (exp, spec) = crate::config::scenario::load_experiment(p)?;
+                // a study's controllers are its [[controller]] entries: a scenario's own would be
+                // silently dropped
+                let given: Vec<&str> = spec
+                    .given()
+                    .iter()
+                    .filter(|(_, g)| *g)
+                    .map(|(k, _)| *k)
+                    .chain(spec.kind.map(|_| "kind"))
+                    .chain(spec.sample_rate_hz.map(|_| "sample_rate_hz"))
+                    .collect();
+                if !given.is_empty() {
+                    return Err(Error::input(
+                        Some(p),
+                        "controller",
+                        format!(
+                            "sets {} of a controller, which a study does not use (its controllers are the \
+                             study file's [[controller]] entries, each with its own sample_rate_hz): remove the \
+                             [controller] section, or give these keys to a [[controller]] of the study",
+                            given.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+                        ),
+                    ));
+                }
+                exp
+            }
         };
         exp.scenario.gimbal.params = setup.gimbal_params.clone();
         exp.check()?;
