@@ -91,7 +91,7 @@ impl FtbSpec {
             "c1",
             self.c1,
             (lo..=hi).contains(&self.c1),
-            &format!("a number in [{lo:e}, {hi:e}] (c1^2 enters the LMIs)"),
+            &format!("a number > 0, in [{lo:e}, {hi:e}] (c1^2 enters the LMIs)"),
         )?;
         field(
             "c2",
