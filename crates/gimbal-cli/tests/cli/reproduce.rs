@@ -47,6 +47,9 @@ fn writes_every_promised_file() {
         fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     found.sort();
     expected.sort();
+    // the list of what gimbal wrote there (io::OWNED_LIST), beside the promised files
+    assert!(found.iter().any(|f| f == ".gimbal-outputs"), "{found:?}");
+    found.retain(|f| f != ".gimbal-outputs");
     assert_eq!(found, expected, "exactly the promised files, no temporary leftovers");
     assert!(stdout.contains(&format!("wrote {} files", expected.len())), "{stdout}");
     // CSV: the closed-loop header and 13 001 rows (13 s, a row every 1 ms).

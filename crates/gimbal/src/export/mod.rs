@@ -350,7 +350,11 @@ fn export_controller(
     let spec = &opts.controller;
     let kind = spec.kind.unwrap_or(ControllerKind::Ftb);
     // the export's rate is the one sample rate: a scenario's other rate would be silently dropped
-    if let Some(r) = spec.sample_rate_hz
+    let scenario_rate = match experiment.sampling {
+        crate::control::Sampling::Sampled { rate_hz } => Some(rate_hz),
+        crate::control::Sampling::Continuous => spec.sample_rate_hz,
+    };
+    if let Some(r) = scenario_rate
         && r != opts.sample_rate_hz
     {
         return Err(input(

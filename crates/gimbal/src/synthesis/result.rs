@@ -562,7 +562,7 @@ impl Design {
             return Err(Error::input(
                 file,
                 "certificate.certified",
-                "is false, but the independent check passes",
+                "is false: the file says the design is not certified, though the independent check passes (the claim was edited)",
             ));
         }
         if c.conditions.len() != v.checks.len() {
