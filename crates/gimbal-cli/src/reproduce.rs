@@ -44,7 +44,8 @@ pub fn run(args: Args) -> Result<()> {
     let mut opts = run_options(args.threads, args.dt, args.csv_every)?;
     gimbal::io::check_output_tree(&args.out)?;
     opts.sensitivity = !args.no_sensitivity;
-    let (finished, written) = gimbal::reproduce::run_into(&paper_study()?, &opts, &args.out)?;
+    let (finished, written) = gimbal::reproduce::run_into(&paper_study()?, &opts, &args.out)
+        .map_err(|e| crate::flag_named(e, &[("dt", "--dt"), ("output_every", "--csv-every")]))?;
     let Finished::Paper(rep) = &finished else { unreachable!("the paper study has [paper]") };
     print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
     Ok(())

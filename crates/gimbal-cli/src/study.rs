@@ -43,7 +43,8 @@ pub fn run(args: Args) -> Result<()> {
     let setup = gimbal::config::study::load_study(&args.config)?;
     gimbal::io::check_output_tree(&args.out)?;
     let opts = crate::reproduce::run_options(args.threads, args.dt, args.csv_every)?;
-    let (finished, written) = gimbal::reproduce::run_into(&setup, &opts, &args.out)?;
+    let (finished, written) = gimbal::reproduce::run_into(&setup, &opts, &args.out)
+        .map_err(|e| crate::flag_named(e, &[("dt", "--dt"), ("output_every", "--csv-every")]))?;
     if let gimbal::reproduce::Finished::Paper(rep) = &finished {
         crate::reproduce::print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
         return Ok(());
