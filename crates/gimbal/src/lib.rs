@@ -99,6 +99,8 @@ pub mod study;
 pub mod sweep;
 pub mod synthesis;
 #[cfg(feature = "apps")]
+pub mod tune;
+#[cfg(feature = "apps")]
 pub mod verify;
 
 pub use control::{Channel, Pi, ScheduledStateFeedback};

@@ -25,6 +25,7 @@ pub mod report;
 pub mod summary;
 pub mod tables;
 pub mod tuned;
+pub mod yardstick;
 
 pub use crate::study::{RunOptions as Options, Timing, Variant};
 

@@ -23,6 +23,9 @@
 //!                matched_iae, of_pi, of_matched, target_met} ], coverage: [ {experiment, residual,
 //!                physical, d2, hypotheses_hold, within_c2, peak_deg_s} ], guaranteed_peak_deg_s, d2, c2,
 //!                budget, integral_zero, matched_zero, rate_gain, peak_torque, findings }
+//! pi_best:     with a `pi-best` controller: { tuning: {kp, zero, trial, points, analyses, certificate,
+//!                spec, runs, margin_checks, seconds, run_seconds}, yardstick: [ {controller, runs, iae,
+//!                of_pi_best} ] } (cells: pitch tracking, yaw coupling, yaw tracking, pitch coupling)
 //! ```
 
 use super::design::DesignView;
@@ -161,5 +164,12 @@ pub fn summary(rep: &Reproduction) -> Value {
         timing: *rep.timing(),
         tuned: super::tuned::tuned(rep).map(|t| serde_json::to_value(t).unwrap_or(Value::Null)),
     };
-    StudySummary::with_paper(&rep.study, paper).to_value()
+    let mut v = StudySummary::with_paper(&rep.study, paper).to_value();
+    if let Some((_, t)) = super::yardstick::pi_best(rep) {
+        v["pi_best"] = json!({
+            "tuning": t,
+            "yardstick": super::yardstick::rows(rep),
+        });
+    }
+    v
 }

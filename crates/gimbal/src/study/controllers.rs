@@ -3,7 +3,7 @@
 //! a matched PI right after the design it matches).
 
 use crate::config::study::{ControllerSetup, StudySetup};
-use crate::control::{Against, Controller, ScheduledStateFeedback};
+use crate::control::{Against, Controller, ControllerKind, Sampling, ScheduledStateFeedback};
 use crate::error::{Error, Result};
 use crate::synthesis::{Design, FtbDesign};
 use std::path::Path;
@@ -24,6 +24,13 @@ pub struct StudyController {
     pub pi_gains: Option<([f64; 2], [f64; 2])>,
     /// What it is, in words (kind, gains, source file).
     pub description: String,
+    /// How it runs: continuous or sampled.
+    pub sampling: Sampling,
+    /// Its computation delay, samples.
+    pub delay_samples: u32,
+    /// For `pi-best`: the tuning (the rule, the loop at each design point, the sampled certificate,
+    /// the search's cost).
+    pub tuning: Option<crate::tune::PiBest>,
 }
 
 /// What controller `i` of a study waits for before it can be built.
@@ -40,6 +47,10 @@ pub(crate) enum Needs {
 /// What controller `i` of `setup` waits for.
 pub(crate) fn needs(setup: &StudySetup, i: usize) -> Needs {
     let c = &setup.controllers[i];
+    if c.kind() == ControllerKind::PiBest {
+        // tuned by simulation: a task of its own, like a synthesis
+        return Needs::Design;
+    }
     match (&c.spec.to, &c.design) {
         (Some(to), _) => Needs::Controller(
             setup.controllers.iter().position(|d| &d.name == to).expect("checked by the config"),
@@ -68,10 +79,44 @@ pub(crate) fn build(
     setup: &StudySetup,
     i: usize,
     matched: Option<&StudyController>,
+    tune: &TuneOn<'_>,
 ) -> Result<StudyController> {
     let c = &setup.controllers[i];
     let field = format!("controller[{i}]");
     let with = Against { at: &field, file: setup.file.as_deref(), ..Against::plant(&setup.gimbal_params) };
+    let (sampling, delay_samples) = (c.spec.sampling(&with)?, c.spec.delay_samples(&with)?);
+    if c.kind() == ControllerKind::PiBest {
+        let spec = c.spec.loop_spec(&with)?;
+        let best = crate::tune::tune_pi(tune.model, &tune.points, tune.experiments, &spec)?;
+        let pi = best.pi(&c.name)?;
+        let description = format!(
+            "the best PI for the study's experiments at {} Hz with {} sample(s) of delay, PM >= {} deg, GM >= {} dB, \
+             peak torque <= {} / {} N m: kp = {} / {} N m s/rad, z = {} / {} rad/s (found with {} closed-loop runs)",
+            crate::format::num(spec.sample_rate_hz),
+            spec.computation_delay_samples,
+            spec.phase_margin_deg,
+            spec.gain_margin_db,
+            spec.torque_max_nm[0],
+            spec.torque_max_nm[1],
+            crate::format::num(pi.kp()[0]),
+            crate::format::num(pi.kp()[1]),
+            crate::format::num(pi.zero()[0]),
+            crate::format::num(pi.zero()[1]),
+            best.runs
+        );
+        return Ok(StudyController {
+            setup: c.clone(),
+            pi_gains: Some((pi.kp(), pi.zero())),
+            controller: Box::new(pi),
+            design: None,
+            design_json: None,
+            synthesis: None,
+            description,
+            sampling,
+            delay_samples,
+            tuning: Some(best),
+        });
+    }
     let (built, synthesis) = match &c.design {
         Some((path, text)) => {
             let d = load_design(path, *text)?;
@@ -104,7 +149,46 @@ pub(crate) fn build(
         synthesis,
         pi_gains: built.pi_gains(),
         description: built.description,
+        sampling,
+        delay_samples,
+        tuning: None,
     })
+}
+
+/// What `pi-best` is tuned on: the study's design model, its design points (the vertices of the
+/// first design's box of the study, else the level gimbal at rest) and its experiments.
+pub(crate) struct TuneOn<'a> {
+    pub model: &'a crate::lpv::LpvModel,
+    pub points: Vec<crate::lpv::SchedulingPoint>,
+    pub experiments: &'a [crate::sim::Experiment],
+}
+
+/// The vertices of the scheduling box of the study's first design controller (its design TOML or
+/// JSON read again, no synthesis), or the level gimbal at rest.
+pub(crate) fn tuning_points(
+    setup: &StudySetup,
+    model: &crate::lpv::LpvModel,
+) -> Vec<crate::lpv::SchedulingPoint> {
+    let first = setup.controllers.iter().find_map(|c| c.design.as_ref());
+    let bounds = first.and_then(|(path, text)| {
+        if is_json(path) {
+            let d = match text {
+                Some(t) => crate::config::design::parse_design_json(t, Some(path)).ok()?,
+                None => crate::config::design::read_design_json(path).ok()?,
+            };
+            FtbDesign::from_design(&d).ok().map(|f| f.polytope.bounds)
+        } else {
+            let s = match text {
+                Some(t) => crate::config::design::parse_design(t, Some(path), None).ok()?,
+                None => crate::config::design::load_design(path).ok()?,
+            };
+            Some(s.bounds)
+        }
+    });
+    match bounds.and_then(|b| model.polytope(&b).ok()) {
+        Some(p) => p.vertices.iter().map(|v| v.point).collect(),
+        None => vec![crate::lpv::SchedulingPoint::new(0.0, 0.0, 0.0)],
+    }
 }
 
 fn is_json(path: &Path) -> bool {

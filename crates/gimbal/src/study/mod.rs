@@ -308,11 +308,14 @@ fn build_experiments(setup: &StudySetup, opts: &RunOptions) -> Result<Vec<StudyE
 /// The design points of a controller: a scheduled design's vertices, else the centre of the first
 /// design's box of the study (or the level gimbal at rest when there is none).
 fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, SchedulingPoint)> {
-    match &c.design {
-        Some((k, _)) => {
+    match (&c.design, &c.tuning) {
+        (Some((k, _)), _) => {
             k.polytope().vertices.iter().enumerate().map(|(j, v)| (format!("V{}", j + 1), v.point)).collect()
         }
-        None => vec![("centre".to_string(), centre)],
+        (None, Some(t)) if t.points.len() > 1 => {
+            t.points.iter().enumerate().map(|(j, p)| (format!("V{}", j + 1), *p)).collect()
+        }
+        _ => vec![("centre".to_string(), centre)],
     }
 }
 
@@ -344,9 +347,17 @@ pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     order.sort_by(|&a, &b| {
         run_cost(setup, &experiments, jobs[b]).total_cmp(&run_cost(setup, &experiments, jobs[a]))
     });
+    let tune_model = LpvModel::new(setup.gimbal_params.clone(), LpvForm::Derived);
+    let tune_experiments: Vec<Experiment> = experiments.iter().map(|e| e.experiment.clone()).collect();
+    let tune = controllers::TuneOn {
+        model: &tune_model,
+        points: controllers::tuning_points(setup, &tune_model),
+        experiments: &tune_experiments,
+    };
     let work = Work {
         setup,
         opts,
+        tune,
         experiments: &experiments,
         order,
         started,
@@ -503,6 +514,8 @@ struct Work<'a> {
     setup: &'a StudySetup,
     opts: &'a RunOptions,
     experiments: &'a [StudyExperiment],
+    /// What `pi-best` is tuned on.
+    tune: controllers::TuneOn<'a>,
     jobs: Vec<Job>,
     /// Job indices, longest first.
     order: Vec<usize>,
@@ -560,7 +573,7 @@ impl<'a> Work<'a> {
             Needs::Controller(j) => self.controllers[j].get(),
             _ => None,
         };
-        match controllers::build(self.setup, i, matched) {
+        match controllers::build(self.setup, i, matched, &self.tune) {
             Ok(c) => {
                 let _ = self.controllers[i].set(c);
             }
@@ -642,10 +655,8 @@ impl<'a> Work<'a> {
         // state-feedback runs only, each against its own design: they cost as much as the rest of
         // the run.
         x.certificate = ctl.design.as_ref().map(|(_, cert)| cert.clone());
-        x.sampling = match ctl.setup.sample_rate_hz() {
-            Some(rate_hz) => Sampling::Sampled { rate_hz },
-            None => Sampling::Continuous,
-        };
+        x.sampling = ctl.sampling;
+        x.computation_delay_samples = ctl.delay_samples;
         let t0 = Instant::now();
         match run_experiment(&x, ctl.controller.as_ref()) {
             Ok(run) => {
@@ -728,18 +739,17 @@ fn frequency_view(
     let opts = FrequencyOptions::default();
     let mut frequency = Vec::new();
     for c in controllers {
-        let sampling = match c.setup.sample_rate_hz() {
-            Some(rate_hz) => Sampling::Sampled { rate_hz },
-            None => Sampling::Continuous,
-        };
+        let sampling = c.sampling;
+        // `analysis`: the loop as it runs (its own delay); `with_delay`: with at least one sample
+        let own = FrequencyOptions { delay_samples: c.delay_samples, ..opts };
         let mut points = Vec::new();
         for (label, pt) in design_points(c, centre) {
-            let lp = LinearLoop::at_point(&model, c.controller.as_ref(), &pt, sampling, &opts)?;
-            let analysis = lp.analyse(&disturbance, &opts)?;
+            let lp = LinearLoop::at_point(&model, c.controller.as_ref(), &pt, sampling, &own)?;
+            let analysis = lp.analyse(&disturbance, &own)?;
             let with_delay = match sampling {
                 Sampling::Continuous => None,
                 Sampling::Sampled { .. } => {
-                    let o = FrequencyOptions { delay_samples: 1, ..opts };
+                    let o = FrequencyOptions { delay_samples: c.delay_samples.max(1), ..opts };
                     Some(
                         LinearLoop::at_point(&model, c.controller.as_ref(), &pt, sampling, &o)?
                             .analyse(&disturbance, &o)?,
@@ -865,7 +875,7 @@ mod tests {
         };
         let ((one, d1), (three, d3)) = (at(1), at(3));
         assert_eq!((one.timing.threads, three.timing.threads), (1, 3));
-        assert_eq!(one.runs.len(), 16);
+        assert_eq!(one.runs.len(), 18);
         for (a, b) in one.runs.iter().zip(&three.runs) {
             assert_eq!((a.experiment, a.controller, a.variant), (b.experiment, b.controller, b.variant));
             assert_eq!(a.run, b.run, "{}", a.csv_name(&one));
@@ -880,7 +890,7 @@ mod tests {
             assert_eq!((&a.setup, &a.description, a.pi_gains), (&b.setup, &b.description, b.pi_gains));
         }
         assert_eq!(format!("{:?}", one.frequency), format!("{:?}", three.frequency));
-        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 16, "one CSV per run, no temporary left");
+        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 18, "one CSV per run, no temporary left");
         let _ = (std::fs::remove_dir_all(d1), std::fs::remove_dir_all(d3));
     }
 
