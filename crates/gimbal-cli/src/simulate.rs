@@ -4,7 +4,7 @@ use crate::closed_loop;
 use gimbal::config::closed_loop::prepare_closed_loop;
 use gimbal::config::scenario::{experiment_named, load_scenario, refuse_closed_loop_flags, with_dt_flag};
 use gimbal::control::{ControllerSpec, Scheduling};
-use gimbal::error::Result;
+use gimbal::error::{Error, Result};
 use gimbal::report::qty;
 use gimbal::sim::Experiment;
 use gimbal::sim::{Trajectory, simulate};

@@ -4,8 +4,8 @@
 mod bad_inputs;
 mod closed_loop;
 mod design;
-mod reliability;
 mod export;
+mod reliability;
 mod reproduce;
 mod scenarios;
 mod shard;
