@@ -108,9 +108,14 @@ def test_flags_that_do_not_apply_raise_the_cli_message(cli, paper_design_json, t
 
 
 def test_a_step_rk4_cannot_take_is_refused_before_the_run(cli, tmp_path):
-    # the paper's PI on a 5 ms RK4 step: friction too stiff for it, refused before any work
-    args = ["simulate", "--scenario", "paper-pitch", "--controller", "pi", "--dt", "0.005", "--out", tmp_path / "w.csv"]
-    e = same_error(cli, gimbal.InputError, args, lambda: gimbal.simulate("paper-pitch", "pi", dt=0.005))
+    # the paper's PI on a 5 ms RK4 step: friction too stiff for it, refused before any work (rows
+    # every 10 ms, so that the step divides their spacing, as --dt requires)
+    text = (EXAMPLES / "closed-loop.toml").read_text().replace("output_every = 10 ", "output_every = 100 ")
+    text = "\n".join(line for line in text.splitlines() if not line.startswith("sample_rate_hz"))
+    coarse = tmp_path / "coarse.toml"
+    coarse.write_text(text)
+    args = ["simulate", "--scenario", coarse, "--controller", "pi", "--dt", "0.005", "--out", tmp_path / "w.csv"]
+    e = same_error(cli, gimbal.InputError, args, lambda: gimbal.simulate(coarse, "pi", dt=0.005))
     assert "too fast for RK4" in str(e)
 
 
