@@ -30,7 +30,7 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// RK4 step, s, of every experiment (default: each experiment's own)
-    #[arg(long, value_name = "SECONDS")]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// A CSV row every N integration steps (default: every 1 ms when --dt is given, else each
     /// experiment's own); the metrics always use every step
@@ -41,11 +41,10 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let setup = gimbal::config::study::load_study(&args.config)?;
-    gimbal::io::check_output_dir(&args.out)?;
-    let opts = crate::reproduce::run_options(args.threads, &args.out, args.dt, args.csv_every)?;
-    let mut finished = gimbal::reproduce::run(&setup, &opts)
+    gimbal::io::check_output_tree(&args.out)?;
+    let opts = crate::reproduce::run_options(args.threads, args.dt, args.csv_every)?;
+    let (finished, written) = gimbal::reproduce::run_into(&setup, &opts, &args.out)
         .map_err(|e| crate::flag_named(e, &[("dt", "--dt"), ("output_every", "--csv-every")]))?;
-    let written = finished.write(&args.out, true)?;
     if let gimbal::reproduce::Finished::Paper(rep) = &finished {
         crate::reproduce::print_paper(rep, &written, &args.out, started.elapsed().as_secs_f64());
         return Ok(());

@@ -5,6 +5,7 @@ mod bad_inputs;
 mod closed_loop;
 mod design;
 mod export;
+mod reliability;
 mod reproduce;
 mod scenarios;
 mod shard;
@@ -16,6 +17,22 @@ pub fn gimbal(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .expect("cannot run the gimbal binary")
+}
+
+/// A path as `&str`, for arguments.
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The run succeeded (else its exit code, stdout and stderr are shown).
+pub fn ok(o: &std::process::Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// Bytes as text, for messages.

@@ -247,6 +247,7 @@ fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(V
     let min_rate = MIN_SAMPLES_PER_POLE * fastest / (2.0 * std::f64::consts::PI);
     let worst = loops.iter().map(|l| l.spectral_radius).fold(0.0, f64::max);
     if rate < min_rate || worst >= 1.0 {
+        let rate = crate::float::fmt_f64(rate);
         return Err(input(
             "sample_rate_hz",
             format!(
@@ -274,9 +275,13 @@ fn check_rate(design: &Design, gains: &[Matrix2x4<f64>], rate: f64) -> Result<(V
 pub fn export(design: &Design, experiment: &Experiment, opts: &ExportOptions) -> Result<Export> {
     let rate = opts.sample_rate_hz;
     if !(rate.is_finite() && rate > 0.0) {
-        return Err(input("sample_rate_hz", format!("must be a finite rate > 0 Hz, got {rate}")));
+        return Err(input(
+            "sample_rate_hz",
+            format!("must be a finite rate > 0 Hz, got {}", crate::float::fmt_f64(rate)),
+        ));
     }
     let file = opts.design_file.as_deref();
+    estimate(experiment, rate)?.check()?;
     if !design.certificate.certified {
         return Err(Error::input(
             file,
@@ -398,6 +403,24 @@ fn export_controller(
     let file = opts.design_file.as_deref();
     let spec = &opts.controller;
     let kind = spec.kind.unwrap_or(ControllerKind::Ftb);
+    // the export's rate is the one sample rate: a scenario's other rate would be silently dropped
+    let scenario_rate = match experiment.sampling {
+        crate::control::Sampling::Sampled { rate_hz } => Some(rate_hz),
+        crate::control::Sampling::Continuous => spec.sample_rate_hz,
+    };
+    if let Some(r) = scenario_rate
+        && r != opts.sample_rate_hz
+    {
+        return Err(input(
+            "controller.sample_rate_hz",
+            format!(
+                "the scenario's controller is sampled at {} Hz, but the export is at --sample-rate-hz {} Hz: \
+                 give one rate (remove sample_rate_hz from the scenario, or export at its rate)",
+                crate::float::fmt_f64(r),
+                crate::float::fmt_f64(opts.sample_rate_hz)
+            ),
+        ));
+    }
     if kind.def().design == DesignUse::Eq48 {
         return Err(input(
             "controller.kind",
@@ -438,6 +461,35 @@ fn export_controller(
         ..Against::plant(&experiment.scenario.gimbal.params)
     };
     ControllerSpec { kind: Some(kind), design: None, ..spec.clone() }.build(kind.name(), &with)
+}
+
+/// Memory of one golden-vector row at the peak (the run's sample, the replayed row, its CSV text
+/// and the file's copy), bytes; measured: docs/robustness.md, "Resource estimates".
+const VECTOR_ROW_BYTES: f64 = 700.0;
+
+/// The resource estimate of an export at `rate_hz` (see [`crate::limits::Estimate`]): one
+/// golden-vector row per sample of the run, at most [`crate::limits::MAX_VECTOR_ROWS`].
+pub fn estimate(experiment: &Experiment, rate_hz: f64) -> Result<crate::limits::Estimate> {
+    let duration = experiment.scenario.timing.duration();
+    let rows = (duration * rate_hz).ceil() + 1.0;
+    let max = crate::limits::MAX_VECTOR_ROWS;
+    let fits = ((max - 1.0) / duration).floor();
+    Ok(crate::limits::Estimate::new().part(
+        "golden-vector rows",
+        format!(
+            "--sample-rate-hz {} x the {} s of `{}`",
+            crate::float::fmt_f64(rate_hz),
+            crate::float::fmt_f64(duration),
+            experiment.scenario.name
+        ),
+        rows,
+        (max, "MAX_VECTOR_ROWS"),
+        VECTOR_ROW_BYTES,
+        format!(
+            "--sample-rate-hz {} fits with this scenario, or a shorter scenario",
+            crate::float::fmt_f64(fits)
+        ),
+    ))
 }
 
 /// Where the generated files say they come from.

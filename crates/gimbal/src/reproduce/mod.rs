@@ -237,24 +237,12 @@ impl Reproduction {
     /// The design files: `design.json` for the FTB design, `design-NAME.json` for every other
     /// design controller, with their JSON.
     pub(crate) fn design_files(&self) -> Vec<(String, &str)> {
-        let ftb = self.controller(Ctl::Ftb);
-        let tuned = self.tuned().map(|t| t.0);
         self.study
             .controllers
             .iter()
             .enumerate()
             .filter_map(|(i, c)| {
-                let json = c.design_json.as_deref()?;
-                Some((
-                    if i == ftb {
-                        "design.json".to_string()
-                    } else if Some(i) == tuned {
-                        "design-tuned.json".to_string()
-                    } else {
-                        format!("design-{}.json", c.setup.name)
-                    },
-                    json,
-                ))
+                Some((crate::study::design_file_name(&self.study.setup, i)?, c.design_json.as_deref()?))
             })
             .collect()
     }
@@ -301,6 +289,20 @@ pub fn run(setup: &StudySetup, opts: &Options) -> Result<Finished> {
     } else {
         Finished::Study(Box::new(study))
     })
+}
+
+/// Runs a study into the output directory `out` as one unit (`gimbal study` and `gimbal
+/// reproduce`): every output name planned and checked first ([`crate::study::output_plan`]), the
+/// runs' CSV files and the rest written into a staging directory ([`crate::io::OutputDir`]) and
+/// moved into place when all are written. Returns the study and the paths written.
+pub fn run_into(setup: &StudySetup, opts: &Options, out: &Path) -> Result<(Finished, Vec<PathBuf>)> {
+    crate::study::output_plan(setup, opts)?.check(out)?;
+    let dir = crate::io::OutputDir::create(out)?;
+    let opts = Options { csv_dir: Some(dir.path().to_path_buf()), ..opts.clone() };
+    let mut finished = run(setup, &opts)?;
+    finished.write(dir.path(), true)?;
+    let written = dir.commit()?;
+    Ok((finished, written))
 }
 
 impl Finished {
