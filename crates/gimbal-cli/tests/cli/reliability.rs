@@ -235,7 +235,7 @@ fn every_example_of_the_issue_is_refused_before_work() {
         ),
         (
             vec!["reproduce", "--dt", "1e-5", "--csv-every", "1", "--out", "s"],
-            vec!["--dt 0.00001 with --csv-every 1 over 18 runs", "memory", "--csv-every"],
+            vec!["--dt 0.00001 with --csv-every 1 over 20 runs", "memory", "--csv-every"],
         ),
         // settings that would be dropped
         (
