@@ -174,7 +174,7 @@ fn to_json<T: Serialize>(v: &T) -> Result<String, serde_json::Error> {
 }
 
 /// Synthesises the design of `toml` (the text of a design file named [`DESIGN_FILE`]).
-pub fn design_answer(toml: &str) -> DesignAnswer {
+pub(crate) fn design_answer(toml: &str) -> DesignAnswer {
     let started = Instant::now();
     let file = Path::new(DESIGN_FILE);
     let result = parse_design(toml, Some(file), None).and_then(|setup| design(&setup)).and_then(|d| {
@@ -253,7 +253,7 @@ pub fn design_answer(toml: &str) -> DesignAnswer {
 
 /// The dotted key defined on the line a TOML parse message points at (`line N, column M: ...`),
 /// if that line holds `key = value` (under its `[table]` header, if any).
-pub fn field_of_parse_error(toml: &str, message: &str) -> Option<String> {
+pub(crate) fn field_of_parse_error(toml: &str, message: &str) -> Option<String> {
     let rest = message.strip_prefix("line ")?;
     let line: usize = rest.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()?;
     let mut table: Option<String> = None;
@@ -278,7 +278,7 @@ pub fn field_of_parse_error(toml: &str, message: &str) -> Option<String> {
 }
 
 /// Runs the built-in experiment `name` with the design of `design_json` and the paper's PI.
-pub fn experiment_answer(name: &str, design_json: &str) -> ExperimentAnswer {
+pub(crate) fn experiment_answer(name: &str, design_json: &str) -> ExperimentAnswer {
     let started = Instant::now();
     let mut a = ExperimentAnswer {
         status: "ok",
@@ -431,7 +431,7 @@ pub struct LoopsAnswer {
 }
 
 /// The loops of the design of `design_json` and of the two PIs (see [`LoopsAnswer`]).
-pub fn loops_answer(design_json: &str) -> LoopsAnswer {
+pub(crate) fn loops_answer(design_json: &str) -> LoopsAnswer {
     let started = Instant::now();
     let mut a = LoopsAnswer {
         status: "ok",

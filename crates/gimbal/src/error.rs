@@ -16,7 +16,7 @@ pub mod exit {
     /// A numerical failure: solver trouble, a simulation that diverged, a failed certificate.
     pub const NUMERICAL: i32 = 3;
     /// The work was interrupted (`crate::progress::cancel`; 128 + SIGINT, the shell's convention).
-    pub const INTERRUPTED: i32 = 130;
+    pub(crate) const INTERRUPTED: i32 = 130;
 }
 
 /// Every error the library reports.
@@ -64,13 +64,13 @@ pub enum Error {
 }
 
 /// The longest field name or path quoted in a message, in characters.
-pub const MAX_PATH_CHARS: usize = 200;
+pub(crate) const MAX_PATH_CHARS: usize = 200;
 /// The longest reason or message quoted in full, in characters; longer ones (a 1000x1000 matrix,
 /// a megabyte-long name) are cut, saying how much was left out.
-pub const MAX_MESSAGE_CHARS: usize = 600;
+pub(crate) const MAX_MESSAGE_CHARS: usize = 600;
 /// The longest infeasibility or numerical-failure report printed in full, in characters (these
 /// are written by gimbal, not echoed from input, and name every constraint involved).
-pub const MAX_REPORT_CHARS: usize = 4000;
+pub(crate) const MAX_REPORT_CHARS: usize = 4000;
 
 /// `s` cut to at most `max` characters (on a character boundary), saying how much was left out.
 pub fn cut(s: &str, max: usize) -> std::borrow::Cow<'_, str> {

@@ -71,7 +71,7 @@ pub fn forget_inputs() {
 }
 
 /// Whether `path` names a file noted with [`note_input`].
-pub fn is_input(path: &Path) -> bool {
+pub(crate) fn is_input(path: &Path) -> bool {
     let Some(id) = file_id(path) else { return false };
     let inputs = INPUTS.lock().unwrap_or_else(|e| e.into_inner());
     inputs.iter().any(|i| {

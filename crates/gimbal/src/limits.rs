@@ -55,7 +55,7 @@ pub fn cap_threads(flag: &str, requested: usize) -> Result<(usize, Option<String
 }
 
 /// Refuses a name longer than [`MAX_NAME_CHARS`] characters (the value itself is not echoed).
-pub fn check_name(file: Option<&std::path::Path>, field: &str, name: &str) -> Result<()> {
+pub(crate) fn check_name(file: Option<&std::path::Path>, field: &str, name: &str) -> Result<()> {
     let n = name.chars().count();
     if n > MAX_NAME_CHARS {
         return Err(Error::input(
@@ -110,7 +110,7 @@ pub struct Estimate {
 }
 
 /// `x` rounded up to 3 significant digits (for a bound a person copies: `--dt >= 5.55e-6`).
-pub fn round_up_3(x: f64) -> f64 {
+pub(crate) fn round_up_3(x: f64) -> f64 {
     round_3(x, true)
 }
 
@@ -126,7 +126,7 @@ fn round_3(x: f64, up: bool) -> f64 {
 }
 
 /// A byte count for a person, 3 significant digits: `1.2 GB`, `3.2e6 GB`.
-pub fn bytes_text(b: f64) -> String {
+pub(crate) fn bytes_text(b: f64) -> String {
     let (v, unit) = if b >= 1e9 {
         (b / 1e9, "GB")
     } else if b >= 1e6 {

@@ -55,7 +55,7 @@ pub use crate::model::{MIN_COS_THETA, check_theta};
 /// `(sin theta, cos theta)` where [`check_theta`] accepts theta, `None` elsewhere: the same rule
 /// without building an error message (for per-step use).
 #[inline]
-pub fn theta_defined(theta: f64) -> Option<(f64, f64)> {
+pub(crate) fn theta_defined(theta: f64) -> Option<(f64, f64)> {
     let (s, c) = theta.sin_cos();
     (theta.is_finite() && c >= MIN_COS_THETA).then_some((s, c))
 }

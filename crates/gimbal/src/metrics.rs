@@ -45,7 +45,7 @@ impl ErrorStats {
 
 /// Builds [`ErrorStats`] one sample at a time, without allocation.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct ErrorAccumulator {
+pub(crate) struct ErrorAccumulator {
     last: Option<(f64, f64)>,
     stats: ErrorStats,
 }
@@ -74,7 +74,7 @@ impl ErrorAccumulator {
 
 /// Integral of v'v dt (trapezoid rule), one vector sample at a time.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct EnergyAccumulator {
+pub(crate) struct EnergyAccumulator {
     last: Option<(f64, f64)>,
     energy: f64,
 }

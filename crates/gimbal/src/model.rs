@@ -106,7 +106,7 @@ impl GimbalParams {
     }
 
     /// Whether `other` has the same physical parameters (names may differ).
-    pub fn same_plant(&self, other: &GimbalParams) -> bool {
+    pub(crate) fn same_plant(&self, other: &GimbalParams) -> bool {
         self.inner == other.inner
             && self.outer == other.outer
             && self.elevation == other.elevation
@@ -166,7 +166,7 @@ impl GimbalParams {
 
     /// [`GimbalParams::jbar_az`] from `s = sin(theta)`, `c = cos(theta)` already computed.
     #[inline]
-    pub fn jbar_az_sc(&self, s: f64, c: f64) -> f64 {
+    pub(crate) fn jbar_az_sc(&self, s: f64, c: f64) -> f64 {
         self.outer.zz + s * s * self.inner.xx + c * c * self.inner.zz
     }
 }
@@ -297,7 +297,7 @@ pub fn base_rate_projection(psi: f64, omega_b: &Vector3<f64>) -> (f64, f64) {
 
 /// [`base_rate_projection`] from `sp = sin(psi)`, `cp = cos(psi)` already computed.
 #[inline]
-pub fn base_rate_projection_sc(sp: f64, cp: f64, omega_b: &Vector3<f64>) -> (f64, f64) {
+pub(crate) fn base_rate_projection_sc(sp: f64, cp: f64, omega_b: &Vector3<f64>) -> (f64, f64) {
     (omega_b.x * cp + omega_b.y * sp, -omega_b.x * sp + omega_b.y * cp)
 }
 
@@ -308,7 +308,7 @@ pub fn frame_rates(x: &JointState, omega_b: &Vector3<f64>) -> FrameRates {
 
 /// [`frame_rates`] with the joint angles' sines and cosines already computed.
 #[inline]
-pub fn frame_rates_with(x: &JointState, trig: &JointTrig, omega_b: &Vector3<f64>) -> FrameRates {
+pub(crate) fn frame_rates_with(x: &JointState, trig: &JointTrig, omega_b: &Vector3<f64>) -> FrameRates {
     let (w_ax, w_ay) = base_rate_projection_sc(trig.sin_psi, trig.cos_psi, omega_b);
     let w_az = omega_b.z + x[PSI_DOT];
     let (st, ct) = (trig.sin_theta, trig.cos_theta);
@@ -354,7 +354,7 @@ impl Gimbal {
 
     /// [`Gimbal::accelerations`] with the joint angles' sines and cosines already computed.
     #[inline]
-    pub fn accelerations_with(
+    pub(crate) fn accelerations_with(
         &self,
         x: &JointState,
         trig: &JointTrig,
@@ -490,7 +490,7 @@ where
 /// [`rk4_step_lanes`] with the first stage's derivatives `k1 = f(l, t, x[l])` already computed
 /// (by a caller that evaluates more than the derivative at the step start).
 #[inline]
-pub fn rk4_step_lanes_from<const N: usize, const L: usize, F>(
+pub(crate) fn rk4_step_lanes_from<const N: usize, const L: usize, F>(
     f: &mut F,
     t: f64,
     x: &[SVector<f64, N>; L],

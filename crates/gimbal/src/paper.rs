@@ -96,10 +96,10 @@ pub const PUBLISHED: [(&str, &str, &str, Published); 8] = [
 ];
 
 /// Length of the paper's evaluation window (eq 56), s.
-pub const EVALUATION_WINDOW_S: f64 = 13.0;
+pub(crate) const EVALUATION_WINDOW_S: f64 = 13.0;
 
 /// The base motion of sec. 4 as printed (without time variable or units).
-pub const BASE_MOTION_AS_PRINTED: &str = "p = q = r = 3 sin(6\u{3c0})";
+pub(crate) const BASE_MOTION_AS_PRINTED: &str = "p = q = r = 3 sin(6\u{3c0})";
 
 /// The state of the reduced equations: joint angles and the two LOS rates.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -27,7 +27,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 /// The name a tuned PI goes by.
-pub const PI_BEST: &str = "pi-best";
+pub(crate) const PI_BEST: &str = "pi-best";
 
 /// What the closed-loop runs of one pair of PI gains measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

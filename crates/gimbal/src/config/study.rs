@@ -52,7 +52,7 @@ use std::path::{Path, PathBuf};
 /// One `[[experiment]]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ExperimentEntry {
+pub(crate) struct ExperimentEntry {
     /// A built-in experiment's name.
     pub builtin: Option<String>,
     /// A scenario file, relative to the study file.
@@ -62,7 +62,7 @@ pub struct ExperimentEntry {
 /// The study file as written.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct StudyFile {
+pub(crate) struct StudyFile {
     /// Name of the study.
     pub name: Option<String>,
     /// `paper` or a gimbal file.
@@ -80,7 +80,7 @@ pub struct StudyFile {
 /// The `[paper]` section as written: which controller plays which part of the paper's sec. 4.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PaperEntry {
+pub(crate) struct PaperEntry {
     /// The paper's PI, eq 55 (default `pi`).
     pub pi: Option<String>,
     /// This project's FTB design (default `ftb`).
@@ -118,7 +118,7 @@ pub struct PaperSetup {
 
 /// Where the files a study names are read from.
 #[derive(Debug, Clone, Copy)]
-pub enum StudyFiles<'a> {
+pub(crate) enum StudyFiles<'a> {
     /// On disk, relative names taken from this directory (the study file's).
     Dir(&'a Path),
     /// Built in: `(name, contents)` pairs, for a study compiled into the program
@@ -217,7 +217,7 @@ pub fn load_study(path: &Path) -> Result<StudySetup> {
 
 /// Parses and checks a study compiled into the program: `text` is the study file, `label` names
 /// it in errors, and the files it names must be among `files`.
-pub fn parse_embedded_study(
+pub(crate) fn parse_embedded_study(
     text: &str,
     label: &Path,
     files: &'static [(&'static str, &'static str)],
@@ -238,7 +238,12 @@ impl StudyFile {
     }
 
     /// Checks the file, reading the files it names from `files`.
-    pub fn resolve_in(&self, file: Option<&Path>, name: &str, files: StudyFiles<'_>) -> Result<StudySetup> {
+    pub(crate) fn resolve_in(
+        &self,
+        file: Option<&Path>,
+        name: &str,
+        files: StudyFiles<'_>,
+    ) -> Result<StudySetup> {
         let err = |field: String, msg: String| Error::input(file, field, msg);
         // a named file: (the path to read or to name, the embedded text)
         let locate = |field: String, what: &str, p: &str| -> Result<(PathBuf, Option<&'static str>)> {

@@ -52,7 +52,7 @@ use std::path::{Path, PathBuf};
 pub(crate) const MAX_POINTS: usize = 100_000;
 
 /// The highest frequency of the disturbance-rejection figure, Hz (far above any gimbal loop).
-pub const MAX_REJECTION_HZ: f64 = 1e5;
+pub(crate) const MAX_REJECTION_HZ: f64 = 1e5;
 
 /// What an axis varies: a design-file number of the same name, the elevation, or the mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,7 +99,7 @@ fn file_keys() -> Vec<&'static str> {
 /// The values of one axis as written in `[grid]`: one value, a list, or a range.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(untagged)]
-pub enum AxisValues {
+pub(crate) enum AxisValues {
     /// A single number.
     One(f64),
     /// A list of numbers (also one `[min, max]` pair of `theta_range_deg`).
@@ -118,7 +118,7 @@ pub enum AxisValues {
 /// inclusive, equally spaced (lin) or with equal ratios (log).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RangeSpec {
+pub(crate) struct RangeSpec {
     /// First value.
     pub start: f64,
     /// Last value (reached exactly).
@@ -144,7 +144,7 @@ pub enum Scale {
 /// One value of an entry of `[[points]]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(untagged)]
-pub enum PointValue {
+pub(crate) enum PointValue {
     /// A number.
     Number(f64),
     /// `[min, max]` (`theta_range_deg`).
@@ -172,7 +172,7 @@ impl Default for FiguresFile {
 /// A sweep file as written.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SweepFile {
+pub(crate) struct SweepFile {
     /// A name for reports (defaults to the file stem).
     pub name: Option<String>,
     /// Base design settings (design-file keys).

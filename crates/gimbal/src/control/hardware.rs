@@ -272,7 +272,7 @@ impl NoiseSource {
     }
 
     /// The next 64-bit word.
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.bits.next_u64()
     }
 

@@ -45,7 +45,7 @@ use serde::{Deserialize, Serialize};
 
 /// The internal state of a controller. Controllers that need fewer than four states leave the
 /// others at zero.
-pub type ControllerState = SVector<f64, 4>;
+pub(crate) type ControllerState = SVector<f64, 4>;
 
 /// What the sensors report at one instant (after gyro drift, noise, bandwidth and encoder
 /// quantisation), SI units.

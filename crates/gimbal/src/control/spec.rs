@@ -153,7 +153,7 @@ impl ControllerKind {
     };
 
     /// Its definition.
-    pub fn def(self) -> &'static KindDef {
+    pub(crate) fn def(self) -> &'static KindDef {
         KINDS.iter().find(|d| d.kind == self).expect("every kind is in KINDS")
     }
 
@@ -168,7 +168,7 @@ impl ControllerKind {
     }
 
     /// Whether it runs the design's state feedback (measured against its certificate).
-    pub fn is_state_feedback(self) -> bool {
+    pub(crate) fn is_state_feedback(self) -> bool {
         self.def().state_feedback
     }
 
@@ -341,7 +341,7 @@ impl BuiltController {
     }
 
     /// The same, boxed.
-    pub fn boxed(&self) -> Box<dyn Controller> {
+    pub(crate) fn boxed(&self) -> Box<dyn Controller> {
         match &self.law {
             Law::Pi(p) => Box::new(p.clone()),
             Law::StateFeedback(k) => Box::new(k.as_ref().clone()),
@@ -350,7 +350,7 @@ impl BuiltController {
 
     /// The state feedback and the design whose certificate its runs are measured against; `None`
     /// for a PI.
-    pub fn state_feedback(&self) -> Option<(&ScheduledStateFeedback, &FtbDesign)> {
+    pub(crate) fn state_feedback(&self) -> Option<(&ScheduledStateFeedback, &FtbDesign)> {
         match (&self.law, &self.design) {
             (Law::StateFeedback(k), Some(d)) => Some((k.as_ref(), d)),
             _ => None,
@@ -399,7 +399,7 @@ impl ControllerSpec {
     }
 
     /// `self`, with every key that `over` gives replaced by it (the command line over a file).
-    pub fn overridden_by(&self, over: &ControllerSpec) -> ControllerSpec {
+    pub(crate) fn overridden_by(&self, over: &ControllerSpec) -> ControllerSpec {
         ControllerSpec {
             name: over.name.clone().or_else(|| self.name.clone()),
             kind: over.kind.or(self.kind),

@@ -215,7 +215,7 @@ impl ScheduledStateFeedback {
     }
 
     /// The same design with another weight rule (the paper's rule needs four vertices).
-    pub fn with_rule(self, rule: Scheduling) -> Result<Self> {
+    pub(crate) fn with_rule(self, rule: Scheduling) -> Result<Self> {
         ScheduledStateFeedback::new(self.name, self.gains, self.polytope, rule)
     }
 

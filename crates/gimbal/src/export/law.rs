@@ -187,7 +187,7 @@ impl Status {
     }
 
     /// The C enumerator.
-    pub fn c_name(self) -> &'static str {
+    pub(crate) fn c_name(self) -> &'static str {
         match self {
             Status::Ok => "GIMBAL_CTRL_OK",
             Status::Saturated => "GIMBAL_CTRL_SATURATED",
@@ -198,7 +198,7 @@ impl Status {
     }
 
     /// The Rust variant.
-    pub fn rust_name(self) -> &'static str {
+    pub(crate) fn rust_name(self) -> &'static str {
         match self {
             Status::Ok => "Ok",
             Status::Saturated => "Saturated",
@@ -209,7 +209,7 @@ impl Status {
     }
 
     /// Whether this is a fault (the step dropped the sample).
-    pub fn is_fault(self) -> bool {
+    pub(crate) fn is_fault(self) -> bool {
         matches!(self, Status::GyroFault | Status::InputFault | Status::Singular)
     }
 }
@@ -272,17 +272,17 @@ impl SampledLaw {
     }
 
     /// The same law with these limits.
-    pub fn with_limits(self, limits: Limits) -> Self {
+    pub(crate) fn with_limits(self, limits: Limits) -> Self {
         SampledLaw { limits, ..self }
     }
 
     /// Whether theta is an input (a design over a theta range).
-    pub fn schedules_theta(&self) -> bool {
+    pub(crate) fn schedules_theta(&self) -> bool {
         matches!(&self.kind, LawKind::Scheduled { sides, .. } if sides[2].scheduled())
     }
 
     /// Entries of `base` the generated code takes (2, or 3 with theta).
-    pub fn base_len(&self) -> usize {
+    pub(crate) fn base_len(&self) -> usize {
         if self.schedules_theta() { 3 } else { 2 }
     }
 

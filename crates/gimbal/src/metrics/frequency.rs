@@ -92,7 +92,7 @@ impl StateSpace {
 
     /// The exact zero-order-hold discretisation at period `ts` (s): `Ad = exp(A ts)`,
     /// `Bd = int_0^ts exp(A t) dt B` from the exponential of `[[A, B], [0, 0]] ts`.
-    pub fn zoh(&self, ts: f64) -> StateSpace {
+    pub(crate) fn zoh(&self, ts: f64) -> StateSpace {
         let (n, m) = (self.a.nrows(), self.b.ncols());
         let mut big = DMatrix::<f64>::zeros(n + m, n + m);
         big.view_mut((0, 0), (n, n)).copy_from(&(&self.a * ts));
@@ -270,7 +270,7 @@ impl LinearLoop {
     }
 
     /// The closed-loop poles: the eigenvalues of [`LinearLoop::closed_loop_matrix`].
-    pub fn closed_loop_poles(&self) -> Vec<C64> {
+    pub(crate) fn closed_loop_poles(&self) -> Vec<C64> {
         self.closed_loop_matrix().complex_eigenvalues().iter().copied().collect()
     }
 
@@ -311,7 +311,7 @@ impl LinearLoop {
     }
 
     /// Whether every closed-loop pole is stable (continuous: Re < 0; sampled: |z| < 1).
-    pub fn is_stable(&self) -> bool {
+    pub(crate) fn is_stable(&self) -> bool {
         let poles = self.closed_loop_poles();
         match self.period() {
             None => poles.iter().all(|p| p.re < 0.0),
@@ -392,7 +392,7 @@ impl LinearLoop {
 }
 
 /// Magnitude in dB.
-pub fn db(x: f64) -> f64 {
+pub(crate) fn db(x: f64) -> f64 {
     20.0 * x.log10()
 }
 

@@ -81,12 +81,12 @@ pub(crate) fn coulomb_energy_bound(p: &GimbalParams, t: f64) -> f64 {
 }
 
 /// A pair of numbers, one per experiment: (paper-pitch, paper-yaw).
-pub type PerExp = (f64, f64);
+pub(crate) type PerExp = (f64, f64);
 
 /// Every number the report's summary and discussion state, computed from the runs, the designs
 /// and the paper's published values; the prose in `report.rs` only formats and words them.
 #[derive(Clone, Debug)]
-pub struct Findings {
+pub(crate) struct Findings {
     /// FTB/PI coupling IAE of this project's design.
     pub ftb_coupling: PerExp,
     /// FTB/PI coupling IAE of the eq-48 gains.

@@ -43,13 +43,13 @@ use tables::Errors;
 pub const PAPER_STUDY: &str = include_str!("../../../../examples/paper-study.toml");
 
 /// The files [`PAPER_STUDY`] names, compiled in with it: `(name, contents)`.
-pub const PAPER_STUDY_FILES: &[(&str, &str)] = &[
+pub(crate) const PAPER_STUDY_FILES: &[(&str, &str)] = &[
     ("design-paper.toml", include_str!("../../../../examples/design-paper.toml")),
     ("design-spec.toml", include_str!("../../../../examples/design-spec.toml")),
 ];
 
 /// The name the built-in study goes by in messages.
-pub const PAPER_STUDY_LABEL: &str = "paper-study.toml (built in)";
+pub(crate) const PAPER_STUDY_LABEL: &str = "paper-study.toml (built in)";
 
 /// The built-in paper study, checked.
 pub fn paper_study() -> Result<StudySetup> {
@@ -181,7 +181,7 @@ impl Reproduction {
     }
 
     /// The CSV file name of a run.
-    pub fn csv_name(&self, r: &StudyRun) -> String {
+    pub(crate) fn csv_name(&self, r: &StudyRun) -> String {
         r.csv_name(&self.study)
     }
 

@@ -131,7 +131,7 @@ pub fn published(exp: Exp, role: Role, ctl: Ctl) -> Option<Published> {
 }
 
 /// Length of the paper's evaluation window, s.
-pub const T_EVAL: f64 = crate::paper::EVALUATION_WINDOW_S;
+pub(crate) const T_EVAL: f64 = crate::paper::EVALUATION_WINDOW_S;
 
 #[cfg(test)]
 mod tests {

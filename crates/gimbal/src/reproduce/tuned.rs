@@ -12,7 +12,7 @@ use crate::synthesis::budget::DisturbanceBudget;
 use serde::Serialize;
 
 /// The target of issue #10: at most this fraction of the paper's PI IAE in every cell.
-pub const TARGET_OF_PI: f64 = 0.5;
+pub(crate) const TARGET_OF_PI: f64 = 0.5;
 
 /// One Table 2-3 cell.
 #[derive(Debug, Clone, Serialize)]

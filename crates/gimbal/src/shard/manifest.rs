@@ -79,7 +79,7 @@ impl Manifest {
 
     /// Writes the tables (in the manifest's order, under its file names) and then the manifest
     /// with their checksums into `dir` (which must exist).
-    pub fn write_with_tables(&mut self, dir: &Path, tables: &[&Table]) -> Result<()> {
+    pub(crate) fn write_with_tables(&mut self, dir: &Path, tables: &[&Table]) -> Result<()> {
         assert_eq!(tables.len(), self.tables.len(), "one table per TableInfo");
         self.checksums.clear();
         for (info, t) in self.tables.iter().zip(tables) {

@@ -579,7 +579,7 @@ impl Experiment {
 
     /// The controller's sample period `1/rate`, s (`None` for continuous-time runs): the `Ts` of
     /// its forward-Euler state update.
-    pub fn sample_period(&self) -> Option<f64> {
+    pub(crate) fn sample_period(&self) -> Option<f64> {
         match self.sampling {
             Sampling::Continuous => None,
             Sampling::Sampled { rate_hz } => Some(1.0 / rate_hz),

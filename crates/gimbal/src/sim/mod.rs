@@ -134,7 +134,7 @@ impl Timing {
     ///
     /// # Errors
     /// As [`Timing::new`].
-    pub fn with_dt(&self, dt: f64) -> Result<Timing> {
+    pub(crate) fn with_dt(&self, dt: f64) -> Result<Timing> {
         crate::check::positive(None, "dt", dt)?;
         let every = ((self.output_every as f64 * self.dt / dt).round() as u64).max(1);
         Timing::new(self.duration, dt, every)
@@ -290,11 +290,11 @@ pub(crate) fn describe_effects(e: &Effects) -> String {
 }
 
 /// The smallest principal moment of inertia accepted, kg m^2.
-pub const MIN_INERTIA: f64 = 1e-9;
+pub(crate) const MIN_INERTIA: f64 = 1e-9;
 /// The largest principal moment of inertia accepted, kg m^2.
-pub const MAX_INERTIA: f64 = 1e6;
+pub(crate) const MAX_INERTIA: f64 = 1e6;
 /// The largest initial joint angle accepted, rad (one turn).
-pub const MAX_INITIAL_ANGLE: f64 = std::f64::consts::TAU;
+pub(crate) const MAX_INITIAL_ANGLE: f64 = std::f64::consts::TAU;
 
 fn check_params(p: &GimbalParams) -> Result<()> {
     let bad = |what: String| Err(Error::input(None, "gimbal", what));

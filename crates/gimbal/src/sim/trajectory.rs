@@ -68,7 +68,7 @@ impl Trajectory {
 
     /// Appends the row for state `x` at time `t` with its frame rates `w` already computed.
     #[inline]
-    pub fn push_rates(&mut self, t: f64, x: &JointState, w: &FrameRates) {
+    pub(crate) fn push_rates(&mut self, t: f64, x: &JointState, w: &FrameRates) {
         self.t.push(t);
         self.psi.push(x[PSI]);
         self.theta.push(x[THETA]);

@@ -67,7 +67,7 @@ pub enum Variant {
 
 impl Variant {
     /// A suffix for names and files: empty, or `-no-coulomb`.
-    pub fn suffix(self) -> &'static str {
+    pub(crate) fn suffix(self) -> &'static str {
         match self {
             Variant::Paper => "",
             Variant::NoCoulomb => "-no-coulomb",
@@ -92,7 +92,7 @@ pub struct StudyRun {
 
 impl StudyRun {
     /// `EXPERIMENT-CONTROLLER.csv` (`EXPERIMENT-no-coulomb-CONTROLLER.csv` for that variant).
-    pub fn csv_name(&self, s: &Study) -> String {
+    pub(crate) fn csv_name(&self, s: &Study) -> String {
         csv_name(
             &s.experiments[self.experiment].name,
             self.variant,
@@ -107,7 +107,7 @@ fn csv_name(experiment: &str, variant: Variant, controller: &str) -> String {
 
 /// The design file controller `i` writes, if it has a design file: `design.json` for a `[paper]`
 /// study's FTB design, `design-tuned.json` for its tuned design, `design-NAME.json` for any other.
-pub fn design_file_name(setup: &StudySetup, i: usize) -> Option<String> {
+pub(crate) fn design_file_name(setup: &StudySetup, i: usize) -> Option<String> {
     let c = setup.controllers.get(i)?;
     c.design.as_ref()?;
     Some(match &setup.paper {
@@ -213,7 +213,7 @@ impl RunOptions {
     ///
     /// # Errors
     /// [`Error::Input`] naming `dt` or `output_every` for a grid [`crate::sim::Timing`] refuses.
-    pub fn regrid(&self, mut e: Experiment) -> Result<Experiment> {
+    pub(crate) fn regrid(&self, mut e: Experiment) -> Result<Experiment> {
         if self.dt.is_none() && self.csv_every.is_none() {
             return Ok(e);
         }

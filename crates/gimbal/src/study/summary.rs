@@ -178,12 +178,12 @@ impl StudySummary {
     }
 
     /// The summary of a `[paper]` study: its paper part and the study's frequency section.
-    pub fn with_paper(s: &Study, paper: PaperPart) -> StudySummary {
+    pub(crate) fn with_paper(s: &Study, paper: PaperPart) -> StudySummary {
         StudySummary { study: None, paper: Some(paper), frequency: frequency(s) }
     }
 
     /// As JSON (keys in sorted order, as written).
-    pub fn to_value(&self) -> Value {
+    pub(crate) fn to_value(&self) -> Value {
         serde_json::to_value(self).expect("a summary serialises")
     }
 }

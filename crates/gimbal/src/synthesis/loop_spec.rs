@@ -10,15 +10,15 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
 /// Default sample rate of [`LoopSpec`], Hz: a common embedded LOS rate loop.
-pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
+pub(crate) const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
 /// Default computation delay, samples: the torque computed from sample `k` goes out at `k + 1`.
-pub const DEFAULT_DELAY_SAMPLES: u32 = 1;
+pub(crate) const DEFAULT_DELAY_SAMPLES: u32 = 1;
 /// Default phase margin, deg (the usual rule for a rate loop).
-pub const DEFAULT_PHASE_MARGIN_DEG: f64 = 45.0;
+pub(crate) const DEFAULT_PHASE_MARGIN_DEG: f64 = 45.0;
 /// Default gain margin, dB.
-pub const DEFAULT_GAIN_MARGIN_DB: f64 = 6.0;
+pub(crate) const DEFAULT_GAIN_MARGIN_DB: f64 = 6.0;
 /// Default motor peak torque per axis, N m (the paper's gimbal: `examples/design-spec.toml`).
-pub const DEFAULT_TORQUE_MAX_NM: [f64; 2] = [2.0, 2.0];
+pub(crate) const DEFAULT_TORQUE_MAX_NM: [f64; 2] = [2.0, 2.0];
 
 /// The loop as it runs and the rule a controller must meet on it (SI units, margins in deg / dB).
 ///

@@ -94,7 +94,7 @@ pub fn spectral_radius(phis: &[DMatrix<f64>]) -> f64 {
 /// balanced coordinates): the smallest of
 /// `lambda_min(P)` and `lambda_min(rho^2 P - Phi_i' P Phi_i)`, each relative to its scale
 /// (`||P||`, `rho^2 ||P|| + ||Phi_i||^2 ||P||`). Positive beyond `1e-12` means certified.
-pub fn recheck(phis: &[DMatrix<f64>], p: &DMatrix<f64>, rho: f64) -> f64 {
+pub(crate) fn recheck(phis: &[DMatrix<f64>], p: &DMatrix<f64>, rho: f64) -> f64 {
     let np = p.norm();
     let mut worst = lambda_min(p) / np;
     for f in phis {
@@ -106,7 +106,7 @@ pub fn recheck(phis: &[DMatrix<f64>], p: &DMatrix<f64>, rho: f64) -> f64 {
 }
 
 /// The rounding allowance of [`recheck`]: a relative `1e-12` (about 4500 machine epsilons).
-pub const RECHECK_TOLERANCE: f64 = 1e-12;
+pub(crate) const RECHECK_TOLERANCE: f64 = 1e-12;
 
 /// `D^-1 Phi D` for a diagonal `D` given by its entries.
 fn scaled(phi: &DMatrix<f64>, d: &[f64]) -> DMatrix<f64> {
@@ -187,7 +187,11 @@ pub fn certify(phis: &[DMatrix<f64>], rho: f64, ts: Option<f64>) -> Result<Sampl
 ///
 /// # Errors
 /// As [`certify`] when even stability cannot be certified.
-pub fn best_contraction(phis: &[DMatrix<f64>], ts: Option<f64>, steps: usize) -> Result<SampledCertificate> {
+pub(crate) fn best_contraction(
+    phis: &[DMatrix<f64>],
+    ts: Option<f64>,
+    steps: usize,
+) -> Result<SampledCertificate> {
     let hi = 1.0 - 1e-9;
     let mut best = certify(phis, hi, ts)?;
     let mut lo = spectral_radius(phis).min(hi);

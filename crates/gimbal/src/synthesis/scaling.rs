@@ -94,35 +94,35 @@ impl Scaling {
     }
 
     /// Gains to scaled coordinates: `K~ = U^-1 K S`.
-    pub fn gain_to_scaled(&self, k: &DMatrix<f64>) -> DMatrix<f64> {
+    pub(crate) fn gain_to_scaled(&self, k: &DMatrix<f64>) -> DMatrix<f64> {
         self.uinv() * k * self.sm()
     }
 
     /// Gains back: `K = U K~ S^-1`.
-    pub fn gain_back(&self, k: &DMatrix<f64>) -> DMatrix<f64> {
+    pub(crate) fn gain_back(&self, k: &DMatrix<f64>) -> DMatrix<f64> {
         self.um() * k * self.sinv()
     }
 
     /// `X = S X~ S`.
-    pub fn x_back(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+    pub(crate) fn x_back(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
         let s = self.sm();
         let x = &s * x * &s;
         (&x + x.transpose()) * 0.5
     }
 
     /// `S^-2`: the gain bound's `X >= mu I` reads `X~ >= mu S^-2` in scaled coordinates.
-    pub fn s_inv_sq(&self) -> DMatrix<f64> {
+    pub(crate) fn s_inv_sq(&self) -> DMatrix<f64> {
         DMatrix::from_diagonal(&self.s.map(|v| 1.0 / (v * v)))
     }
 
     /// `U^-2`: the gain bound's `k^2 mu I` block reads `k^2 mu U^-2`.
-    pub fn u_inv_sq(&self) -> DMatrix<f64> {
+    pub(crate) fn u_inv_sq(&self) -> DMatrix<f64> {
         DMatrix::from_diagonal(&self.u.map(|v| 1.0 / (v * v)))
     }
 }
 
 /// `R^{1/2}` of a symmetric positive definite matrix.
-pub fn sqrt_spd(r: &DMatrix<f64>) -> DMatrix<f64> {
+pub(crate) fn sqrt_spd(r: &DMatrix<f64>) -> DMatrix<f64> {
     let e = SymmetricEigen::new((r + r.transpose()) * 0.5);
     let d = DMatrix::from_diagonal(&e.eigenvalues.map(|v| v.max(0.0).sqrt()));
     let m = &e.eigenvectors * d * e.eigenvectors.transpose();

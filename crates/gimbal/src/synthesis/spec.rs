@@ -126,9 +126,9 @@ pub const LEVELS: (f64, f64) = (1e-100, 1e100);
 
 /// The shortest finite-time horizon T accepted, s: below it no gimbal loop moves at all, and the
 /// cap ln(c2^2/c1^2)/T of alpha becomes astronomical (T = 1e-300 was "certified").
-pub const MIN_T: f64 = 1e-3;
+pub(crate) const MIN_T: f64 = 1e-3;
 /// The longest T accepted, s (a day).
-pub const MAX_T: f64 = 86_400.0;
+pub(crate) const MAX_T: f64 = 86_400.0;
 
 /// `ln(c2^2 / c1^2) / T`, see [`FtbSpec::alpha_cap`].
 pub fn alpha_cap(c1: f64, c2: f64, t: f64) -> f64 {
@@ -202,7 +202,7 @@ impl Mode {
         [Mode::Feasibility, Mode::MaxMargin, Mode::MinC2, Mode::Analysis, Mode::MinGamma, Mode::MaxDecay];
 
     /// The mode of a file name (`min-c2`), if there is one.
-    pub fn from_name(name: &str) -> Option<Mode> {
+    pub(crate) fn from_name(name: &str) -> Option<Mode> {
         Mode::ALL.into_iter().find(|m| m.name() == name)
     }
 
@@ -220,13 +220,13 @@ impl Mode {
 
     /// Whether its LMIs minimise c2 (with a line search over alpha) rather than hold the
     /// configured c2.
-    pub fn minimises_c2(&self) -> bool {
+    pub(crate) fn minimises_c2(&self) -> bool {
         matches!(self, Mode::MinC2 | Mode::Analysis)
     }
 
     /// Whether its LMIs maximise the smallest margin of every strict inequality (LMI Lab's
     /// `feasp`) rather than find any feasible point.
-    pub fn maximises_margin(&self) -> bool {
+    pub(crate) fn maximises_margin(&self) -> bool {
         matches!(self, Mode::MaxMargin)
     }
 
@@ -311,7 +311,7 @@ impl Default for DecaySearch {
 
 impl DecaySearch {
     /// The search ceiling when none is configured, 1/s.
-    pub const DEFAULT_MAX: f64 = 1000.0;
+    pub(crate) const DEFAULT_MAX: f64 = 1000.0;
 }
 
 /// The H-infinity (bounded real lemma) condition: the L2 gain from w to `z = C x`, C selecting the
@@ -341,7 +341,7 @@ impl Hinf {
     /// The LOS-rate errors of the gimbal's state `[int omega_ey, omega_ey, int omega_ez, omega_ez]`.
     pub const RATE_ERRORS: [usize; 2] = [1, 3];
     /// The default back-off from the minimum gamma.
-    pub const BACKOFF: f64 = 1.1;
+    pub(crate) const BACKOFF: f64 = 1.1;
 
     /// `C`, p x n.
     pub fn c(&self, n: usize) -> DMatrix<f64> {

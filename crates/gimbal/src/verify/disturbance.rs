@@ -66,7 +66,7 @@ impl DisturbanceKind {
     }
 
     /// The kind of a name.
-    pub fn from_name(s: &str) -> Option<DisturbanceKind> {
+    pub(crate) fn from_name(s: &str) -> Option<DisturbanceKind> {
         DisturbanceKind::ALL.into_iter().find(|k| k.name() == s)
     }
 }
@@ -202,7 +202,7 @@ pub struct LinearLoop {
 
 /// Everything a generator needs besides its random stream.
 #[derive(Debug, Clone)]
-pub struct GeneratorInput<'a> {
+pub(crate) struct GeneratorInput<'a> {
     /// The step, s.
     pub dt: f64,
     /// Number of steps (the horizon is `steps * dt`).
@@ -312,7 +312,7 @@ fn direction(rng: &mut Rng) -> [f64; 2] {
 
 /// A second-order IIR section `y = (b0 x + b1 x1 + b2 x2 - a1 y1 - a2 y2)`.
 #[derive(Debug, Clone)]
-pub struct Biquad {
+pub(crate) struct Biquad {
     b: [f64; 3],
     a: [f64; 2],
     x: [f64; 2],

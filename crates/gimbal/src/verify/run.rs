@@ -42,9 +42,9 @@ pub struct VerifySettings {
 }
 
 /// The most Monte-Carlo runs one verification may ask for.
-pub const MAX_RUNS: usize = 10_000_000;
+pub(crate) const MAX_RUNS: usize = 10_000_000;
 /// The most grid points per side of the scheduling box (and of the theta range).
-pub const MAX_GRID: usize = 1001;
+pub(crate) const MAX_GRID: usize = 1001;
 
 impl VerifySettings {
     /// The settings of a request (`gimbal verify`'s flags, the Python package's arguments), each

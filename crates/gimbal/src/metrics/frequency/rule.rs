@@ -66,7 +66,7 @@ pub fn meets(a: &LoopAnalysis, spec: &LoopSpec) -> bool {
 /// # Errors
 /// As [`crate::synthesis::sampled::certify`]: [`crate::error::Error::Infeasible`] when not even
 /// stability is certified.
-pub fn sampled_certificate(
+pub(crate) fn sampled_certificate(
     model: &LpvModel,
     controller: &dyn Controller,
     points: &[SchedulingPoint],
