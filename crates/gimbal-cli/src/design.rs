@@ -2,7 +2,8 @@
 
 use gimbal::config::design::{DesignSetup, load_design};
 use gimbal::error::Result;
-use gimbal::synthesis::{design, design_report};
+use gimbal::synthesis::design_report;
+use gimbal::tune::design_setup;
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
@@ -46,7 +47,7 @@ pub fn run(args: Args) -> Result<()> {
         // again, now that the gimbal file the config names is read too
         gimbal::io::check_output_file(out)?;
     }
-    let d = gimbal::progress::on_this_thread(|| design(&setup))?;
+    let d = gimbal::progress::on_this_thread(|| design_setup(&setup))?;
     // One verdict with `gimbal verify`: over a theta range, its grid check must pass too.
     let grid = gimbal::verify::grid::confirm_certificate(&d)?;
     let json = d.to_json()?;

@@ -68,6 +68,10 @@ fn design_to_a_specification_reports_the_budget_and_the_guaranteed_peak() {
         assert!(stdout.contains(needle), "missing '{needle}' in:\n{stdout}");
     }
     assert!(stdout.contains("the certificate guarantees |e_y| <="), "{stdout}");
+    // the search for the loop as it runs: what it tried, what it cost, which it chose
+    for needle in ["designed to the loop as it runs", "the search:", "LMI design, max-decay", "chosen"] {
+        assert!(stdout.contains(needle), "missing '{needle}' in:\n{stdout}");
+    }
     assert!(
         !stdout.contains("more than the"),
         "the guarantee must lie within the budget's tolerance:\n{stdout}"
@@ -80,6 +84,10 @@ fn design_to_a_specification_reports_the_budget_and_the_guaranteed_peak() {
     assert!((b.d - d.settings.d).abs() <= 1e-12 * b.d, "the certificate's d is the budget's");
     // Table 1's Coulomb friction alone could put T (0.75^2 + ...) ~ 14 into w
     assert!(b.terms[0].energy > 13.0 && b.d2 > b.terms[0].energy);
+    assert_eq!(d.settings.loop_spec, Some(gimbal::synthesis::loop_spec::LoopSpec::default()));
+    assert!(
+        d.loop_search.as_ref().is_some_and(|s| s.candidates.iter().any(|c| c.verdict.starts_with("chosen")))
+    );
     let tol = d.tolerance.as_ref().expect("tolerance in the design JSON");
     for i in 0..2 {
         assert!(tol.guaranteed_peak_deg_s[i] <= tol.peak_error_deg_s[i], "{tol:?}");

@@ -99,27 +99,30 @@ fn summary_has_the_required_keys() {
     assert!(iae > 1e-3 && iae < 1.0, "{iae}");
 }
 
-/// `ftb-tuned` (examples/design-spec.toml, issue #10 item 4) against the paper's PI and the PI
-/// matched to it, on the nonlinear plant with Table 1's friction. The margins, measured
-/// 2026-12-16 (`gimbal reproduce`): tuned / PI IAE 0.359 (pitch tracking), 0.246 (pitch
-/// experiment's yaw coupling), 0.327 (yaw tracking), 0.318 (yaw experiment's pitch coupling),
-/// asserted below 0.45, i.e. the target 0.5 with about 10 % room; tuned / matched PI 1.88-1.92,
-/// asserted within [1.5, 2.3] (the stretch target is not met: see the findings).
+/// `ftb-tuned` (examples/design-spec.toml: the engineering specification of issue #21, 1 kHz, one
+/// sample of delay, PM >= 45 deg, GM >= 6 dB, 2 N m) against the paper's PI, the PI matched to it
+/// and pi-best, on the nonlinear plant with Table 1's friction. Measured 2026-12-20 (`gimbal
+/// reproduce`): tuned / pi-best 1.022 (pitch tracking), 1.056 (pitch experiment's yaw coupling),
+/// 1.036 (yaw tracking), 1.029 (yaw experiment's pitch coupling), asserted at most 1.1 (the
+/// target); tuned / PI 0.016-0.068, asserted below 0.45; tuned / matched PI 0.28-0.53, below 1.
 #[test]
-fn the_tuned_design_beats_the_papers_pi_under_its_own_certificate() {
+fn the_tuned_design_is_near_pi_best_under_its_own_certificate() {
     let s = summary();
     for e in EXPERIMENTS {
         let tuned = &s["experiments"][e]["ftb-tuned"];
         let pi = &s["experiments"][e]["pi"];
         let matched = &s["experiments"][e]["pi-matched-tuned"];
+        let best = &s["experiments"][e]["pi-best"];
         for ch in ["tracking", "coupling"] {
-            let (t, p, m) = (
+            let (t, p, m, b) = (
                 tuned[ch]["iae"].as_f64().unwrap(),
                 pi[ch]["iae"].as_f64().unwrap(),
                 matched[ch]["iae"].as_f64().unwrap(),
+                best[ch]["iae"].as_f64().unwrap(),
             );
             assert!(t < 0.45 * p, "{e} {ch}: tuned IAE {t} against the PI's {p}: more than 0.45 of it");
-            assert!((1.5..2.3).contains(&(t / m)), "{e} {ch}: tuned / matched PI = {}", t / m);
+            assert!(t < m, "{e} {ch}: tuned / matched PI = {}", t / m);
+            assert!(t <= 1.1 * b, "{e} {ch}: tuned / pi-best = {} (target 1.1)", t / b);
         }
         // its own certificate covers the run: its own d^2 and c2
         assert_eq!(tuned["hypotheses_hold"].as_bool(), Some(true), "{e}: {tuned}");
@@ -130,6 +133,17 @@ fn the_tuned_design_beats_the_papers_pi_under_its_own_certificate() {
     }
     let t = &s["tuned"];
     assert_eq!(t["controller"].as_str(), Some("ftb-tuned"));
+    // what the search tried and what it cost
+    let search = &t["search"];
+    assert_eq!(search["lmi_designs"].as_array().map(Vec::len), Some(2), "{search}");
+    let chosen: Vec<&Value> = search["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["verdict"].as_str().unwrap().starts_with("chosen"))
+        .collect();
+    assert_eq!(chosen.len(), 1, "{search}");
+    assert!(search["runs"].as_u64().unwrap() > 0 && search["lmi_solves"].as_u64().unwrap() > 0);
     assert_eq!(t["cells"].as_array().map(Vec::len), Some(4));
     assert!(t["cells"].as_array().unwrap().iter().all(|c| c["target_met"].as_bool() == Some(true)));
     let g = t["guaranteed_peak_deg_s"][0].as_f64().unwrap();
@@ -149,6 +163,33 @@ fn the_tuned_design_beats_the_papers_pi_under_its_own_certificate() {
     let design: Value =
         serde_json::from_str(&fs::read_to_string(dir.join("design-tuned.json")).unwrap()).unwrap();
     assert!(design["budget"]["d2"].as_f64().is_some_and(|v| (v - d2_of(&s)).abs() < 1e-9 * v));
+}
+
+/// The margins of `ftb-tuned` as the summary reports them (`frequency.ftb-tuned`, every design
+/// point, the loop as it runs: 1 kHz, one sample of delay) meet the rule of its specification:
+/// stable, PM >= 45 deg and |GM| >= 6 dB on both axes; and its runs were sampled with that delay.
+#[test]
+fn the_tuned_designs_margins_in_the_summary_meet_the_rule() {
+    let s = summary();
+    let points = s["frequency"]["ftb-tuned"].as_array().expect("frequency.ftb-tuned");
+    assert!(points.len() >= 4, "every vertex: {}", points.len());
+    for p in points {
+        let a = &p["analysis"];
+        assert_eq!(a["sample_rate_hz"].as_f64(), Some(1000.0), "{}", p["label"]);
+        assert_eq!(a["delay_samples"].as_u64(), Some(1), "{}", p["label"]);
+        assert_eq!(a["stable"].as_bool(), Some(true), "{}", p["label"]);
+        for ax in a["axes"].as_array().unwrap() {
+            let pm = ax["phase_margin_deg"].as_f64().unwrap();
+            assert!(pm >= 45.0 - 1e-9, "{} {}: PM {pm} deg", p["label"], ax["axis"]);
+            if let Some(gm) = ax["gain_margin_db"].as_f64() {
+                assert!(gm.abs() >= 6.0, "{} {}: GM {gm} dB", p["label"], ax["axis"]);
+            }
+        }
+    }
+    for e in EXPERIMENTS {
+        let m = &s["experiments"][e]["ftb-tuned"]["metrics"];
+        assert!(m["peak_torque"].as_array().unwrap().iter().all(|v| v.as_f64().unwrap() <= 2.0), "{m}");
+    }
 }
 
 fn d2_of(s: &Value) -> f64 {
@@ -249,7 +290,7 @@ fn without_timing(mut v: Value) -> Value {
     fn walk(v: &mut Value) {
         match v {
             Value::Object(m) => {
-                for k in ["timing", "seconds", "run_seconds", "solve_time_s", "gimbal_version"] {
+                for k in ["timing", "seconds", "run_seconds", "solve_time_s", "work_s", "gimbal_version"] {
                     m.remove(k);
                 }
                 m.values_mut().for_each(walk);

@@ -61,6 +61,14 @@
 //! peak_error_deg_s = [20.0, 20.0]    # |e_y|, |e_z| guaranteed while x'Rx <= c2^2
 //! integral_deg = [260.0, 260.0]      # bound on the error integrals; default peak x T
 //!
+//! [loop]                   # optional: the loop as it runs; the tool then searches the synthesis's
+//! sample_rate_hz = 1000.0        # knobs (mode, c1, alpha, pole region) itself (docs/synthesis.md sec. 16)
+//! computation_delay_samples = 1  # torque computed at sample k applied at k + 1
+//! phase_margin_deg = 45.0        # on each axis, the sampled loop with the delay, every vertex
+//! gain_margin_db = 6.0
+//! torque_max_nm = [2.0, 2.0]     # peak motor torque in every run (and [budget]'s default)
+//! max_crossover_hz = 80.0        # optional: a structural mode caps the bandwidth
+//!
 //! [solver]
 //! margin = 1e-6             # strict inequalities F > 0 become F >= margin I
 //! max_iter = 200
@@ -77,6 +85,7 @@ use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, SchedulingBox, ThetaRange};
 use crate::synthesis::Design;
 use crate::synthesis::budget::{PhysicalBounds, Tolerance, derive_budget, guaranteed_peak};
+use crate::synthesis::loop_spec::LoopSpec;
 use crate::synthesis::spec::{
     AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PAPER_ALPHA, PAPER_C1, PAPER_C2, PAPER_D, PAPER_OMEGA0,
     PAPER_T, PoleRegion, Scheduling, SolverOptions, Stability, SynthesisOptions, gain_to_dmatrix,
@@ -107,8 +116,8 @@ pub struct BudgetFile {
     pub command_rate_deg_s: [f64; 2],
     /// Bound on the commands' derivatives, deg/s^2.
     pub command_accel_deg_s2: [f64; 2],
-    /// The motors' peak torques, N m.
-    pub torque_max_nm: [f64; 2],
+    /// The motors' peak torques, N m (default: `[loop] torque_max_nm` when there is a `[loop]`).
+    pub torque_max_nm: Option<[f64; 2]>,
 }
 
 /// The `[tolerance]` table (deg/s and deg), turned into [`Tolerance`] (SI).
@@ -180,6 +189,9 @@ pub struct DesignFile {
     pub budget: Option<BudgetFile>,
     /// Peak-error tolerance to derive R and c2 from.
     pub tolerance: Option<ToleranceFile>,
+    /// The loop as it runs (sample rate, delay, margins, torque): the design is searched for it.
+    #[serde(rename = "loop")]
+    pub loop_spec: Option<LoopSpec>,
 }
 
 /// How a design-file key is written (what kind of field the designer offers for it).
@@ -241,6 +253,7 @@ pub fn design_keys() -> Vec<DesignKey> {
     let (alpha, solver, decay, hinf) =
         (AlphaSearch::default(), SolverOptions::default(), DecaySearch::default(), Hinf::default());
     let paper = DesignSetup::paper();
+    let lp = LoopSpec::default();
     let k = |key, group, unit, kind, default, help| DesignKey { key, group, unit, kind, default, help };
     const MODEL: &str = "Gimbal and design model";
     const FTB: &str = "FTB specification (eq 37)";
@@ -441,7 +454,14 @@ pub fn design_keys() -> Vec<DesignKey> {
             None,
             "|d cmd/dt| per channel",
         ),
-        k("budget.torque_max_nm", BUDGET, "N m", List { len: Some(2) }, None, "the motors' peak torques"),
+        k(
+            "budget.torque_max_nm",
+            BUDGET,
+            "N m",
+            List { len: Some(2) },
+            None,
+            "the motors' peak torques; absent: loop.torque_max_nm",
+        ),
         k(
             "budget.coulomb_nm",
             BUDGET,
@@ -474,6 +494,47 @@ pub fn design_keys() -> Vec<DesignKey> {
             None,
             "bound on the error integrals; absent: peak x T",
         ),
+        k(
+            "loop.sample_rate_hz",
+            LOOP,
+            "Hz",
+            Number,
+            n(lp.sample_rate_hz),
+            "controller sample rate (zero-order hold)",
+        ),
+        k(
+            "loop.computation_delay_samples",
+            LOOP,
+            "samples",
+            Integer,
+            Some(lp.computation_delay_samples.to_string()),
+            "torque computed at sample k applied at k + d",
+        ),
+        k(
+            "loop.phase_margin_deg",
+            LOOP,
+            "deg",
+            Number,
+            n(lp.phase_margin_deg),
+            "smallest phase margin per axis",
+        ),
+        k("loop.gain_margin_db", LOOP, "dB", Number, n(lp.gain_margin_db), "smallest gain margin per axis"),
+        k(
+            "loop.torque_max_nm",
+            LOOP,
+            "N m",
+            List { len: Some(2) },
+            Some(format!("[{}, {}]", n(lp.torque_max_nm[0]).unwrap(), n(lp.torque_max_nm[1]).unwrap())),
+            "peak motor torque per axis in every run",
+        ),
+        k(
+            "loop.max_crossover_hz",
+            LOOP,
+            "Hz",
+            Number,
+            None,
+            "highest gain crossover (a structural mode); absent: none",
+        ),
         k("solver.margin", SOLVER, "", Number, n(solver.margin), "strict F > 0 as F >= margin I"),
         k(
             "solver.max_iter",
@@ -501,6 +562,7 @@ pub fn design_keys() -> Vec<DesignKey> {
 const BUDGET: &str = "Disturbance budget [budget] (derives d)";
 const TOLERANCE: &str = "Tolerance [tolerance] (derives R and c2)";
 const SOLVER: &str = "Solver [solver]";
+const LOOP: &str = "The loop as it runs [loop] (the tool searches the synthesis for it)";
 
 pub use crate::synthesis::spec::DesignSetup;
 
@@ -584,6 +646,30 @@ impl DesignFile {
     /// Validates every value once and builds the design problem.
     pub fn resolve(&self, file: Option<&Path>, base_dir: Option<&Path>) -> Result<DesignSetup> {
         let paper = DesignSetup::paper();
+        if let Some(lp) = &self.loop_spec {
+            lp.validate("loop").map_err(|e| in_file(e, file))?;
+            for (given, key) in [
+                (self.mode.is_some(), "mode"),
+                (self.c1.is_some(), "c1"),
+                (self.alpha.is_some(), "alpha"),
+                (self.gain_bound.is_some(), "gain_bound"),
+                (self.gains.is_some(), "gains"),
+                (self.stability.is_some(), "stability"),
+                (self.alpha_search.is_some(), "alpha_search"),
+                (self.pole_region.is_some(), "pole_region"),
+                (self.hinf.is_some(), "hinf"),
+                (self.decay_search.is_some(), "decay_search"),
+            ] {
+                if given {
+                    return Err(Error::input(
+                        file,
+                        key,
+                        "is chosen by the search of a design to a [loop] specification (docs/synthesis.md \
+                         sec. 16): remove it, or remove [loop] to set the synthesis by hand",
+                    ));
+                }
+            }
+        }
         let gimbal_ref = self.gimbal.clone().unwrap_or_else(|| "paper".into());
         let params = load_gimbal(&gimbal_ref, base_dir)?;
         let form = self.form.unwrap_or(LpvForm::Paper);
@@ -696,6 +782,29 @@ impl DesignFile {
                 }
                 let rad = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
                 let b3 = bf.base_rate_deg_s;
+                let torque_max = match (bf.torque_max_nm, &self.loop_spec) {
+                    (Some(t), Some(lp)) if t != lp.torque_max_nm => {
+                        return Err(Error::input(
+                            file,
+                            "budget.torque_max_nm",
+                            format!(
+                                "is {t:?} N m, but loop.torque_max_nm is {:?}: one motor, one limit (give it \
+                                 once, in [loop])",
+                                lp.torque_max_nm
+                            ),
+                        ));
+                    }
+                    (Some(t), _) => t,
+                    (None, Some(lp)) => lp.torque_max_nm,
+                    (None, None) => {
+                        return Err(Error::input(
+                            file,
+                            "budget.torque_max_nm",
+                            "is missing: the motors' peak torques bound the model residual (or give [loop] \
+                             torque_max_nm)",
+                        ));
+                    }
+                };
                 let pb = PhysicalBounds {
                     coulomb: bf.coulomb_nm.unwrap_or([params.elevation.coulomb, params.azimuth.coulomb]),
                     cable: bf.cable_nm_per_rad.unwrap_or([params.elevation.cable, params.azimuth.cable]),
@@ -705,7 +814,7 @@ impl DesignFile {
                     base_frequency: bf.base_frequency_hz,
                     command_rate: rad(bf.command_rate_deg_s),
                     command_accel: rad(bf.command_accel_deg_s2),
-                    torque_max: bf.torque_max_nm,
+                    torque_max,
                 };
                 let error_bound = match &tolerance {
                     Some(tol) => tol.peak_error,
@@ -771,6 +880,7 @@ impl DesignFile {
             budget,
             tolerance,
             source: file.map(Path::to_path_buf),
+            loop_spec: self.loop_spec,
         };
         setup.validated().map_err(|e| in_file(e, file))
     }
@@ -936,6 +1046,33 @@ mod tests {
         assert!(e.contains("got -1.5"), "{e}");
         let e = err("[budget]\nelevation_deg = [0.0, 1.0]");
         assert!(e.contains("azimuth_deg"), "{e}");
+    }
+
+    #[test]
+    fn the_loop_table_is_the_loop_spec_and_owns_the_synthesis_knobs() {
+        let s = parse(&format!(
+            "[loop]\nphase_margin_deg = 50.0\n{}",
+            BUDGET.replace("torque_max_nm = [2.0, 2.0]\n", "")
+        ))
+        .unwrap();
+        let lp = s.loop_spec.unwrap();
+        assert_eq!(lp, LoopSpec { phase_margin_deg: 50.0, ..LoopSpec::default() });
+        assert_eq!(s.budget.unwrap().bounds.torque_max, [2.0, 2.0], "the budget takes the loop's torque");
+        let e = err("mode = \"min-c2\"\n[loop]\n");
+        assert!(e.contains("`mode`") && e.contains("[loop]"), "{e}");
+        let e = err("c1 = 0.1\n[loop]\n");
+        assert!(e.contains("`c1`"), "{e}");
+        let e = err("[loop]\nphase_margin_deg = 95.0\n");
+        assert!(e.contains("loop.phase_margin_deg"), "{e}");
+        let e = err("[loop]\nsample_rate = 1000.0\n");
+        assert!(e.contains("sample_rate"), "{e}");
+        let e = err(&format!("[loop]\ntorque_max_nm = [1.0, 1.0]\n{BUDGET}"));
+        assert!(e.contains("budget.torque_max_nm") && e.contains("loop.torque_max_nm"), "{e}");
+        let e = err(&BUDGET.replace("torque_max_nm = [2.0, 2.0]\n", ""));
+        assert!(e.contains("budget.torque_max_nm") && e.contains("missing"), "{e}");
+        // the synthesis alone refuses it: it needs the runs of the search
+        let e = crate::synthesis::design(&parse("[loop]\n").unwrap()).unwrap_err().to_string();
+        assert!(e.contains("`loop`") && e.contains("searched"), "{e}");
     }
 
     #[test]

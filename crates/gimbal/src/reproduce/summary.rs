@@ -20,9 +20,10 @@
 //! frequency:   the study's section ([`crate::study::summary`]): { CONTROLLER: [ { label, point,
 //!                analysis, with_delay } ] }
 //! tuned:       with `[paper] tuned`: { controller, matched, cells: [ {experiment, role, iae, pi_iae,
-//!                matched_iae, of_pi, of_matched, target_met} ], coverage: [ {experiment, residual,
-//!                physical, d2, hypotheses_hold, within_c2, peak_deg_s} ], guaranteed_peak_deg_s, d2, c2,
-//!                budget, integral_zero, matched_zero, rate_gain, peak_torque, findings }
+//!                matched_iae, of_pi, of_matched, target_met, pi_best_iae, of_pi_best} ], coverage:
+//!                [ {experiment, residual, physical, d2, hypotheses_hold, within_c2, peak_deg_s} ],
+//!                guaranteed_peak_deg_s, d2, c2, budget, integral_zero, matched_zero, rate_gain,
+//!                peak_torque, search (the design's `loop_search`, with a `[loop]`), findings }
 //! pi_best:     with a `pi-best` controller: { tuning: {kp, zero, trial, points, analyses, certificate,
 //!                spec, runs, margin_checks, seconds, run_seconds}, yardstick: [ {controller, runs, iae,
 //!                of_pi_best} ] } (cells: pitch tracking, yaw coupling, yaw tracking, pitch coupling)

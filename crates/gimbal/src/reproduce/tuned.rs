@@ -13,6 +13,9 @@ use serde::Serialize;
 
 /// The target of issue #10: at most this fraction of the paper's PI IAE in every cell.
 pub const TARGET_OF_PI: f64 = 0.5;
+/// The target of issue #21: at most this multiple of `pi-best`'s IAE in every cell (same margin
+/// rule, delay and torque limit).
+pub const TARGET_OF_PI_BEST: f64 = 1.1;
 
 /// One Table 2-3 cell.
 #[derive(Debug, Clone, Serialize)]
@@ -33,6 +36,10 @@ pub struct TunedCell {
     pub of_matched: Option<f64>,
     /// `of_pi <= TARGET_OF_PI`.
     pub target_met: bool,
+    /// `pi-best`'s IAE, rad (with a `pi-best` controller in the study).
+    pub pi_best_iae: Option<f64>,
+    /// `iae / pi_best_iae`.
+    pub of_pi_best: Option<f64>,
 }
 
 /// The tuned design's own certificate against one run.
@@ -84,6 +91,8 @@ pub struct Tuned {
     pub rate_gain: [f64; 2],
     /// The peak motor torques over both runs (elevation, azimuth), N m.
     pub peak_torque: [f64; 2],
+    /// The search that made the design to its `[loop]` specification, if it has one.
+    pub search: Option<crate::synthesis::loop_spec::LoopSearch>,
     /// Findings for a person: the target, the stretch target, what stops it.
     pub findings: Vec<String>,
 }
@@ -101,6 +110,7 @@ pub fn tuned(rep: &Reproduction) -> Option<Tuned> {
     let c = &rep.study.controllers[ti];
     let (_, cert) = c.design.as_ref()?;
     let pi = rep.controller(Ctl::Pi);
+    let best = super::yardstick::pi_best(rep).map(|(b, _)| b);
     let mut cells = Vec::new();
     let mut coverage = Vec::new();
     let mut peak_torque = [0.0f64; 2];
@@ -108,10 +118,12 @@ pub fn tuned(rep: &Reproduction) -> Option<Tuned> {
         let tr = run_of(rep, exp, ti)?;
         let pr = run_of(rep, exp, pi)?;
         let mr = mi.and_then(|m| run_of(rep, exp, m));
+        let br = best.and_then(|b| run_of(rep, exp, b));
         for role in Role::ALL {
             let iae = errors(&tr.run.metrics, role).iae;
             let pi_iae = errors(&pr.run.metrics, role).iae;
             let matched_iae = mr.map(|m| errors(&m.run.metrics, role).iae);
+            let pi_best_iae = br.map(|b| errors(&b.run.metrics, role).iae);
             let of_pi = iae / pi_iae;
             cells.push(TunedCell {
                 experiment: exp.name(),
@@ -122,6 +134,8 @@ pub fn tuned(rep: &Reproduction) -> Option<Tuned> {
                 of_pi,
                 of_matched: matched_iae.map(|m| iae / m),
                 target_met: of_pi <= TARGET_OF_PI,
+                pi_best_iae,
+                of_pi_best: pi_best_iae.map(|b| iae / b),
             });
         }
         let m = &tr.run.metrics;
@@ -157,6 +171,7 @@ pub fn tuned(rep: &Reproduction) -> Option<Tuned> {
         matched_zero,
         rate_gain,
         peak_torque,
+        search: c.synthesis.as_ref().and_then(|d| d.loop_search.clone()),
         findings: Vec::new(),
     };
     t.findings = findings(&t);
@@ -173,6 +188,51 @@ fn findings(t: &Tuned) -> Vec<String> {
         if met == t.cells.len() { "met" } else { "not met" },
         sig(worst, 3)
     ));
+    let of_best: Vec<f64> = t.cells.iter().filter_map(|c| c.of_pi_best).collect();
+    if of_best.len() == t.cells.len() {
+        let met = of_best.iter().filter(|&&r| r <= TARGET_OF_PI_BEST).count();
+        v.push(format!(
+            "Against pi-best, the best PI under the same rule, delay and torque limit (target at most {} x in all \
+             four cells): {} ({met} of 4 cells; {} x).",
+            TARGET_OF_PI_BEST,
+            if met == of_best.len() { "met" } else { "not met" },
+            of_best.iter().map(|r| sig(*r, 3)).collect::<Vec<_>>().join(", ")
+        ));
+    }
+    if let Some(s) = &t.search {
+        let chosen = s.candidates.iter().find(|c| c.verdict.starts_with("chosen"));
+        v.push(format!(
+            "The search for it ({} Hz, {} sample(s) of delay, PM >= {} deg, GM >= {} dB, {} / {} N m): {} LMI designs \
+             (disks {} rad/s), {} finalists, {} LMI solves, {} closed-loop runs, {} margin checks{} (its wall and work \
+             times: summary.json tuned.search.seconds, work_s).",
+            sig(s.spec.sample_rate_hz, 4),
+            s.spec.computation_delay_samples,
+            s.spec.phase_margin_deg,
+            s.spec.gain_margin_db,
+            s.spec.torque_max_nm[0],
+            s.spec.torque_max_nm[1],
+            s.lmi_designs.len(),
+            s.lmi_designs.iter().map(|d| sig(d.0, 3)).collect::<Vec<_>>().join(", "),
+            s.candidates.len(),
+            s.lmi_solves,
+            s.runs,
+            s.margin_checks,
+            chosen
+                .map(|c| format!(
+                    "; chosen: disk {} rad/s, gain trims {} / {}, integral trims {} / {}, smallest PM {} / {} deg, GM {} / {} dB",
+                    sig(c.disk_rad_s, 3),
+                    sig(c.gain_scale[0], 3),
+                    sig(c.gain_scale[1], 3),
+                    sig(c.integral_scale[0], 3),
+                    sig(c.integral_scale[1], 3),
+                    sig(c.phase_margin_deg[0], 4),
+                    sig(c.phase_margin_deg[1], 4),
+                    sig(c.gain_margin_db[0], 3),
+                    sig(c.gain_margin_db[1], 3)
+                ))
+                .unwrap_or_default()
+        ));
+    }
     let covered = t.coverage.iter().all(|c| c.hypotheses_hold && c.within_c2);
     v.push(format!(
         "Its own certificate covers both runs: {} (residual int w'w {} against d^2 = {}; max x'Rx {} against c2^2 = {}).",
@@ -230,16 +290,17 @@ impl Tuned {
             self.controller,
             self.matched.as_ref().map(|m| format!(" and `{m}`")).unwrap_or_default()
         );
-        o += "  experiment   error     IAE tuned    IAE PI     tuned/PI  tuned/matched\n";
+        o += "  experiment   error     IAE tuned    IAE PI     tuned/PI  tuned/matched  tuned/pi-best\n";
         for c in &self.cells {
             o += &format!(
-                "  {:<12} {:<8} {:>10} {:>10} {:>10} {:>12}\n",
+                "  {:<12} {:<8} {:>10} {:>10} {:>10} {:>12} {:>14}\n",
                 c.experiment,
                 c.role,
                 sig(c.iae, 4),
                 sig(c.pi_iae, 4),
                 sig(c.of_pi, 3),
-                c.of_matched.map(|r| sig(r, 3)).unwrap_or_default()
+                c.of_matched.map(|r| sig(r, 3)).unwrap_or_default(),
+                c.of_pi_best.map(|r| sig(r, 3)).unwrap_or_default()
             );
         }
         for f in &self.findings {
@@ -252,10 +313,14 @@ impl Tuned {
     pub fn section(&self, r: &mut Report) {
         r.section("Designed to a specification");
         r.para(Text::new().push("The controller ").code(self.controller.clone()).push(
-            " is designed by `gimbal design` from examples/design-spec.toml: the disturbance budget d is derived from the \
-             physical bounds of these runs (Coulomb level, cable, base rate amplitude and frequency, command, motor torque), \
-             R and c2 from a peak-error tolerance, and c2 is minimised (min-c2 mode). It runs on the same plant, Table 1's \
-             friction included, beside the paper's PI and a PI matched to its rate gains (docs/synthesis.md, section \"A specification in engineering terms\").",
+            " is designed from examples/design-spec.toml, a specification in engineering terms: the loop as it runs (1 kHz, \
+             one sample of computation delay, PM >= 45 deg and GM >= 6 dB on each axis at every vertex, 2 N m), the \
+             disturbance budget d derived from the physical bounds of these runs (Coulomb level, cable, base rate amplitude \
+             and frequency, command, motor torque), R and c2 from a peak-error tolerance. The tool searched the synthesis's \
+             knobs (disk, damping cone, decay, c1, alpha, per-axis trims), every candidate's margins measured on the sampled \
+             loop with the delay, and certified the lowest-IAE one (FTB conditions and the sampled loop's Lyapunov \
+             certificate). It runs sampled at that rate with that delay, on the same plant, Table 1's friction included, \
+             beside the paper's PI, a PI matched to its rate gains and pi-best (docs/synthesis.md, section 16).",
         ));
         let mut t =
             Table::new("IAE of the designed controller against the paper's PI and the matched PI (rad)")
@@ -267,6 +332,7 @@ impl Tuned {
                     "matched PI",
                     "tuned / PI",
                     "tuned / matched",
+                    "tuned / pi-best",
                 ]);
         for c in &self.cells {
             t = t.row(vec![
@@ -277,9 +343,16 @@ impl Tuned {
                 c.matched_iae.map(|v| Cell::num_sig(v, 4)).unwrap_or_else(Cell::empty),
                 Cell::num_sig(c.of_pi, 3).mark(if c.target_met { Mark::Good } else { Mark::Bad }),
                 c.of_matched.map(|v| Cell::num_sig(v, 3)).unwrap_or_else(Cell::empty),
+                c.of_pi_best
+                    .map(|v| {
+                        Cell::num_sig(v, 3).mark(if v <= TARGET_OF_PI_BEST { Mark::Good } else { Mark::Bad })
+                    })
+                    .unwrap_or_else(Cell::empty),
             ]);
         }
-        r.table(t.note(format!("Target: tuned / PI at most {TARGET_OF_PI} in every cell.")));
+        r.table(t.note(format!(
+            "Targets: tuned / PI at most {TARGET_OF_PI} in every cell; tuned / pi-best at most {TARGET_OF_PI_BEST}."
+        )));
         if let Some(b) = &self.budget {
             let mut t = Table::new(format!(
                 "How d\u{b2} = {} was made up: the peak of w per channel, N m (d\u{b2} = T (b_el\u{b2} + b_az\u{b2}))",
@@ -298,5 +371,13 @@ impl Tuned {
             r.table(t);
         }
         r.list(self.findings.iter().map(|f| Text::plain(f.clone())));
+        if let Some(s) = &self.search {
+            r.para(Text::plain(format!(
+                "The search took {} s wall, {} s of work (its solves', runs' and margin checks' own times summed), \
+                 beside the study's other tasks.",
+                sig(s.seconds, 3),
+                sig(s.work_s, 3)
+            )));
+        }
     }
 }

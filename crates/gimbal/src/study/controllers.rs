@@ -84,7 +84,7 @@ pub(crate) fn build(
     let c = &setup.controllers[i];
     let field = format!("controller[{i}]");
     let with = Against { at: &field, file: setup.file.as_deref(), ..Against::plant(&setup.gimbal_params) };
-    let (sampling, delay_samples) = (c.spec.sampling(&with)?, c.spec.delay_samples(&with)?);
+    let (mut sampling, mut delay_samples) = (c.spec.sampling(&with)?, c.spec.delay_samples(&with)?);
     if c.kind() == ControllerKind::PiBest {
         let spec = c.spec.loop_spec(&with)?;
         let best = crate::tune::tune_pi(tune.model, &tune.points, tune.experiments, &spec)?;
@@ -119,7 +119,16 @@ pub(crate) fn build(
     }
     let (built, synthesis) = match &c.design {
         Some((path, text)) => {
-            let d = load_design(path, *text)?;
+            let d = load_design(path, *text, tune.experiments)?;
+            // a design to a loop runs as its loop says, unless the controller says otherwise
+            if let Some(lp) = d.settings.loop_spec
+                && c.spec.sample_rate_hz.is_none()
+            {
+                sampling = Sampling::Sampled { rate_hz: lp.sample_rate_hz };
+                if c.spec.computation_delay_samples.is_none() {
+                    delay_samples = lp.computation_delay_samples;
+                }
+            }
             let cert = FtbDesign::from_design(&d)?;
             let label = path.display().to_string();
             let built = c.spec.build(&c.name, &Against { design: Some((&cert, &label)), ..with })?;
@@ -195,14 +204,20 @@ fn is_json(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"))
 }
 
-/// A design file: synthesised from a design TOML or loaded from a design JSON (re-verified).
-fn load_design(path: &Path, text: Option<&str>) -> Result<Design> {
+/// A design file: synthesised from a design TOML (a design to a `[loop]` searched on the study's
+/// `experiments`) or loaded from a design JSON (re-verified).
+fn load_design(path: &Path, text: Option<&str>, experiments: &[crate::sim::Experiment]) -> Result<Design> {
+    let toml = |setup: crate::config::design::DesignSetup| {
+        if setup.loop_spec.is_some() {
+            crate::tune::design_to_loop(&setup, experiments)
+        } else {
+            crate::synthesis::design(&setup)
+        }
+    };
     Ok(match (is_json(path), text) {
         (true, None) => crate::config::design::read_design_json(path)?,
         (true, Some(t)) => crate::config::design::parse_design_json(t, Some(path))?,
-        (false, None) => crate::synthesis::design(&crate::config::design::load_design(path)?)?,
-        (false, Some(t)) => {
-            crate::synthesis::design(&crate::config::design::parse_design(t, Some(path), None)?)?
-        }
+        (false, None) => toml(crate::config::design::load_design(path)?)?,
+        (false, Some(t)) => toml(crate::config::design::parse_design(t, Some(path), None)?)?,
     })
 }

@@ -74,7 +74,19 @@ fn is_paper_box(bounds: &SchedulingBox) -> bool {
 
 /// The whole design process for a design problem: polytope, synthesis, independent check,
 /// closed-loop spectra, warnings, and the [`Design`] written to the design JSON.
+///
+/// # Errors
+/// Besides the synthesis's own, [`Error::Input`] for a setup with a `[loop]` specification: that
+/// design is searched with closed-loop runs (`tune::design_to_loop`, `gimbal design`, a study).
 pub fn design(setup: &DesignSetup) -> Result<Design> {
+    if setup.loop_spec.is_some() {
+        return Err(Error::input(
+            setup.source.as_deref(),
+            "loop",
+            "a design to a [loop] specification is searched with closed-loop runs: use `gimbal design`, a \
+             study, or gimbal::tune::design_to_loop (the synthesis alone cannot measure it)",
+        ));
+    }
     check_setup(&setup.bounds, &setup.spec, &setup.options)?;
     let model = setup.model();
     let poly = model.polytope(&setup.bounds)?;
@@ -205,6 +217,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
         pole_region: opts.pole_region,
         hinf: opts.hinf.clone(),
         decay_search: (opts.mode == Mode::MaxDecay).then_some(opts.decay_search),
+        loop_spec: None,
         notes,
     };
     let vertices_json = poly
@@ -269,5 +282,6 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
                 guaranteed_peak_deg_s: deg(budget::guaranteed_peak(&setup.spec.r, sol.c2)),
             }
         }),
+        loop_search: None,
     })
 }

@@ -26,7 +26,10 @@ pub const DEFAULT_TORQUE_MAX_NM: [f64; 2] = [2.0, 2.0];
 /// input of each axis, the other loop closed) on the sampled loop with the zero-order hold and
 /// the computation delay; the torque limit is the peak |torque| of each axis in the study's
 /// simulations.
+///
+/// A design file's `[loop]` table deserializes straight into it (absent keys: the defaults).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct LoopSpec {
     /// Controller sample rate, Hz.
     pub sample_rate_hz: f64,
@@ -92,6 +95,57 @@ impl LoopSpec {
         }
         Ok(())
     }
+}
+
+/// One candidate of the search for a design to a [`LoopSpec`] (`tune::design_to_loop`): an LMI
+/// design and the per-axis trim of its gains, with what its runs and its loop measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoopCandidate {
+    /// The LMI design it trims: `max-decay` in the disk `|lambda| <= disk_rad_s` and the damping
+    /// cone, `c1 = 1e-4`, `alpha = 0`.
+    pub disk_rad_s: f64,
+    /// The certified decay rate of that LMI design, 1/s.
+    pub decay_rate: f64,
+    /// The factor on each axis' row of the vertex gains (elevation, azimuth): its loop gain.
+    pub gain_scale: [f64; 2],
+    /// The extra factor on each axis' integral gain (elevation, azimuth): its PI zero.
+    pub integral_scale: [f64; 2],
+    /// IAE of each axis summed over the experiments, rad (infinite: a run failed).
+    pub iae: [f64; 2],
+    /// Peak |torque| of each axis over the experiments, N m.
+    pub peak_torque: [f64; 2],
+    /// The smallest phase margin over the design points, deg (elevation, azimuth).
+    pub phase_margin_deg: [f64; 2],
+    /// The smallest gain margin magnitude over the design points, dB (elevation, azimuth).
+    pub gain_margin_db: [f64; 2],
+    /// The verdict: `chosen`, `certified`, or why not (the rule, the torque, a certificate).
+    pub verdict: String,
+}
+
+/// What the search for a design to a [`LoopSpec`] tried, and what it cost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoopSearch {
+    /// The rule the design meets.
+    pub spec: LoopSpec,
+    /// The LMI designs tried: disk radius (rad/s) and the verdict of each.
+    pub lmi_designs: Vec<(f64, String)>,
+    /// The finalists (one per LMI design that solved), best first; one of them is `chosen`.
+    pub candidates: Vec<LoopCandidate>,
+    /// LMI solves made (synthesis and the certificates).
+    pub lmi_solves: usize,
+    /// Closed-loop runs made (each experiment counts once).
+    pub runs: usize,
+    /// Frequency analyses made (margin checks).
+    pub margin_checks: usize,
+    /// Wall time of the search, s.
+    pub seconds: f64,
+    /// The search's work: its parts' own wall times summed (solves, runs, margin checks, run in
+    /// parallel where they can), s; on an otherwise idle machine, its CPU time.
+    pub work_s: f64,
+    /// The experiments the IAE was summed over.
+    pub experiments: Vec<String>,
 }
 
 #[cfg(test)]

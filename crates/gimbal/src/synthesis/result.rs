@@ -113,6 +113,9 @@ pub struct DesignSettings {
     /// The bisection of `max-decay` mode.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub decay_search: Option<DecaySearch>,
+    /// The loop the design is made for (`[loop]`): it runs sampled at that rate with that delay.
+    #[serde(default, rename = "loop", skip_serializing_if = "Option::is_none")]
+    pub loop_spec: Option<super::loop_spec::LoopSpec>,
     /// Which settings are this project's choices rather than the paper's.
     pub notes: Vec<String>,
 }
@@ -315,6 +318,9 @@ pub struct Design {
     /// The peak-error specification, for a design with a `[tolerance]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<ToleranceReport>,
+    /// The search that made a design to a `[loop]` specification: what it tried, what it cost.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loop_search: Option<super::loop_spec::LoopSearch>,
 }
 
 /// The peak-error tolerance of a design and what its certificate guarantees.

@@ -738,6 +738,9 @@ pub struct DesignSetup {
     pub tolerance: Option<super::budget::Tolerance>,
     /// The design file, if any.
     pub source: Option<PathBuf>,
+    /// The loop the design is made for (`[loop]`): the search of `tune::design_to_loop` chooses
+    /// the synthesis's knobs for it.
+    pub loop_spec: Option<super::loop_spec::LoopSpec>,
 }
 
 impl DesignSetup {
@@ -756,6 +759,7 @@ impl DesignSetup {
             budget: None,
             tolerance: None,
             source: None,
+            loop_spec: None,
         }
     }
 

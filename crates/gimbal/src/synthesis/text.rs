@@ -96,6 +96,9 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
     for n in &s.notes {
         let _ = writeln!(o, "note: {n}");
     }
+    if let Some(ls) = &d.loop_search {
+        loop_search_text(&mut o, ls);
+    }
     if let Some(b) = &d.budget {
         budget_text(&mut o, b);
     }
@@ -222,6 +225,57 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
         let _ = writeln!(o, "warning: {w}");
     }
     o
+}
+
+/// What the search for a design to a `[loop]` tried, and what it cost.
+fn loop_search_text(o: &mut String, s: &super::loop_spec::LoopSearch) {
+    let p = &s.spec;
+    let _ = writeln!(
+        o,
+        "designed to the loop as it runs ([loop]): {} Hz, {} sample(s) of computation delay, PM >= {} deg, GM >= {} dB \
+         on each axis at every vertex, peak torque <= {} / {} N m{}; tuned on {}",
+        sig(p.sample_rate_hz, 6),
+        p.computation_delay_samples,
+        p.phase_margin_deg,
+        p.gain_margin_db,
+        p.torque_max_nm[0],
+        p.torque_max_nm[1],
+        p.max_crossover_hz.map(|f| format!(", crossover <= {f} Hz")).unwrap_or_default(),
+        s.experiments.join(", ")
+    );
+    let _ = writeln!(
+        o,
+        "the search: {} LMI solves, {} closed-loop runs, {} margin checks in {:.2} s ({:.2} s of work)",
+        s.lmi_solves, s.runs, s.margin_checks, s.seconds, s.work_s
+    );
+    for (disk, verdict) in &s.lmi_designs {
+        let _ = writeln!(
+            o,
+            "  LMI design, max-decay in the disk {} rad/s and the damping cone: {verdict}",
+            sig(*disk, 4)
+        );
+    }
+    for c in &s.candidates {
+        let _ = writeln!(
+            o,
+            "  finalist (disk {} rad/s): gain trims {} / {}, integral trims {} / {}; IAE {} / {} rad, peak torque {} / {} \
+             N m, PM {} / {} deg, GM {} / {} dB: {}",
+            sig(c.disk_rad_s, 4),
+            sig(c.gain_scale[0], 4),
+            sig(c.gain_scale[1], 4),
+            sig(c.integral_scale[0], 3),
+            sig(c.integral_scale[1], 3),
+            sig(c.iae[0], 4),
+            sig(c.iae[1], 4),
+            sig(c.peak_torque[0], 3),
+            sig(c.peak_torque[1], 3),
+            sig(c.phase_margin_deg[0], 4),
+            sig(c.phase_margin_deg[1], 4),
+            sig(c.gain_margin_db[0], 3),
+            sig(c.gain_margin_db[1], 3),
+            c.verdict
+        );
+    }
 }
 
 /// The budget's breakdown: one line per cause, then the sum.

@@ -16,6 +16,10 @@
 //! steps on an axis that no longer meets them with the other axis at its final gains.
 //! `tests/synthesis/pi_best.rs` compares the result with a dense `kp x z` grid.
 
+pub mod design;
+
+pub use design::design_to_loop;
+
 use crate::control::{Pi, Sampling};
 use crate::error::{Error, Result};
 use crate::lpv::{LpvModel, SchedulingPoint};
@@ -181,23 +185,36 @@ impl Search<'_> {
         self.count(&self.runs, jobs.len());
         pairs
             .iter()
-            .enumerate()
-            .map(|(p, &(kp, zero))| {
-                let mut t = PiTrial { kp, zero, iae: [0.0; 2], peak_torque: [0.0; 2] };
-                for r in &out[p * n..(p + 1) * n] {
-                    match r {
-                        Some((a, b, pk)) => {
-                            t.iae[0] += a;
-                            t.iae[1] += b;
-                            t.peak_torque = [t.peak_torque[0].max(pk[0]), t.peak_torque[1].max(pk[1])];
-                        }
-                        None => t.iae = [f64::INFINITY; 2],
-                    }
-                }
-                t
-            })
+            .zip(axis_totals(&out, n))
+            .map(|(&(kp, zero), (iae, peak_torque))| PiTrial { kp, zero, iae, peak_torque })
             .collect()
     }
+}
+
+/// The outcome of one run for the tuners: (pitch IAE, yaw IAE, peak |torque| per axis); `None`
+/// for a failed run.
+pub(crate) type RunOutcome = Option<(f64, f64, [f64; 2])>;
+
+/// Per candidate, from the outcomes of its `n` runs (candidate-major, the experiments in order):
+/// each axis' IAE summed over the experiments (infinite when a run failed) and each axis' peak
+/// |torque|.
+pub(crate) fn axis_totals(out: &[RunOutcome], n: usize) -> Vec<([f64; 2], [f64; 2])> {
+    out.chunks(n.max(1))
+        .map(|runs| {
+            let (mut iae, mut peak) = ([0.0f64; 2], [0.0f64; 2]);
+            for r in runs {
+                match r {
+                    Some((a, b, pk)) => {
+                        iae[0] += a;
+                        iae[1] += b;
+                        peak = [peak[0].max(pk[0]), peak[1].max(pk[1])];
+                    }
+                    None => iae = [f64::INFINITY; 2],
+                }
+            }
+            (iae, peak)
+        })
+        .collect()
 }
 
 /// One axis' candidate: `log z` and the fraction `f` of the edge gain.
@@ -379,4 +396,27 @@ pub fn tune_pi(
         seconds: started.elapsed().as_secs_f64(),
         run_seconds: s.run_ns.into_inner() as f64 * 1e-9,
     })
+}
+
+/// The experiments a design to a loop is tuned on outside a study (`gimbal design`): the paper's
+/// two (sec. 4: the 6 deg/s trapezoid on one channel, base motion 3 deg/s at 3 Hz on all three
+/// axes, 13 s), run on the design's gimbal with every effect.
+pub fn default_experiments(setup: &crate::synthesis::DesignSetup) -> Vec<Experiment> {
+    [crate::control::Channel::Pitch, crate::control::Channel::Yaw]
+        .map(|c| {
+            let mut e = crate::sim::paper_experiment(c);
+            e.scenario.gimbal = crate::model::Gimbal::new(setup.params.clone(), e.scenario.gimbal.effects);
+            e
+        })
+        .to_vec()
+}
+
+/// The design of a design problem as `gimbal design` makes it: with a `[loop]`, the search of
+/// [`design_to_loop`] on [`default_experiments`]; else the synthesis ([`crate::synthesis::design`]).
+pub fn design_setup(setup: &crate::synthesis::DesignSetup) -> Result<crate::synthesis::Design> {
+    if setup.loop_spec.is_some() {
+        design_to_loop(setup, &default_experiments(setup))
+    } else {
+        crate::synthesis::design(setup)
+    }
 }
