@@ -81,10 +81,10 @@ fn write_offline(out: &Path) -> Result<()> {
             ),
         });
     }
-    gimbal::io::check_output_dir(out)?;
+    gimbal::io::check_output_tree(out)?;
     let page = page(Engine::Wasm)?;
     let path = out.join("designer.html");
-    gimbal::io::write_atomic(&path, page.as_bytes())?;
+    gimbal::io::write_tree(out, &[(PathBuf::from("designer.html"), page.as_bytes())])?;
     println!(
         "wrote {} ({:.1} MB, WebAssembly module {:.1} MB): open it in a browser, no network needed",
         path.display(),

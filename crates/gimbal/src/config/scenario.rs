@@ -404,10 +404,11 @@ pub fn experiment_from(
     Ok((exp, request))
 }
 
-/// `timing` on the step `--dt` if given; errors name `--dt`.
+/// `timing` on the step `--dt` if given, its rows keeping their spacing
+/// ([`Timing::with_dt_keeping_rows`]); errors name `--dt`.
 pub fn with_dt_flag(timing: Timing, dt: Option<f64>) -> Result<Timing> {
     let Some(dt) = dt else { return Ok(timing) };
-    timing.with_dt(dt).map_err(|e| match e {
+    timing.with_dt_keeping_rows(dt).map_err(|e| match e {
         Error::Input { reason, .. } => Error::input(None, "--dt", reason),
         other => other,
     })

@@ -378,10 +378,14 @@ pub fn check_plant(design: &FtbDesign, label: &str, with: &Against<'_>) -> Resul
         PlantPolicy::Refuse(how) => Err(with.error(
             "design",
             format!(
-                "{label} was made for the gimbal {}, but this run's plant is the gimbal {}: a design is certified \
-                 for its own plant only{}",
+                "{label} was made for the gimbal {}, but this run's plant is the gimbal {} ({}): a design is \
+                 certified for its own plant only{}",
                 made_for.identity(),
                 with.plant.identity(),
+                match made_for.differences(with.plant) {
+                    d if d.is_empty() => "the same parameters under another name".to_string(),
+                    d => format!("they differ in {}", d.join(", ")),
+                },
                 if how.is_empty() { String::new() } else { format!(" ({how})") }
             ),
         )),
