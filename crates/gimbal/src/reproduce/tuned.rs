@@ -12,10 +12,10 @@ use crate::synthesis::budget::DisturbanceBudget;
 use serde::Serialize;
 
 /// The target of issue #10: at most this fraction of the paper's PI IAE in every cell.
-pub const TARGET_OF_PI: f64 = 0.5;
+pub(crate) const TARGET_OF_PI: f64 = 0.5;
 /// The target of issue #21: at most this multiple of `pi-best`'s IAE in every cell (same margin
 /// rule, delay and torque limit).
-pub const TARGET_OF_PI_BEST: f64 = 1.1;
+pub(crate) const TARGET_OF_PI_BEST: f64 = 1.1;
 
 /// One Table 2-3 cell.
 #[derive(Debug, Clone, Serialize)]
