@@ -127,6 +127,12 @@ fn the_tuned_design_is_near_pi_best_under_its_own_certificate() {
             assert!(t < m, "{e} {ch}: tuned / matched PI = {}", t / m);
             assert!(t <= 1.1 * b, "{e} {ch}: tuned / pi-best = {} (target 1.1)", t / b);
         }
+        // the peak guarantee for amplitude-bounded disturbances (rad/s) holds the measured peaks
+        let pb = tuned["peak_bound"].as_array().expect("experiments.<exp>.ftb-tuned.peak_bound");
+        for (i, ch) in ["pitch", "yaw"].iter().enumerate() {
+            let measured = tuned["metrics"][ch]["max_abs"].as_f64().unwrap();
+            assert!(measured < pb[i].as_f64().unwrap(), "{e} {ch}: measured {measured} rad/s above {pb:?}");
+        }
         // its own certificate covers the run: its own d^2 and c2
         assert_eq!(tuned["hypotheses_hold"].as_bool(), Some(true), "{e}: {tuned}");
         assert_eq!(tuned["within_c2"].as_bool(), Some(true), "{e}");

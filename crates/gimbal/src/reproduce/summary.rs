@@ -64,6 +64,11 @@ fn run_json(rep: &Reproduction, r: &StudyRun) -> Value {
         o.insert("within_c2".into(), json!(f.state_within_c2()));
         o.insert("hypotheses_hold".into(), json!(f.hypotheses_hold()));
     }
+    if let Some(p) =
+        rep.study.controllers[r.controller].synthesis.as_ref().and_then(|d| d.peak_bound.as_ref())
+    {
+        o.insert("peak_bound".into(), json!(p.bound));
+    }
     o.insert("csv".into(), json!(rep.csv_name(r)));
     o.insert("seconds".into(), json!(r.seconds));
     o.insert("metrics".into(), serde_json::to_value(m).unwrap_or(Value::Null));

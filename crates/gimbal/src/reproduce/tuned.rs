@@ -91,6 +91,8 @@ pub struct Tuned {
     pub rate_gain: [f64; 2],
     /// The peak motor torques over both runs (elevation, azimuth), N m.
     pub peak_torque: [f64; 2],
+    /// The invariant-ellipsoid guarantee `|e_y|, |e_z| <=` for the budget's amplitude bounds, deg/s.
+    pub peak_bound_deg_s: Option<[f64; 2]>,
     /// The search that made the design to its `[loop]` specification, if it has one.
     pub search: Option<crate::synthesis::loop_spec::LoopSearch>,
     /// Findings for a person: the target, the stretch target, what stops it.
@@ -172,6 +174,11 @@ pub fn tuned(rep: &Reproduction) -> Option<Tuned> {
         rate_gain,
         peak_torque,
         search: c.synthesis.as_ref().and_then(|d| d.loop_search.clone()),
+        peak_bound_deg_s: c
+            .synthesis
+            .as_ref()
+            .and_then(|d| d.peak_bound.as_ref())
+            .map(|p| [p.bound[0].to_degrees(), p.bound[1].to_degrees()]),
         findings: Vec::new(),
     };
     t.findings = findings(&t);
@@ -252,6 +259,17 @@ fn findings(t: &Tuned) -> Vec<String> {
         sig(t.guaranteed_peak_deg_s[0], 4),
         sig(t.guaranteed_peak_deg_s[1], 4)
     ));
+    if let Some(pb) = t.peak_bound_deg_s {
+        v.push(format!(
+            "Peak guarantee for amplitude-bounded disturbances (an invariant ellipsoid of the continuous-time loop \
+             with the budget's per-channel amplitudes): |e_y| <= {} and |e_z| <= {} deg/s, {} and {} x the measured \
+             peaks (the runs are sampled with one sample of delay, which this certificate does not model).",
+            sig(pb[0], 4),
+            sig(pb[1], 4),
+            sig(pb[0] / peak[0].max(f64::MIN_POSITIVE), 3),
+            sig(pb[1] / peak[1].max(f64::MIN_POSITIVE), 3)
+        ));
+    }
     if let Some(mz) = t.matched_zero {
         let lost: Vec<&TunedCell> =
             t.cells.iter().filter(|c| c.of_matched.is_some_and(|r| r > 1.0)).collect();

@@ -161,6 +161,10 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
             ));
         }
     }
+    let peak_bound = match &setup.budget {
+        Some(b) => budget_peak(setup, b, &vertices, &syn.solution.gains, &mut warnings)?,
+        None => None,
+    };
     let paper_comparison = (is_paper_box(&setup.bounds) && poly.len() == 4).then(|| {
         let pg: Vec<DMatrix<f64>> = crate::paper::eq48_gains().iter().map(spec::gain_to_dmatrix).collect();
         PaperComparison {
@@ -283,5 +287,49 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
             }
         }),
         loop_search: None,
+        peak_bound,
     })
+}
+
+/// The invariant-ellipsoid bound ([`super::peak`]) of the design's loop for the amplitude bounds of
+/// its budget, with the budget's assumption on the errors brought down to the bound itself: the
+/// budget bounds the model residual for errors up to `E` (first the tolerance); if the certified
+/// bound `P` is at most `E`, the argument closes (while `|e| <= E`, `|w| <= b`, so `|e| <= P <= E`),
+/// and the budget is derived again for `E = P`, a few times. `None` (with a warning) when no bound
+/// closes the argument.
+fn budget_peak(
+    setup: &DesignSetup,
+    b: &budget::DisturbanceBudget,
+    vertices: &[super::PlantVertex],
+    gains: &[DMatrix<f64>],
+    warnings: &mut Vec<String>,
+) -> Result<Option<super::peak::PeakBound>> {
+    let c = spec::Hinf::default().c(vertices[0].a.nrows());
+    let model = setup.model();
+    let (mut e, mut amp) = (b.error_bound, b.peak);
+    let mut best: Option<super::peak::PeakBound> = None;
+    let mut solves = 0;
+    for _ in 0..4 {
+        let p = match super::peak::peak_bound(vertices, gains, &c, &amp, (0.01, 2000.0)) {
+            Ok(p) => p,
+            Err(Error::Infeasible(_) | Error::Numerical(_)) => break,
+            Err(err) => return Err(err),
+        };
+        solves += p.solves;
+        if p.bound[0] > e[0] || p.bound[1] > e[1] {
+            break;
+        }
+        let next = [p.bound[0], p.bound[1]];
+        best = Some(super::peak::PeakBound { error_bound_assumed: e.to_vec(), solves, ..p });
+        e = next;
+        amp = budget::derive_budget(&model, &setup.bounds, &b.bounds, setup.spec.t, e)?.peak;
+    }
+    if best.is_none() {
+        warnings.push(
+            "no invariant ellipsoid bounds the errors within the budget's tolerance: no peak guarantee for \
+             amplitude-bounded disturbances"
+                .into(),
+        );
+    }
+    Ok(best)
 }

@@ -10,6 +10,7 @@
 pub mod budget;
 pub mod ftb;
 pub mod loop_spec;
+pub mod peak;
 pub mod result;
 pub mod sampled;
 pub mod scaling;

@@ -321,6 +321,10 @@ pub struct Design {
     /// The search that made a design to a `[loop]` specification: what it tried, what it cost.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loop_search: Option<super::loop_spec::LoopSearch>,
+    /// For a design with a `[budget]`: the invariant-ellipsoid bound on `|e_y|`, `|e_z|` for the
+    /// budget's amplitude bounds (`synthesis::peak`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_bound: Option<super::peak::PeakBound>,
 }
 
 /// The peak-error tolerance of a design and what its certificate guarantees.

@@ -132,6 +132,8 @@ impl Search<'_> {
     fn lmi(&self, disk: f64) -> Result<Base> {
         let mut s = self.setup.clone();
         s.loop_spec = None;
+        // d stays the budget's; the record of the budget (and its peak bound) is the final design's
+        s.budget = None;
         s.spec.c1 = SEARCH_C1;
         s.spec.alpha = 0.0;
         let mut solver = s.options.solver;
