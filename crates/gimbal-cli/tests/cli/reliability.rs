@@ -557,7 +557,8 @@ fn peak_memory_on_the_largest_accepted_inputs_stays_under_2_gb() {
             "v2",
         ],
         vec!["export", "--design", d, "--sample-rate-hz", "76923", "--out", "x"],
-        vec!["reproduce", "--dt", "2.5e-5", "--csv-every", "1", "--out", "s"],
+        // 1/36 ms: the finest step dividing the 1 ms sample period that fits the 20 runs' rows
+        vec!["reproduce", "--dt", "2.7777777777777776e-5", "--csv-every", "1", "--out", "s"],
         vec!["simulate", "--scenario", "long.toml", "--out", "long.csv"],
     ];
     let mut report = Vec::new();
