@@ -245,9 +245,11 @@ fn designer_writes_one_self_contained_page_that_never_builds_markup_from_values(
         let o = gimbal(&["designer", "--offline", "--out", dir.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0));
     }
-    let names: Vec<String> =
+    let mut names: Vec<String> =
         fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
-    assert_eq!(names, ["designer.html"]);
+    names.sort();
+    // the page and the list of the files this command owns there (gimbal::io::OutputDir)
+    assert_eq!(names, [".gimbal-outputs", "designer.html"]);
     let o = gimbal(&["designer", "--offline", "--out", "/proc/version"]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
 }
