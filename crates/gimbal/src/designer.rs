@@ -5,19 +5,19 @@
 //! Two requests ([`handle`]):
 //!
 //! * `{"op": "design", "toml": "<design TOML>"}`: the text is parsed and validated exactly as
-//!   `gimbal design --config designer.toml` would ([`DESIGN_FILE`]), then synthesised. The answer
-//!   ([`DesignAnswer`]) carries the verdict (`certified`, `infeasible`, `numerical`, `input`), the
+//!   `gimbal design --config designer.toml` would (`DESIGN_FILE`), then synthesised. The answer
+//!   (`DesignAnswer`) carries the verdict (`certified`, `infeasible`, `numerical`, `input`), the
 //!   design JSON exactly as `gimbal design --out` writes it, and for a bad value the field and the
 //!   CLI's message.
 //! * `{"op": "experiment", "name": "paper-pitch" | "paper-yaw", "design_json": "<design JSON>"}`:
 //!   the design (re-checked by [`parse_design_json`](crate::config::design::parse_design_json)),
 //!   the paper's PI (eq 55) and the PI matched to the design's rate gains
 //!   ([`crate::control::Pi::matched_to`]) on the built-in experiment, the nonlinear plant with Table 1's friction,
-//!   as `gimbal reproduce` runs them ([`ExperimentAnswer`]: IAE/ISE/peaks, peak torques and the
-//!   error signals every [`SERIES_EVERY_ROWS`] rows).
+//!   as `gimbal reproduce` runs them (`ExperimentAnswer`: IAE/ISE/peaks, peak torques and the
+//!   error signals every `SERIES_EVERY_ROWS` rows).
 //! * `{"op": "loops", "design_json": "<design JSON>"}`: the same three controllers' loops at the
-//!   centre of the design's box ([`LoopsAnswer`]: crossover, phase and gain margins of each axis,
-//!   continuous and sampled at [`LOOP_SAMPLE_RATE_HZ`] without and with one sample of computation
+//!   centre of the design's box (`LoopsAnswer`: crossover, phase and gain margins of each axis,
+//!   continuous and sampled at `LOOP_SAMPLE_RATE_HZ` without and with one sample of computation
 //!   delay), and the peak errors the design's certificate guarantees.
 //!
 //! Nothing here panics on any input; a panic would be a bug, and the page reports it as one.
@@ -37,11 +37,11 @@ use std::time::Instant;
 
 /// The file name the page's settings are reported under, as if they were a design file given to
 /// `gimbal design --config designer.toml`: the page's messages are then the CLI's, word for word.
-pub const DESIGN_FILE: &str = "designer.toml";
+pub(crate) const DESIGN_FILE: &str = "designer.toml";
 
 /// The error signals are sent every this many recorded rows (rows are 1 ms apart in the built-in
 /// experiments, so every 5 ms: 2601 points per signal over 13 s).
-pub const SERIES_EVERY_ROWS: usize = 5;
+pub(crate) const SERIES_EVERY_ROWS: usize = 5;
 
 /// A request from the page.
 #[derive(Debug, Deserialize)]
@@ -61,7 +61,7 @@ pub enum Request {
     Experiment {
         /// `paper-pitch` or `paper-yaw`.
         name: String,
-        /// The design JSON (as [`DesignAnswer::design_json`] gives it).
+        /// The design JSON (as `DesignAnswer::design_json` gives it).
         design_json: String,
     },
 }
@@ -69,7 +69,7 @@ pub enum Request {
 /// A bad input: the field it belongs to (the design file's dotted key, e.g. `c2` or
 /// `stability.decay_rate`, when one is known) and the CLI's message.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FieldError {
+pub(crate) struct FieldError {
     /// The field's dotted key in the design file, if the error names one.
     pub field: Option<String>,
     /// The message `gimbal design --config designer.toml` prints after `error: `.
@@ -78,7 +78,7 @@ pub struct FieldError {
 
 /// The answer to a design request.
 #[derive(Debug, Clone, Serialize)]
-pub struct DesignAnswer {
+pub(crate) struct DesignAnswer {
     /// `certified`, `infeasible` (no controller for these settings: exit 2), `numerical`
     /// (solver trouble: exit 3) or `input` (a bad value: exit 1).
     pub status: &'static str,
@@ -97,7 +97,7 @@ pub struct DesignAnswer {
 
 /// One controller's run of an experiment.
 #[derive(Debug, Clone, Serialize)]
-pub struct RunAnswer {
+pub(crate) struct RunAnswer {
     /// `ftb` (the design), `pi` (the paper's PI, eq 55) or `pi-matched` (the PI matched to the
     /// design's rate gains).
     pub controller: String,
@@ -124,7 +124,7 @@ pub struct RunAnswer {
 
 /// The answer to an experiment request.
 #[derive(Debug, Clone, Serialize)]
-pub struct ExperimentAnswer {
+pub(crate) struct ExperimentAnswer {
     /// `ok` or `error`.
     pub status: &'static str,
     /// The experiment's name.
@@ -368,11 +368,11 @@ fn compared(
 
 /// The sample rate the designer's sampled-loop margins assume, Hz (the design file does not say
 /// how fast the controller runs).
-pub const LOOP_SAMPLE_RATE_HZ: f64 = 1000.0;
+pub(crate) const LOOP_SAMPLE_RATE_HZ: f64 = 1000.0;
 
 /// The margins of one axis of one loop (`None`: no crossing).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Margins {
+pub(crate) struct Margins {
     /// Where |L| crosses 1, Hz.
     pub crossover_hz: Option<f64>,
     /// Phase margin, deg.
@@ -398,7 +398,7 @@ impl Margins {
 /// One controller's loops: per axis (elevation, azimuth) continuous, sampled, sampled with one
 /// sample of computation delay.
 #[derive(Debug, Clone, Serialize)]
-pub struct ControllerLoops {
+pub(crate) struct ControllerLoops {
     /// `ftb`, `pi` or `pi-matched`.
     pub controller: String,
     /// Continuous time, per axis.
@@ -411,7 +411,7 @@ pub struct ControllerLoops {
 
 /// The answer to a loops request.
 #[derive(Debug, Clone, Serialize)]
-pub struct LoopsAnswer {
+pub(crate) struct LoopsAnswer {
     /// `ok` or `error`.
     pub status: &'static str,
     /// What went wrong, for `status = "error"`.

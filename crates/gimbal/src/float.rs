@@ -21,14 +21,14 @@ pub struct Style {
 }
 
 /// Trajectory CSVs (`gimbal simulate`, `gimbal reproduce`): plain in `[1e-4, 1e15)`.
-pub const CSV: Style = Style { lo: 1e-4, hi: 1e15 };
+pub(crate) const CSV: Style = Style { lo: 1e-4, hi: 1e15 };
 
 /// Shard tables and manifests (`gimbal verify`, `gimbal sweep`): plain in `[1e-5, 1e16)`.
-pub const TABLE: Style = Style { lo: 1e-5, hi: 1e16 };
+pub(crate) const TABLE: Style = Style { lo: 1e-5, hi: 1e16 };
 
 /// Appends `v` to `out` in `style` (see the module documentation).
 #[inline]
-pub fn push(out: &mut String, v: f64, style: Style) {
+pub(crate) fn push(out: &mut String, v: f64, style: Style) {
     if !v.is_finite() {
         out.push_str(if v.is_nan() {
             "NaN"
@@ -237,7 +237,7 @@ impl std::fmt::Write for StackText {
 /// the same `f64` (`{}`), switching to exponent form (`{:e}`, also shortest round-trip) outside
 /// `1e-5 <= |x| < 1e16` so that no field gets hundreds of digits. Non-finite values are written
 /// `NaN`, `inf`, `-inf`. Independent of locale and thread.
-pub fn fmt_f64(x: f64) -> String {
+pub(crate) fn fmt_f64(x: f64) -> String {
     let mut s = String::new();
     push_f64(&mut s, x);
     s

@@ -389,13 +389,13 @@ pub fn remove_temporaries() -> usize {
 }
 
 /// Whether [`remove_temporaries`] has run (the process is being interrupted).
-pub fn interrupted() -> bool {
+pub(crate) fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)
 }
 
 /// The file in an output directory that lists what gimbal wrote there (one relative path a line),
 /// so that a later run into the same directory removes its own stale files and keeps all others.
-pub const OWNED_LIST: &str = ".gimbal-outputs";
+pub(crate) const OWNED_LIST: &str = ".gimbal-outputs";
 
 /// An output directory written as one unit. Files are written into [`OutputDir::path`], a staging
 /// directory; [`OutputDir::commit`] moves them into place when all are written:
@@ -404,7 +404,7 @@ pub const OWNED_LIST: &str = ".gimbal-outputs";
 ///   place whole: it appears complete or not at all;
 /// - an **existing** directory is staged inside (`DIR/.gimbal-staging-PID-N`, on the same file
 ///   system): every file is checked by the module's rule, then moved over its target; the files
-///   that the previous gimbal run listed in [`OWNED_LIST`] and this one did not write are removed
+///   that the previous gimbal run listed in `OWNED_LIST` and this one did not write are removed
 ///   (a full run's summary beside a shard's new rows, a sweep's old figure); files gimbal did not
 ///   write are kept.
 ///
@@ -550,11 +550,11 @@ fn nearest_existing_ancestor(dir: &Path) -> PathBuf {
 }
 
 /// The longest file name most file systems accept, in bytes.
-pub const MAX_FILE_NAME_BYTES: usize = 255;
+pub(crate) const MAX_FILE_NAME_BYTES: usize = 255;
 
 /// Every file a command will write into its output directory, known before any work, with what
 /// writes it (`the run of paper-pitch with pi`): two outputs on one name are refused naming both,
-/// names are checked (see [`OutputPlan::add`]), and [`OutputPlan::check`] refuses an output that
+/// names are checked (see `OutputPlan::add`), and [`OutputPlan::check`] refuses an output that
 /// would overwrite an input of the run.
 #[derive(Debug, Clone, Default)]
 pub struct OutputPlan {
@@ -563,14 +563,14 @@ pub struct OutputPlan {
 
 impl OutputPlan {
     /// An empty plan.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self::default()
     }
 
     /// Adds the file `name` (relative, `/`-separated) written by `source`. Refuses a name that is
     /// already planned (naming both sources), and a name that is not a plain relative path of
     /// letters, digits, `-`, `_` and `.` with components of at most [`MAX_FILE_NAME_BYTES`] bytes.
-    pub fn add(&mut self, name: &str, source: impl Into<String>) -> Result<()> {
+    pub(crate) fn add(&mut self, name: &str, source: impl Into<String>) -> Result<()> {
         let source = source.into();
         let bad = |why: String| {
             Error::input(

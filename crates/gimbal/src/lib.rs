@@ -51,8 +51,8 @@
 //!
 //! * [`verify`]: grid and Monte-Carlo checks of a design;
 //! * [`sweep`]: sweeps over design settings;
-//! * [`study`]: a user's gimbal, experiments and controllers, run and analysed, with its report
-//!   and [`study::StudySummary`];
+//! * `study`: a user's gimbal, experiments and controllers, run and analysed, with its report
+//!   and `study::StudySummary`;
 //! * [`reproduce`]: the paper's sec. 4 as one study;
 //! * [`export`]: a design as C99 and `no_std` Rust code with golden vectors;
 //! * [`shard`]: batch work split, merged and hashed;
@@ -66,6 +66,9 @@
 //! their field names say so (`*_deg`, `*_deg_s`).
 
 #![warn(missing_docs)]
+// Without the applications (the WebAssembly build), the parts of the core that only they use are
+// unused: crate-private, they would warn.
+#![cfg_attr(not(feature = "apps"), allow(dead_code, unused_imports))]
 
 pub mod check;
 pub mod config;
@@ -94,7 +97,7 @@ pub mod rng;
 pub mod shard;
 pub mod sim;
 #[cfg(feature = "apps")]
-pub mod study;
+pub(crate) mod study;
 #[cfg(feature = "apps")]
 pub mod sweep;
 pub mod synthesis;

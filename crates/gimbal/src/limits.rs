@@ -4,30 +4,30 @@
 //! the error: `config::MAX_INPUT_BYTES` (file size, 16 MiB), `config::sweep::MAX_POINTS` (sweep
 //! points, 100,000), `sim::MAX_SINES` (sinusoids of a signal, 64), [`crate::sim::MAX_STEPS`] and
 //! `sim::MAX_ROWS` (integration steps and CSV rows of one run; 10,000,000 rows),
-//! [`MAX_NAME_CHARS`] (names), [`MAX_MATRIX_DIM`] (matrix rows and columns), [`SAMPLE_RATE_HZ`]
+//! `MAX_NAME_CHARS` (names), [`MAX_MATRIX_DIM`] (matrix rows and columns), `SAMPLE_RATE_HZ`
 //! (controller sample rates).
 //! Threads are capped here, at the available parallelism.
 //!
 //! Products of sizes (grid points from `--grid` and `--theta-grid`, golden vectors from a sample
 //! rate and a run's duration, the memory of runs on a small step on every thread) are checked
-//! before any work by an [`Estimate`] of each command, against [`MAX_MEMORY_BYTES`] and the limits
+//! before any work by an [`Estimate`] of each command, against `MAX_MEMORY_BYTES` and the limits
 //! here.
 
 use crate::error::{Error, Result};
 
 /// The longest name (a gimbal's, a sweep's) accepted, in characters.
-pub const MAX_NAME_CHARS: usize = 200;
+pub(crate) const MAX_NAME_CHARS: usize = 200;
 
 /// The largest matrix dimension an input may give (the design model has 4 states).
 pub const MAX_MATRIX_DIM: usize = 16;
 
 /// The controller sample rates accepted, in Hz (a flag's or a file's): from one sample in
 /// 1000 s to 10 MHz, beyond which the integration step would shrink below what any run can afford.
-pub const SAMPLE_RATE_HZ: (f64, f64) = (1e-3, 1e7);
+pub(crate) const SAMPLE_RATE_HZ: (f64, f64) = (1e-3, 1e7);
 
 /// The longest computation delay of a sampled controller, samples (the closed loop keeps the
 /// delayed torques in a fixed array: no allocation per step).
-pub const MAX_DELAY_SAMPLES: u32 = 8;
+pub(crate) const MAX_DELAY_SAMPLES: u32 = 8;
 
 /// The threads this machine can run at once (1 if the system does not say).
 pub fn available_threads() -> usize {
@@ -70,15 +70,15 @@ pub(crate) fn check_name(file: Option<&std::path::Path>, field: &str, name: &str
 /// The memory one command may plan to use, bytes: the estimate of every command ([`Estimate`])
 /// stays under it, so that its peak (the estimate's allowance for what it does not count, the
 /// program itself, allocator slack) stays under 2 GB.
-pub const MAX_MEMORY_BYTES: f64 = 1.5e9;
+pub(crate) const MAX_MEMORY_BYTES: f64 = 1.5e9;
 
 /// The most grid points of one `gimbal verify` grid check (`--grid` squared times `--theta-grid`):
 /// about 10 s of CPU on one core at 5 us a point.
-pub const MAX_GRID_POINTS: f64 = 2e6;
+pub(crate) const MAX_GRID_POINTS: f64 = 2e6;
 
 /// The most golden-vector rows of one `gimbal export` (samples of its closed-loop run): 200 MB of
 /// vectors.csv.
-pub const MAX_VECTOR_ROWS: f64 = 1e6;
+pub(crate) const MAX_VECTOR_ROWS: f64 = 1e6;
 
 /// One part of a command's resource estimate: how many of something the flags and files ask for,
 /// their limit, and the memory each takes.
@@ -101,7 +101,7 @@ pub struct Part {
 }
 
 /// A command's resource estimate, made before any work: every part within its limit, the memory of
-/// all together within [`MAX_MEMORY_BYTES`]. The message of a refusal names the flags whose product
+/// all together within `MAX_MEMORY_BYTES`. The message of a refusal names the flags whose product
 /// is too large and what fits.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Estimate {
@@ -143,12 +143,12 @@ fn count_text(n: f64) -> String {
 
 impl Estimate {
     /// An empty estimate.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self::default()
     }
 
     /// Adds a part.
-    pub fn part(
+    pub(crate) fn part(
         mut self,
         what: impl Into<String>,
         flags: impl Into<String>,
@@ -170,11 +170,11 @@ impl Estimate {
     }
 
     /// The memory of every part together, bytes.
-    pub fn bytes(&self) -> f64 {
+    pub(crate) fn bytes(&self) -> f64 {
         self.parts.iter().map(|p| p.count * p.bytes_each).sum()
     }
 
-    /// Refuses a part over its limit, then a total over [`MAX_MEMORY_BYTES`] (naming the largest
+    /// Refuses a part over its limit, then a total over `MAX_MEMORY_BYTES` (naming the largest
     /// part's flags).
     pub fn check(&self) -> Result<()> {
         for p in &self.parts {

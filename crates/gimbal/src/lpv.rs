@@ -144,7 +144,7 @@ impl SchedulingBox {
 
     /// Checks the box: finite non-negative half-widths, `theta.min <= theta.max`, both angles
     /// away from +-90 deg.
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         for (field, v) in [("omega_ax0", self.omega_ax0), ("omega_ay0", self.omega_ay0)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::input(
@@ -180,7 +180,7 @@ impl SchedulingBox {
 
     /// The nearest point of the box (each coordinate clamped to its side).
     #[inline(always)]
-    pub fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
+    pub(crate) fn clamp(&self, pt: &SchedulingPoint) -> SchedulingPoint {
         let [ax, ay, th] = self.sides();
         SchedulingPoint {
             omega_ax: pt.omega_ax.clamp(ax.0, ax.1),
@@ -211,7 +211,7 @@ pub enum Scheduling {
 
 impl Scheduling {
     /// The name used in files and on the command line (`exact`, `paper`).
-    pub fn name(&self) -> &'static str {
+    pub(crate) fn name(&self) -> &'static str {
         match self {
             Scheduling::Exact => "exact",
             Scheduling::Paper => "paper",
@@ -448,7 +448,7 @@ impl LpvModel {
     }
 
     /// The vertex at one scheduling point.
-    pub fn vertex(&self, pt: &SchedulingPoint) -> Result<Vertex> {
+    pub(crate) fn vertex(&self, pt: &SchedulingPoint) -> Result<Vertex> {
         Ok(Vertex { point: *pt, a: self.a(pt)?, b: self.b(pt.theta)?, g: self.g(pt.theta)? })
     }
 
@@ -475,7 +475,7 @@ fn side_levels(bounds: &SchedulingBox) -> [Vec<f64>; 3] {
 }
 
 /// The most vertices a polytope has: a box in three coordinates.
-pub const MAX_VERTICES: usize = 8;
+pub(crate) const MAX_VERTICES: usize = 8;
 
 /// Vertex weights (one per vertex, in vertex order), held on the stack so that a scheduled
 /// controller evaluates them without allocating. Read them as a slice (`&w[..]`, `w.iter()`).
@@ -487,7 +487,7 @@ pub struct Weights {
 
 impl Weights {
     /// Weights from a slice of at most [`MAX_VERTICES`] values (the rest is dropped).
-    pub fn from_slice(w: &[f64]) -> Self {
+    pub(crate) fn from_slice(w: &[f64]) -> Self {
         let len = w.len().min(MAX_VERTICES);
         let mut values = [0.0; MAX_VERTICES];
         values[..len].copy_from_slice(&w[..len]);

@@ -53,7 +53,7 @@ pub(crate) struct ErrorAccumulator {
 impl ErrorAccumulator {
     /// Adds the sample `e` at time `t` (times must not decrease).
     #[inline]
-    pub fn push(&mut self, t: f64, e: f64) {
+    pub(crate) fn push(&mut self, t: f64, e: f64) {
         if let Some((t0, e0)) = self.last {
             let h = t - t0;
             self.stats.iae += 0.5 * h * (e0.abs() + e.abs());
@@ -67,7 +67,7 @@ impl ErrorAccumulator {
     }
 
     /// The statistics so far.
-    pub fn finish(&self) -> ErrorStats {
+    pub(crate) fn finish(&self) -> ErrorStats {
         self.stats
     }
 }
@@ -82,7 +82,7 @@ pub(crate) struct EnergyAccumulator {
 impl EnergyAccumulator {
     /// Adds the sample with squared norm `v2` at time `t`.
     #[inline]
-    pub fn push(&mut self, t: f64, v2: f64) {
+    pub(crate) fn push(&mut self, t: f64, v2: f64) {
         if let Some((t0, v0)) = self.last {
             self.energy += 0.5 * (t - t0) * (v0 + v2);
         }
@@ -91,12 +91,12 @@ impl EnergyAccumulator {
 
     /// Marks a gap: the next sample starts a new trapezoid instead of joining the last one.
     #[inline]
-    pub fn gap(&mut self) {
+    pub(crate) fn gap(&mut self) {
         self.last = None;
     }
 
     /// The integral so far.
-    pub fn finish(&self) -> f64 {
+    pub(crate) fn finish(&self) -> f64 {
         self.energy
     }
 }
@@ -228,7 +228,7 @@ impl Metrics {
     }
 
     /// The error statistics of one channel.
-    pub fn channel(&self, c: Channel) -> &ErrorStats {
+    pub(crate) fn channel(&self, c: Channel) -> &ErrorStats {
         match c {
             Channel::Pitch => &self.pitch,
             Channel::Yaw => &self.yaw,

@@ -116,7 +116,7 @@ impl GimbalParams {
     /// The physical parameters in which `other` differs, for a message: `inner.jyy 0.325 vs 0.33
     /// kg m^2` (the names of the gimbal files' fields; empty for the same plant), the first three
     /// and how many more.
-    pub fn differences(&self, other: &GimbalParams) -> Vec<String> {
+    pub(crate) fn differences(&self, other: &GimbalParams) -> Vec<String> {
         let mut all = self.all_differences(other);
         if all.len() > 3 {
             let more = all.len() - 3;
@@ -266,7 +266,7 @@ pub struct FrameRates {
 /// The sines and cosines of the two joint angles: computed once per model evaluation and shared by
 /// the frame rates, the equations of motion and the sensors (they are most of a step's cost).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointTrig {
+pub(crate) struct JointTrig {
     /// sin(psi).
     pub sin_psi: f64,
     /// cos(psi).
@@ -280,7 +280,7 @@ pub struct JointTrig {
 impl JointTrig {
     /// The sines and cosines of the joint angles of `x`.
     #[inline]
-    pub fn of(x: &JointState) -> Self {
+    pub(crate) fn of(x: &JointState) -> Self {
         let (sin_psi, cos_psi) = x[PSI].sin_cos();
         let (sin_theta, cos_theta) = x[THETA].sin_cos();
         JointTrig { sin_psi, cos_psi, sin_theta, cos_theta }
@@ -420,19 +420,6 @@ impl Gimbal {
         JointState::new(x[PSI_DOT], x[THETA_DOT], psi_ddot, theta_ddot)
     }
 
-    /// [`Gimbal::derivative`] with the joint angles' sines and cosines already computed.
-    #[inline]
-    pub fn derivative_with(
-        &self,
-        x: &JointState,
-        trig: &JointTrig,
-        base: &BaseSample,
-        u: &Torques,
-    ) -> JointState {
-        let ([psi_ddot, theta_ddot], _) = self.accelerations_with(x, trig, base, u);
-        JointState::new(x[PSI_DOT], x[THETA_DOT], psi_ddot, theta_ddot)
-    }
-
     /// Kinetic energy of the two gimbal bodies, J: 1/2 omega_A' J_A omega_A + 1/2 omega_E' J_E omega_E.
     pub fn kinetic_energy(&self, x: &JointState, omega_b: &Vector3<f64>) -> f64 {
         let w = frame_rates(x, omega_b);
@@ -474,7 +461,7 @@ where
 /// independent dependency chains overlap in the processor. Every lane's arithmetic is exactly
 /// [`rk4_step`]'s, so each lane's result is bit-identical to a step of that system alone.
 #[inline]
-pub fn rk4_step_lanes<const N: usize, const L: usize, F>(
+pub(crate) fn rk4_step_lanes<const N: usize, const L: usize, F>(
     f: &mut F,
     t: f64,
     x: &[SVector<f64, N>; L],

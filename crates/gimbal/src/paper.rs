@@ -50,7 +50,7 @@ pub fn eq48_gains() -> Vec<Matrix2x4<f64>> {
 /// controllers (units as printed: IAE of the error in rad/s, so rad; ISE in rad^2/s; the maximum
 /// quoted in the text in deg/s).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct Published {
+pub(crate) struct Published {
     /// IAE, rad (error in rad/s); `None` where the paper prints none.
     pub iae: Option<f64>,
     /// ISE, rad^2/s; `None` where the paper prints none.
@@ -69,7 +69,7 @@ const fn published(iae: Option<f64>, ise: Option<f64>, max_deg_s: f64, source: &
 /// (coupling; see `reproduce::paper_results` for the reading) and the maxima quoted in the text.
 /// Experiments `paper-pitch`, `paper-yaw`; errors `tracking` (the commanded channel), `coupling`
 /// (the other); controllers `pi` (eq 55) and `ftb` (the paper's FTB, i.e. its eq-48 gains).
-pub const PUBLISHED: [(&str, &str, &str, Published); 8] = [
+pub(crate) const PUBLISHED: [(&str, &str, &str, Published); 8] = [
     ("paper-pitch", "tracking", "pi", published(Some(0.01881), Some(3.507e-5), 0.2, "Table 2; sec. 4 text")),
     ("paper-pitch", "tracking", "ftb", published(Some(0.01417), Some(2.304e-5), 0.2, "Table 2; sec. 4 text")),
     ("paper-yaw", "tracking", "pi", published(Some(0.02393), Some(5.9e-5), 0.3, "Table 2; sec. 4 text")),

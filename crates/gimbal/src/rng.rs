@@ -20,11 +20,11 @@ const GOLDEN_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
 /// SplitMix64: a 64-bit counter passed through `mix64`. Used to expand one seed into the state of
 /// [`Rng`].
 #[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
+pub(crate) struct SplitMix64(u64);
 
 impl SplitMix64 {
     /// A generator starting at `seed`.
-    pub fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         SplitMix64(seed)
     }
 
@@ -38,7 +38,7 @@ impl SplitMix64 {
 
 /// The 64-bit seed of run `index` under base seed `seed`: `mix64(mix64(seed) + mix64(index + 1))`
 /// (wrapping). Printed in the run tables so a single run can be recognised and replayed.
-pub fn run_seed(seed: u64, index: u64) -> u64 {
+pub(crate) fn run_seed(seed: u64, index: u64) -> u64 {
     mix64(mix64(seed).wrapping_add(mix64(index.wrapping_add(1))))
 }
 
@@ -82,7 +82,7 @@ impl Rng {
 
     /// Uniform on `[0, 1)` with 53 random bits.
     #[inline]
-    pub fn uniform(&mut self) -> f64 {
+    pub(crate) fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
@@ -98,7 +98,7 @@ impl Rng {
     }
 
     /// A uniform index in `0..n` (`n > 0`), by rejection (no modulo bias).
-    pub fn below(&mut self, n: u64) -> u64 {
+    pub(crate) fn below(&mut self, n: u64) -> u64 {
         assert!(n > 0);
         let zone = u64::MAX - u64::MAX % n;
         loop {

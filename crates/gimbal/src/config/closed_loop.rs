@@ -144,7 +144,7 @@ impl RateProfileFile {
 
 impl CommandFile {
     /// The command profile.
-    pub fn validate(&self, file: Option<&Path>) -> Result<CommandProfile> {
+    pub(crate) fn validate(&self, file: Option<&Path>) -> Result<CommandProfile> {
         Ok(CommandProfile {
             pitch: self.pitch.validate(file, "command.pitch")?,
             yaw: self.yaw.validate(file, "command.yaw")?,
@@ -154,7 +154,7 @@ impl CommandFile {
 
 impl SensorsFile {
     /// The hardware.
-    pub fn validate(&self, file: Option<&Path>) -> Result<Hardware> {
+    pub(crate) fn validate(&self, file: Option<&Path>) -> Result<Hardware> {
         let f = |field: &str, v: f64| check::finite(file, &format!("sensors.{field}"), v);
         let nn = |field: &str, v: f64| check::non_negative(file, &format!("sensors.{field}"), v);
         let pos = |field: &str, v: Option<f64>| -> Result<Option<f64>> {
@@ -236,7 +236,7 @@ pub struct Built {
 /// out the file's keys of its kind). A design is refused on a plant it was not made for, unless
 /// `allow_mismatch`. `in_memory` is a design already loaded (the Python package's `Design`) and
 /// how outputs name it: it stands for `--design`.
-pub fn build_controller(
+pub(crate) fn build_controller(
     flags: &ControllerSpec,
     file: &ControllerSpec,
     plant: &GimbalParams,
@@ -331,8 +331,8 @@ impl Built {
 }
 
 /// The closed-loop run `gimbal simulate` makes of an experiment: the sample rate
-/// (`--sample-rate-hz`, checked against [`crate::limits::SAMPLE_RATE_HZ`]), the controller
-/// ([`build_controller`]) and the design its run is judged against: a state feedback's run is
+/// (`--sample-rate-hz`, checked against `crate::limits::SAMPLE_RATE_HZ`), the controller
+/// (`build_controller`) and the design its run is judged against: a state feedback's run is
 /// judged against the FTB settings of the design it runs (its own c1, c2, R, d); the certificate
 /// speaks of the state feedback only, so a PI run has none.
 pub fn prepare_closed_loop(

@@ -99,7 +99,7 @@ use std::path::Path;
 /// into [`PhysicalBounds`] (SI) by [`DesignFile::resolve`].
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BudgetFile {
+pub(crate) struct BudgetFile {
     /// Coulomb level per joint, N m (default: the gimbal's).
     pub coulomb_nm: Option<[f64; 2]>,
     /// Cable stiffness per joint, N m/rad (default: the gimbal's).
@@ -123,7 +123,7 @@ pub struct BudgetFile {
 /// The `[tolerance]` table (deg/s and deg), turned into [`Tolerance`] (SI).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ToleranceFile {
+pub(crate) struct ToleranceFile {
     /// Peak LOS-rate error per channel, deg/s.
     pub peak_error_deg_s: [f64; 2],
     /// Bound on the error integrals, deg (default: peak x T).
@@ -136,7 +136,7 @@ pub struct ToleranceFile {
 /// [`design_keys`], the one table the designer's fields come from (a test compares the two).
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct DesignFile {
+pub(crate) struct DesignFile {
     /// `"paper"` or a path to a gimbal file.
     pub gimbal: Option<String>,
     /// LPV form.
@@ -242,7 +242,7 @@ pub struct DesignKey {
 
 /// Every key of the design file, in the order of the module documentation: the one schema of
 /// the design settings, from which the designer's fields are generated. A new key (a new
-/// objective's section, say) is a field of [`DesignFile`] (or of the section type it
+/// objective's section, say) is a field of `DesignFile` (or of the section type it
 /// deserializes into) and a row here; the test `design_keys_are_the_file_keys` compares the two.
 pub fn design_keys() -> Vec<DesignKey> {
     use KeyKind::{Bool, Integer, List, Matrix, Number, Text};
@@ -566,7 +566,7 @@ const LOOP: &str = "The loop as it runs [loop] (the tool searches the synthesis 
 
 pub use crate::synthesis::spec::DesignSetup;
 
-/// Parses and checks a design JSON (see [`crate::synthesis::result`]); `file` is used in messages.
+/// Parses and checks a design JSON (see `crate::synthesis::result`); `file` is used in messages.
 pub fn parse_design_json(text: &str, file: Option<&Path>) -> Result<Design> {
     let d: Design = super::parse_json(text, Some(file.unwrap_or(Path::new("design JSON"))))?;
     d.check(file)?;
@@ -644,7 +644,7 @@ fn matrix_from_value(
 
 impl DesignFile {
     /// Validates every value once and builds the design problem.
-    pub fn resolve(&self, file: Option<&Path>, base_dir: Option<&Path>) -> Result<DesignSetup> {
+    pub(crate) fn resolve(&self, file: Option<&Path>, base_dir: Option<&Path>) -> Result<DesignSetup> {
         let paper = DesignSetup::paper();
         if let Some(lp) = &self.loop_spec {
             lp.validate("loop").map_err(|e| in_file(e, file))?;

@@ -356,14 +356,14 @@ pub fn is_closed_loop(f: &ScenarioFile) -> bool {
 /// The run is measured against the paper's design ([`FtbDesign::paper_eq48`]); `gimbal simulate`
 /// replaces it by the design the controller comes from. Returns the experiment and what
 /// the file asks of the controller.
-pub fn load_experiment(path: &Path) -> Result<(Experiment, ControllerSpec)> {
+pub(crate) fn load_experiment(path: &Path) -> Result<(Experiment, ControllerSpec)> {
     let f: ScenarioFile = super::read_toml(path)?;
     experiment_from(&f, Some(path), &stem(path))
 }
 
 /// The closed-loop experiment a `--scenario` argument names: a built-in experiment
 /// ([`BUILTIN_EXPERIMENTS`], when no file of that name exists) or a scenario file, read as
-/// [`load_experiment`] does. With `required` false (`gimbal simulate` without `--controller`), a
+/// `load_experiment` does. With `required` false (`gimbal simulate` without `--controller`), a
 /// missing path or a file without closed-loop sections gives `None`: an open-loop run, which
 /// reports a missing file itself. With `required` true the answer is an experiment or an error.
 pub fn experiment_named(scenario: &Path, required: bool) -> Result<Option<(Experiment, ControllerSpec)>> {
@@ -381,7 +381,7 @@ pub fn experiment_named(scenario: &Path, required: bool) -> Result<Option<(Exper
     experiment_from(&f, Some(scenario), &stem(scenario)).map(Some)
 }
 
-/// Builds a closed-loop experiment from a parsed scenario file (see [`load_experiment`]).
+/// Builds a closed-loop experiment from a parsed scenario file (see `load_experiment`).
 pub fn experiment_from(
     f: &ScenarioFile,
     file: Option<&Path>,
@@ -405,7 +405,7 @@ pub fn experiment_from(
 }
 
 /// `timing` on the step `--dt` if given, its rows keeping their spacing
-/// ([`Timing::with_dt_keeping_rows`]); errors name `--dt`.
+/// (`Timing::with_dt_keeping_rows`); errors name `--dt`.
 pub fn with_dt_flag(timing: Timing, dt: Option<f64>) -> Result<Timing> {
     let Some(dt) = dt else { return Ok(timing) };
     timing.with_dt_keeping_rows(dt).map_err(|e| match e {

@@ -137,7 +137,7 @@ pub enum ExperimentSource {
 
 impl ExperimentSource {
     /// The experiment's name: the built-in's, or the scenario file's stem.
-    pub fn name(&self) -> String {
+    pub(crate) fn name(&self) -> String {
         match self {
             ExperimentSource::Builtin(n) => n.clone(),
             ExperimentSource::File(p) => {
@@ -147,7 +147,7 @@ impl ExperimentSource {
     }
 
     /// Where it comes from, in words.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         match self {
             ExperimentSource::Builtin(n) => format!("built-in `{n}`"),
             ExperimentSource::File(p) => format!("scenario file {}", p.display()),
@@ -169,12 +169,12 @@ pub struct ControllerSetup {
 
 impl ControllerSetup {
     /// Its kind.
-    pub fn kind(&self) -> ControllerKind {
+    pub(crate) fn kind(&self) -> ControllerKind {
         self.spec.kind.expect("a study's controllers have a kind")
     }
 
     /// Its sample rate, Hz, if sampled.
-    pub fn sample_rate_hz(&self) -> Option<f64> {
+    pub(crate) fn sample_rate_hz(&self) -> Option<f64> {
         self.spec.sample_rate_hz
     }
 }
@@ -200,7 +200,7 @@ pub struct StudySetup {
 
 impl StudySetup {
     /// The controller of this name, with its index.
-    pub fn controller(&self, name: &str) -> Option<(usize, &ControllerSetup)> {
+    pub(crate) fn controller(&self, name: &str) -> Option<(usize, &ControllerSetup)> {
         self.controllers.iter().enumerate().find(|(_, c)| c.name == name)
     }
 }
@@ -232,7 +232,7 @@ pub(crate) fn parse_embedded_study(
 
 impl StudyFile {
     /// Checks the file (`file` names it in errors; relative paths are taken from its directory).
-    pub fn resolve(&self, file: Option<&Path>, name: &str) -> Result<StudySetup> {
+    pub(crate) fn resolve(&self, file: Option<&Path>, name: &str) -> Result<StudySetup> {
         let base = file.and_then(|p| p.parent()).map(Path::to_path_buf).unwrap_or_default();
         self.resolve_in(file, name, StudyFiles::Dir(&base))
     }

@@ -133,7 +133,7 @@ pub(crate) struct RangeSpec {
 /// Spacing of a range.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Scale {
+pub(crate) enum Scale {
     /// Equal steps.
     #[default]
     Lin,
@@ -251,7 +251,7 @@ impl SweepPoint {
     }
 
     /// A short description for messages, e.g. `c2 = 165, alpha = 0.2`.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         let mut parts = Vec::new();
         for (k, v) in self.design_keys() {
             parts.push(match v {
@@ -523,7 +523,12 @@ fn point(file: Option<&Path>, i: usize, entry: &BTreeMap<String, PointValue>) ->
 
 impl SweepFile {
     /// Validates every value once and lists the points.
-    pub fn resolve(&self, file: Option<&Path>, base_dir: PathBuf, default_name: String) -> Result<Sweep> {
+    pub(crate) fn resolve(
+        &self,
+        file: Option<&Path>,
+        base_dir: PathBuf,
+        default_name: String,
+    ) -> Result<Sweep> {
         let base = self.base.clone().unwrap_or_default();
         let (points, grid_axes, used_axes): (Vec<SweepPoint>, Vec<(String, usize)>, Vec<usize>) = match (
             &self.grid,

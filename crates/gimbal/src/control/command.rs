@@ -15,7 +15,7 @@ pub struct RateProfile {
 
 impl RateProfile {
     /// A profile that is zero at all times.
-    pub fn zero() -> Self {
+    pub(crate) fn zero() -> Self {
         RateProfile::default()
     }
 
@@ -79,7 +79,7 @@ impl RateProfile {
     }
 
     /// The breakpoints.
-    pub fn points(&self) -> &[(f64, f64)] {
+    pub(crate) fn points(&self) -> &[(f64, f64)] {
         &self.points
     }
 
@@ -110,7 +110,7 @@ impl RateProfile {
     }
 
     /// The largest |value|, rad/s.
-    pub fn peak_abs(&self) -> f64 {
+    pub(crate) fn peak_abs(&self) -> f64 {
         self.points.iter().map(|p| p.1.abs()).fold(0.0, f64::max)
     }
 }
@@ -127,7 +127,7 @@ pub enum Channel {
 
 impl Channel {
     /// The other channel.
-    pub fn other(self) -> Channel {
+    pub(crate) fn other(self) -> Channel {
         match self {
             Channel::Pitch => Channel::Yaw,
             Channel::Yaw => Channel::Pitch,
@@ -159,7 +159,7 @@ impl CommandProfile {
     }
 
     /// `profile` on one channel, zero on the other.
-    pub fn on(channel: Channel, profile: RateProfile) -> Self {
+    pub(crate) fn on(channel: Channel, profile: RateProfile) -> Self {
         match channel {
             Channel::Pitch => CommandProfile { pitch: profile, yaw: RateProfile::zero() },
             Channel::Yaw => CommandProfile { pitch: RateProfile::zero(), yaw: profile },
@@ -168,7 +168,7 @@ impl CommandProfile {
 
     /// The command and its time derivative at `t`.
     #[inline]
-    pub fn at(&self, t: f64) -> (RateCommand, RateCommand) {
+    pub(crate) fn at(&self, t: f64) -> (RateCommand, RateCommand) {
         let (y, y_dot) = self.pitch.value_and_rate(t);
         let (z, z_dot) = self.yaw.value_and_rate(t);
         (RateCommand { omega_ey: y, omega_ez: z }, RateCommand { omega_ey: y_dot, omega_ez: z_dot })

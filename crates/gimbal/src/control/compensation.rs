@@ -17,13 +17,13 @@
 //!
 //! * **Friction feed-forward**: `T_ff = Tc_hat tanh(rate_hat / v_s_hat)` per joint, the Coulomb
 //!   torque of the model with a smooth sign. Defaults: `Tc_hat` the gimbal's Coulomb level,
-//!   `v_s_hat` = [`DEFAULT_VELOCITY_SCALE`] = 2e-3 rad/s, twice the model's tanh scale (1e-3):
+//!   `v_s_hat` = `DEFAULT_VELOCITY_SCALE` = 2e-3 rad/s, twice the model's tanh scale (1e-3):
 //!   the velocity scale must be known within about 2x, erring high.
 //!   **The risk near zero velocity**: there the feed-forward is delayed *positive* rate feedback
 //!   of slope `Tc_hat / v_s_hat` (375 N m s/rad at the defaults, three times `pi-best`'s kp). The
 //!   plant's own friction slope `Tc / v_s` (750) holds it; a sharper `v_s_hat` (1e-3) or a plant
 //!   whose friction is softer than assumed makes the loop chatter at standstill and at slow
-//!   reversals. [`crate::metrics::frequency::compensation`] checks the linearised loop.
+//!   reversals. `crate::metrics::frequency::compensation` checks the linearised loop.
 //! * **Base-motion feed-forward**: `T_ff = -w_base`, where `w_base` is the equivalent joint torque
 //!   of the base motion of the design model, [`LpvModel::base_disturbance`] (derived form: the
 //!   linearisation of the full model at zero LOS rate), i.e. the model's coupling terms, chiefly
@@ -34,7 +34,7 @@
 //!
 //! It runs with the controller's samples only ([`Controller::sample`]), so its torque goes through
 //! the zero-order hold and the computation delay like the feedback's. A continuous-time controller
-//! cannot carry it ([`crate::control::ControllerSpec::check`] refuses one). [`Compensated`]'s
+//! cannot carry it (`crate::control::ControllerSpec::check` refuses one). [`Compensated`]'s
 //! `output` and `state_derivative` are the feedback law's, so every linear analysis of it
 //! (margins, the frequency view, the sampled certificate) is the feedback's.
 //!
@@ -50,11 +50,11 @@ use std::sync::Arc;
 
 /// Default `v_s_hat` of the friction feed-forward, rad/s: twice the model's default tanh scale
 /// ([`crate::model::CoulombModel`], 1e-3 rad/s), the "stable" choice.
-pub const DEFAULT_VELOCITY_SCALE: f64 = 2.0e-3;
+pub(crate) const DEFAULT_VELOCITY_SCALE: f64 = 2.0e-3;
 
 /// The `compensation` of a controller as a file writes it (a scenario's
 /// `[controller.compensation]`, a study's `[controller.compensation]` under its `[[controller]]`).
-/// Absent keys take the defaults of [`Compensation::resolve`].
+/// Absent keys take the defaults of `Compensation::resolve`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CompensationSpec {
@@ -64,7 +64,7 @@ pub struct CompensationSpec {
     /// `Tc_hat`, N m: one number or `[elevation, azimuth]` (default: the gimbal's Coulomb levels).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coulomb_nm: Option<super::PerAxis>,
-    /// `v_s_hat`, rad/s (default [`DEFAULT_VELOCITY_SCALE`]).
+    /// `v_s_hat`, rad/s (default `DEFAULT_VELOCITY_SCALE`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity_scale: Option<f64>,
     /// Base-motion feed-forward on (default `true`).
@@ -84,7 +84,7 @@ pub struct FrictionFeedForward {
 impl FrictionFeedForward {
     /// The slope of the feed-forward torque against the joint rate at joint rate `v` (rad/s) on
     /// axis `i`, N m s/rad: `Tc_hat / v_s_hat` at zero.
-    pub fn slope(&self, i: usize, v: f64) -> f64 {
+    pub(crate) fn slope(&self, i: usize, v: f64) -> f64 {
         let t = (v / self.velocity_scale).tanh();
         self.coulomb_nm[i] / self.velocity_scale * (1.0 - t * t)
     }
@@ -101,7 +101,7 @@ pub struct Compensation {
 
 impl Compensation {
     /// Both parts at the defaults for `params`: `Tc_hat` its Coulomb levels, `v_s_hat`
-    /// [`DEFAULT_VELOCITY_SCALE`].
+    /// `DEFAULT_VELOCITY_SCALE`.
     pub fn nominal(params: &GimbalParams) -> Self {
         Compensation {
             friction: Some(FrictionFeedForward {
@@ -118,7 +118,7 @@ impl Compensation {
     /// # Errors
     /// [`crate::Error::Input`] naming the field: `velocity_scale` not in [1e-6, 1] rad/s,
     /// `coulomb_nm` negative, not finite or above 1e3 N m, or every part switched off.
-    pub fn resolve(
+    pub(crate) fn resolve(
         spec: &CompensationSpec,
         params: &GimbalParams,
         field: &str,
@@ -162,7 +162,7 @@ impl Compensation {
     /// Where `cos(theta)` is below [`crate::lpv::MIN_COS_THETA`] the azimuth parts are 0 (the
     /// estimates divide by it).
     #[inline]
-    pub fn torque(&self, m: &Measurement, prev_pq: Option<(f64, f64)>, ts: f64) -> Torques {
+    pub(crate) fn torque(&self, m: &Measurement, prev_pq: Option<(f64, f64)>, ts: f64) -> Torques {
         let (sp, cp) = m.psi.sin_cos();
         let (w_ax, w_ay) = base_rate_projection_sc(sp, cp, &m.base_omega);
         let r = m.base_omega.z;
@@ -191,7 +191,7 @@ impl Compensation {
     }
 
     /// A short description for reports.
-    pub fn describe(&self) -> String {
+    pub(crate) fn describe(&self) -> String {
         let mut parts = Vec::new();
         if let Some(f) = &self.friction {
             parts.push(format!(

@@ -39,7 +39,7 @@ impl GyroModel {
     }
 
     /// Checks the values; `field` names the gyro in error messages.
-    pub fn validate(&self, field: &str) -> Result<()> {
+    pub(crate) fn validate(&self, field: &str) -> Result<()> {
         if !self.drift.is_finite() {
             return Err(Error::input(None, format!("{field}.drift"), "must be finite"));
         }
@@ -59,7 +59,7 @@ impl GyroModel {
     }
 
     /// The first-order filter's time constant, s, if the gyro has a finite bandwidth.
-    pub fn tau(&self) -> Option<f64> {
+    pub(crate) fn tau(&self) -> Option<f64> {
         self.bandwidth_hz.map(|b| 1.0 / (2.0 * std::f64::consts::PI * b))
     }
 
@@ -75,7 +75,7 @@ impl GyroModel {
 
     /// The gyro's output given its filter state `f`, the true rate and one standard-normal sample.
     #[inline]
-    pub fn output(&self, f: f64, true_rate: f64, std_normal: f64, dt_noise: f64) -> f64 {
+    pub(crate) fn output(&self, f: f64, true_rate: f64, std_normal: f64, dt_noise: f64) -> f64 {
         let sensed = if self.bandwidth_hz.is_some() { f } else { true_rate };
         let noise =
             if self.noise_density > 0.0 { self.noise_density / dt_noise.sqrt() * std_normal } else { 0.0 };
@@ -105,7 +105,7 @@ pub struct Encoders {
 impl Encoders {
     /// The encoder reading of an angle.
     #[inline]
-    pub fn read(&self, angle: f64) -> f64 {
+    pub(crate) fn read(&self, angle: f64) -> f64 {
         if self.resolution > 0.0 { (angle / self.resolution).round() * self.resolution } else { angle }
     }
 }
@@ -125,7 +125,7 @@ pub struct MotorLimit {
 impl MotorLimit {
     /// The torques after saturation.
     #[inline]
-    pub fn apply(&self, u: Torques) -> Torques {
+    pub(crate) fn apply(&self, u: Torques) -> Torques {
         let sat = |v: f64, l: Option<f64>| match l {
             Some(l) => v.clamp(-l, l),
             None => v,
@@ -214,7 +214,7 @@ impl Hardware {
 
     /// The paper's sec. 4: payload rate gyros with a constant drift of 15 deg/h (same sign on both),
     /// everything else ideal.
-    pub fn paper() -> Self {
+    pub(crate) fn paper() -> Self {
         Hardware {
             payload_gyros: PayloadGyros {
                 pitch: GyroModel::with_drift(PAPER_GYRO_DRIFT),
@@ -225,7 +225,7 @@ impl Hardware {
     }
 
     /// Checks every value.
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         self.payload_gyros.pitch.validate("sensors.payload_gyros.pitch")?;
         self.payload_gyros.yaw.validate("sensors.payload_gyros.yaw")?;
         self.base_gyro.validate("sensors.base_gyro")?;
@@ -264,7 +264,7 @@ pub struct NoiseSource {
 
 impl NoiseSource {
     /// A source for one channel: `stream` separates channels that share a seed.
-    pub fn new(seed: u64, stream: u64) -> Self {
+    pub(crate) fn new(seed: u64, stream: u64) -> Self {
         let mut bits = SplitMix64::new(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
         // decorrelate nearby seeds
         bits.next_u64();

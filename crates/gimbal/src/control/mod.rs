@@ -11,7 +11,7 @@
 //!
 //! where `m` is what the sensors report ([`Measurement`]) and `cmd` the commanded line-of-sight
 //! rates ([`RateCommand`]). Two controllers are provided: the paper's PI compensator ([`Pi`],
-//! eq 55, and a retuned [`Pi::matched`]) and the gain-scheduled state feedback u = K(p) x of the
+//! eq 55, and a retuned `Pi::matched`) and the gain-scheduled state feedback u = K(p) x of the
 //! finite-time-boundedness design ([`ScheduledStateFeedback`], eq 46).
 //!
 //! Sampled-data operation (`sampled_update`): the controller is evaluated at the sample instants
@@ -34,10 +34,9 @@ pub use crate::lpv::Scheduling;
 pub use command::{Channel, CommandProfile, RateProfile};
 pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros, integrates};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
-pub use spec::{
-    Against, BuiltController, ControllerKind, ControllerSpec, DesignUse, KEYS, KINDS, KindDef, Law, PerAxis,
-    PlantPolicy, check_plant,
-};
+pub(crate) use spec::{Against, BuiltController, DesignUse, Law, PerAxis, PlantPolicy};
+pub use spec::{ControllerKind, ControllerSpec, KINDS};
+pub use spec::{KEYS, KindDef};
 pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 
 use crate::model::Torques;

@@ -63,23 +63,23 @@ impl Pi {
     /// rate), and the zero stays at the paper's 25 rad/s. On the rigid-body plant `J s` both loops
     /// then have a crossover near `kp / J` (well above the zero for the paper's gimbal), so the two
     /// controllers are compared at about the same bandwidth, which the paper's comparison is not.
-    pub fn matched(k: &Gain) -> Result<Self> {
+    pub(crate) fn matched(k: &Gain) -> Result<Self> {
         Pi::new("pi-matched", [k[(0, 1)].abs(), k[(1, 3)].abs()], [PAPER_ZERO; 2])
     }
 
-    /// [`Pi::matched`] to a scheduled design's gain at the centre of its scheduling box
+    /// `Pi::matched` to a scheduled design's gain at the centre of its scheduling box
     /// ([`ScheduledStateFeedback::nominal_gain`]).
     pub fn matched_to(design: &ScheduledStateFeedback) -> Result<Self> {
         Pi::matched(&design.nominal_gain())
     }
 
     /// Proportional gains (elevation, azimuth), N m s/rad.
-    pub fn kp(&self) -> [f64; 2] {
+    pub(crate) fn kp(&self) -> [f64; 2] {
         self.kp
     }
 
     /// Zeros (elevation, azimuth), rad/s.
-    pub fn zero(&self) -> [f64; 2] {
+    pub(crate) fn zero(&self) -> [f64; 2] {
         self.zero
     }
 

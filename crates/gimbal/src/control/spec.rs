@@ -40,7 +40,7 @@ use std::path::{Path, PathBuf};
 pub enum ControllerKind {
     /// The paper's PI, eq 55, or a PI with the given gains.
     Pi,
-    /// A PI matched to a state feedback's rate gains ([`Pi::matched`]).
+    /// A PI matched to a state feedback's rate gains (`Pi::matched`).
     PiMatched,
     /// The best PI for the loop as it runs, tuned by a study over its experiments
     /// ([`crate::tune::tune_pi`]).
@@ -164,7 +164,7 @@ impl ControllerKind {
     }
 
     /// Every kind's name, in [`KINDS`] order.
-    pub fn names() -> [&'static str; KINDS.len()] {
+    pub(crate) fn names() -> [&'static str; KINDS.len()] {
         KINDS.map(|d| d.name)
     }
 
@@ -213,7 +213,7 @@ pub enum PerAxis {
 
 impl PerAxis {
     /// `[elevation, azimuth]`.
-    pub fn pair(self) -> [f64; 2] {
+    pub(crate) fn pair(self) -> [f64; 2] {
         match self {
             PerAxis::Both(v) => [v, v],
             PerAxis::Each(p) => p,
@@ -222,7 +222,7 @@ impl PerAxis {
 }
 
 /// One controller, as written: a scenario's `[controller]`, a study's `[[controller]]`, or the
-/// command line's flags. Every key is optional here; [`ControllerSpec::check`] says which a kind
+/// command line's flags. Every key is optional here; `ControllerSpec::check` says which a kind
 /// needs and which it does not take.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -263,7 +263,7 @@ pub struct ControllerSpec {
 
 /// Whether a design may run on a plant it was not made for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum PlantPolicy<'a> {
+pub(crate) enum PlantPolicy<'a> {
     /// Refused; the text (may be empty) tells the user how to allow it.
     Refuse(&'a str),
     /// Allowed (a robustness study on a perturbed plant); the build records it.
@@ -272,7 +272,7 @@ pub enum PlantPolicy<'a> {
 
 /// What a controller is built against.
 #[derive(Debug, Clone, Copy)]
-pub struct Against<'a> {
+pub(crate) struct Against<'a> {
     /// The plant it will run on.
     pub plant: &'a GimbalParams,
     /// The design of its `design` key, loaded by the caller, with the words that name it
@@ -290,7 +290,7 @@ pub struct Against<'a> {
 
 impl<'a> Against<'a> {
     /// Against `plant` alone: no design, mismatches refused, errors naming the bare keys.
-    pub fn plant(plant: &'a GimbalParams) -> Self {
+    pub(crate) fn plant(plant: &'a GimbalParams) -> Self {
         Against {
             plant,
             design: None,
@@ -302,7 +302,7 @@ impl<'a> Against<'a> {
     }
 
     /// The key `key` under the prefix.
-    pub fn field(&self, key: &str) -> String {
+    pub(crate) fn field(&self, key: &str) -> String {
         if self.at.is_empty() { key.to_string() } else { format!("{}.{key}", self.at) }
     }
 
@@ -348,7 +348,7 @@ impl BuiltController {
     }
 
     /// The feedback law alone (without any compensation): what the margins are of.
-    pub fn feedback(&self) -> &dyn Controller {
+    pub(crate) fn feedback(&self) -> &dyn Controller {
         match &self.law {
             Law::Pi(p) => p,
             Law::StateFeedback(k) => k.as_ref(),
@@ -381,7 +381,7 @@ impl BuiltController {
     }
 
     /// A PI's gains (kp, zero), elevation and azimuth, N m s/rad and rad/s.
-    pub fn pi_gains(&self) -> Option<([f64; 2], [f64; 2])> {
+    pub(crate) fn pi_gains(&self) -> Option<([f64; 2], [f64; 2])> {
         match &self.law {
             Law::Pi(p) => Some((p.kp(), p.zero())),
             Law::StateFeedback(_) => None,
@@ -391,7 +391,7 @@ impl BuiltController {
 
 /// The one plant rule: a design runs only on the gimbal it was made for, compared by parameters
 /// and name; `label` names the design. Returns the design's gimbal when a mismatch is allowed.
-pub fn check_plant(design: &FtbDesign, label: &str, with: &Against<'_>) -> Result<Option<String>> {
+pub(crate) fn check_plant(design: &FtbDesign, label: &str, with: &Against<'_>) -> Result<Option<String>> {
     let made_for = &design.model.params;
     if made_for == with.plant {
         return Ok(None);
@@ -417,7 +417,7 @@ pub fn check_plant(design: &FtbDesign, label: &str, with: &Against<'_>) -> Resul
 
 impl ControllerSpec {
     /// A spec of this kind and nothing else.
-    pub fn of(kind: ControllerKind) -> Self {
+    pub(crate) fn of(kind: ControllerKind) -> Self {
         ControllerSpec { kind: Some(kind), ..ControllerSpec::default() }
     }
 
@@ -468,7 +468,7 @@ impl ControllerSpec {
     }
 
     /// The keys of [`KEYS`] this spec gives.
-    pub fn given(&self) -> [(&'static str, bool); 6] {
+    pub(crate) fn given(&self) -> [(&'static str, bool); 6] {
         [
             ("kp", self.kp.is_some()),
             ("zero", self.zero.is_some()),
@@ -481,7 +481,7 @@ impl ControllerSpec {
 
     /// The compensation it asks for on the plant of `with` (checked; see
     /// [`Compensation::resolve`]): only a sampled controller carries one.
-    pub fn compensation(&self, with: &Against<'_>) -> Result<Option<Compensation>> {
+    pub(crate) fn compensation(&self, with: &Against<'_>) -> Result<Option<Compensation>> {
         let Some(spec) = &self.compensation else { return Ok(None) };
         let field = with.field("compensation");
         let c = Compensation::resolve(spec, with.plant, &field, with.file)?;
@@ -497,7 +497,7 @@ impl ControllerSpec {
 
     /// The sampling it asks for: a rate within [`crate::limits::SAMPLE_RATE_HZ`], or continuous
     /// (`pi-best` runs sampled, at 1 kHz unless given).
-    pub fn sampling(&self, with: &Against<'_>) -> Result<Sampling> {
+    pub(crate) fn sampling(&self, with: &Against<'_>) -> Result<Sampling> {
         let default = (self.kind == Some(ControllerKind::PiBest))
             .then_some(crate::synthesis::loop_spec::DEFAULT_SAMPLE_RATE_HZ);
         Ok(match self.sample_rate_hz.or(default) {
@@ -513,7 +513,7 @@ impl ControllerSpec {
 
     /// The computation delay it asks for, samples (checked: at most
     /// [`crate::limits::MAX_DELAY_SAMPLES`], and only for a sampled controller).
-    pub fn delay_samples(&self, with: &Against<'_>) -> Result<u32> {
+    pub(crate) fn delay_samples(&self, with: &Against<'_>) -> Result<u32> {
         let default = if self.kind == Some(ControllerKind::PiBest) {
             crate::synthesis::loop_spec::DEFAULT_DELAY_SAMPLES
         } else {
@@ -535,7 +535,7 @@ impl ControllerSpec {
     }
 
     /// The loop `pi-best` is tuned for: its sampling and delay, the default margins and torque.
-    pub fn loop_spec(&self, with: &Against<'_>) -> Result<crate::synthesis::loop_spec::LoopSpec> {
+    pub(crate) fn loop_spec(&self, with: &Against<'_>) -> Result<crate::synthesis::loop_spec::LoopSpec> {
         let mut spec = crate::synthesis::loop_spec::LoopSpec::default();
         if let Sampling::Sampled { rate_hz } = self.sampling(with)? {
             spec.sample_rate_hz = rate_hz;
@@ -546,7 +546,7 @@ impl ControllerSpec {
 
     /// Checks the values and that every key given applies to the kind (no key is silently
     /// ignored). Without a kind only the values are checked.
-    pub fn check(&self, with: &Against<'_>) -> Result<()> {
+    pub(crate) fn check(&self, with: &Against<'_>) -> Result<()> {
         self.sampling(with)?;
         self.delay_samples(with)?;
         self.compensation(with)?;
@@ -581,7 +581,7 @@ impl ControllerSpec {
     /// # Errors
     /// [`Error::Input`] for a bad value, a key the kind does not take, a missing kind or design, a
     /// design on another gimbal, the paper's gains or the paper's PI gain on another gimbal.
-    pub fn build(&self, name: &str, with: &Against<'_>) -> Result<BuiltController> {
+    pub(crate) fn build(&self, name: &str, with: &Against<'_>) -> Result<BuiltController> {
         let mut built = self.build_law(name, with)?;
         if let Some(c) = self.compensation(with)? {
             built.description = format!("{}, with {}", built.description, c.describe());

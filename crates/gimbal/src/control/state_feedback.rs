@@ -156,7 +156,7 @@ impl GainForm {
 impl ScheduledStateFeedback {
     /// A design from its vertex gains, one per vertex of `polytope`, in the polytope's vertex order.
     /// The paper's weight rule needs exactly four vertices.
-    pub fn new(
+    pub(crate) fn new(
         name: impl Into<String>,
         gains: Vec<Gain>,
         polytope: Polytope,
@@ -251,7 +251,7 @@ impl ScheduledStateFeedback {
 
     /// The scheduled gain K(p) = sum_j p_j K_j at a scheduling point (clamped onto the box first).
     /// Allocation-free with every weight rule.
-    pub fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
+    pub(crate) fn gain_at(&self, pt: &SchedulingPoint) -> Result<Gain> {
         pt.check_finite()?;
         Ok(self.weighted_gain(pt))
     }
@@ -352,7 +352,7 @@ impl Controller for ScheduledStateFeedback {
         Some(self.schedule_of(m))
     }
 
-    /// The sampled-data law: the weighted sum of the vertex gains ([`ScheduledStateFeedback::gain_at`]),
+    /// The sampled-data law: the weighted sum of the vertex gains (`ScheduledStateFeedback::gain_at`),
     /// so that an exported controller (the same arithmetic in C and Rust) is this one bit for bit.
     #[inline]
     fn sample(

@@ -112,7 +112,7 @@ pub struct Side {
 
 impl Side {
     /// Whether the coordinate is scheduled (the side has a positive width).
-    pub fn scheduled(&self) -> bool {
+    pub(crate) fn scheduled(&self) -> bool {
         self.hi > self.lo
     }
 }
@@ -138,7 +138,7 @@ pub enum LawKind {
 
 /// The gyro range of an export when none is given: 2000 deg/s, the largest full scale of common
 /// MEMS rate gyros, in rad/s.
-pub const DEFAULT_GYRO_MAX: f64 = 2000.0 * std::f64::consts::PI / 180.0;
+pub(crate) const DEFAULT_GYRO_MAX: f64 = 2000.0 * std::f64::consts::PI / 180.0;
 
 /// What the law checks and limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -178,11 +178,11 @@ pub enum Status {
 
 impl Status {
     /// All codes, in order.
-    pub const ALL: [Status; 5] =
+    pub(crate) const ALL: [Status; 5] =
         [Status::Ok, Status::Saturated, Status::GyroFault, Status::InputFault, Status::Singular];
 
     /// The code (the C enum's value).
-    pub fn code(self) -> u8 {
+    pub(crate) fn code(self) -> u8 {
         self as u8
     }
 
@@ -251,7 +251,7 @@ fn integrate<T: Real>(z: &mut T, zc: &mut T, x: T) {
 impl SampledLaw {
     /// The law of a gain-scheduled design with the exact weights, at period `ts`, without limits
     /// but the default gyro range.
-    pub fn scheduled(c: &ScheduledStateFeedback, ts: f64) -> Result<Self> {
+    pub(crate) fn scheduled(c: &ScheduledStateFeedback, ts: f64) -> Result<Self> {
         if c.rule() != crate::control::Scheduling::Exact {
             return Err(Error::input(
                 None,
@@ -267,7 +267,7 @@ impl SampledLaw {
     }
 
     /// The law of a PI at period `ts`, without limits but the default gyro range.
-    pub fn pi(p: &Pi, ts: f64) -> Self {
+    pub(crate) fn pi(p: &Pi, ts: f64) -> Self {
         SampledLaw { kind: LawKind::Pi { kp: p.kp(), zero: p.zero() }, ts, limits: Limits::default() }
     }
 
@@ -370,7 +370,7 @@ impl SampledLaw {
     /// is beyond the limit and integrating would push it further (conditional integration,
     /// [`crate::control::integrates`]).
     #[inline]
-    pub fn step<T: Real>(
+    pub(crate) fn step<T: Real>(
         &self,
         s: &mut LawState<T>,
         gyro: [T; 2],
@@ -463,7 +463,7 @@ impl SampledLaw {
 /// The law's inputs from a measurement and a command: gyro (omega_ey, omega_ez), cmd, and base =
 /// (omega_ax, omega_ay) by eqs 53-54 from the base gyro and the azimuth encoder, with theta from
 /// the elevation encoder.
-pub fn inputs_of(m: &Measurement, cmd: &RateCommand) -> ([f64; 2], [f64; 2], [f64; 3]) {
+pub(crate) fn inputs_of(m: &Measurement, cmd: &RateCommand) -> ([f64; 2], [f64; 2], [f64; 3]) {
     let p = SchedulingPoint::from_base(m.psi, m.theta, &m.base_omega);
     ([m.omega_ey, m.omega_ez], [cmd.omega_ey, cmd.omega_ez], [p.omega_ax, p.omega_ay, p.theta])
 }
@@ -480,7 +480,7 @@ pub enum Precision {
 
 impl Precision {
     /// `f64` or `f32`.
-    pub fn name(&self) -> &'static str {
+    pub(crate) fn name(&self) -> &'static str {
         match self {
             Precision::F64 => "f64",
             Precision::F32 => "f32",
@@ -502,7 +502,7 @@ impl Precision {
 /// simulator's controllers, and the f32 compensation terms in slots 1 and 3; in f32 those hold
 /// f32 values exactly. Its sampled output is the law's, already limited.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ExportedController {
+pub(crate) struct ExportedController {
     name: String,
     law: SampledLaw,
     precision: Precision,
@@ -510,13 +510,8 @@ pub struct ExportedController {
 
 impl ExportedController {
     /// The law in the given precision.
-    pub fn new(name: impl Into<String>, law: SampledLaw, precision: Precision) -> Self {
+    pub(crate) fn new(name: impl Into<String>, law: SampledLaw, precision: Precision) -> Self {
         ExportedController { name: name.into(), law, precision }
-    }
-
-    /// The law.
-    pub fn law(&self) -> &SampledLaw {
-        &self.law
     }
 
     fn run(&self, xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> (Torques, ControllerState) {

@@ -6,7 +6,7 @@
 //! run). [`export`] builds everything in memory and checks it (the design's certificate, the
 //! sample rate against the closed-loop poles, the law against the simulator's controller, the f32
 //! law against the f64 one); [`Export::write`] then writes the directory atomically. The law is in
-//! [`law`]; the templates in `c` and `rust` are this project's own.
+//! `law`; the templates in `c` and `rust` are this project's own.
 //!
 //! Output directory `DIR`:
 //!
@@ -36,12 +36,13 @@
 //! ```
 
 mod c;
-pub mod law;
+pub(crate) mod law;
 mod rust;
 
-pub use law::{
-    DEFAULT_GYRO_MAX, ExportedController, LawKind, LawState, Limits, Precision, Real, SampledLaw, Side,
-    Status, inputs_of,
+pub use law::Precision;
+pub(crate) use law::{
+    DEFAULT_GYRO_MAX, ExportedController, LawKind, LawState, Limits, Real, SampledLaw, Side, Status,
+    inputs_of,
 };
 
 use crate::control::{Against, ControllerKind, ControllerSpec, DesignUse, Law, Pi, PlantPolicy};
@@ -57,7 +58,7 @@ use std::path::{Path, PathBuf};
 /// `max |lambda| / (2 pi)`: the usual floor for a sampled-data loop to stay close to the
 /// continuous-time one the certificate is about (Franklin, Powell and Workman recommend 20-40 times
 /// the bandwidth for smooth response; below about 2 the loop goes unstable).
-pub const MIN_SAMPLES_PER_POLE: f64 = 10.0;
+pub(crate) const MIN_SAMPLES_PER_POLE: f64 = 10.0;
 
 /// The f32 controller replaying the vectors stays within this fraction of the largest |torque|
 /// of the f64 simulator's controller.
@@ -83,7 +84,7 @@ pub struct ExportOptions {
     /// Torque limit per axis (T_el, T_az), N m; `None` = the design's (`budget.torque_max_nm`), or
     /// none if the design has none.
     pub torque_max: Option<[f64; 2]>,
-    /// Gyro range, rad/s (a reading beyond it is a fault); `None` = [`DEFAULT_GYRO_MAX`].
+    /// Gyro range, rad/s (a reading beyond it is a fault); `None` = `DEFAULT_GYRO_MAX`.
     pub gyro_max: Option<f64>,
 }
 
@@ -124,7 +125,7 @@ pub struct ExportSummary {
     pub constant_bytes: usize,
     /// The design model's sampled-data closed loop at each vertex.
     pub vertices: Vec<VertexLoop>,
-    /// The lowest sample rate the rule [`MIN_SAMPLES_PER_POLE`] allows, Hz.
+    /// The lowest sample rate the rule `MIN_SAMPLES_PER_POLE` allows, Hz.
     pub min_rate_hz: f64,
     /// f32 only: max |u_f32 - u_f64| over the vectors, N m, and max |u_f64|.
     pub f32_deviation: Option<(f64, f64)>,
@@ -469,7 +470,7 @@ const VECTOR_ROW_BYTES: f64 = 700.0;
 
 /// The resource estimate of an export at `rate_hz` (see [`crate::limits::Estimate`]): one
 /// golden-vector row per sample of the run, at most [`crate::limits::MAX_VECTOR_ROWS`].
-pub fn estimate(experiment: &Experiment, rate_hz: f64) -> Result<crate::limits::Estimate> {
+pub(crate) fn estimate(experiment: &Experiment, rate_hz: f64) -> Result<crate::limits::Estimate> {
     let duration = experiment.scenario.timing.duration();
     let rows = (duration * rate_hz).ceil() + 1.0;
     let max = crate::limits::MAX_VECTOR_ROWS;
@@ -859,7 +860,7 @@ pub(crate) fn op_count(law: &SampledLaw, precision: Precision) -> OpCount {
 }
 
 /// (state, constants) in bytes.
-pub fn sizes(law: &SampledLaw, precision: Precision) -> (usize, usize) {
+pub(crate) fn sizes(law: &SampledLaw, precision: Precision) -> (usize, usize) {
     let w = match precision {
         Precision::F64 => 8,
         Precision::F32 => 4,

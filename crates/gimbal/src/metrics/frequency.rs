@@ -76,7 +76,7 @@ pub struct StateSpace {
 impl StateSpace {
     /// The transfer matrix `C (sI - A)^-1 B + D` at the complex frequency `s` (or `z`).
     /// `None` if `s` is a pole.
-    pub fn eval(&self, s: C64) -> Option<DMatrix<C64>> {
+    pub(crate) fn eval(&self, s: C64) -> Option<DMatrix<C64>> {
         let n = self.a.nrows();
         let cd = self.d.map(|v| C64::new(v, 0.0));
         if n == 0 {
@@ -195,7 +195,7 @@ impl LinearLoop {
     }
 
     /// The sample period, s, if sampled.
-    pub fn period(&self) -> Option<f64> {
+    pub(crate) fn period(&self) -> Option<f64> {
         match self.sampling {
             Sampling::Continuous => None,
             Sampling::Sampled { rate_hz } => Some(1.0 / rate_hz),
@@ -277,7 +277,7 @@ impl LinearLoop {
     /// The closed-loop state matrix: continuous, or the sampled loop's one-step map
     /// `[x, xc, q_1 .. q_d][k+1] = Phi [x, xc, q_1 .. q_d][k]` (ZOH plant state, Euler controller
     /// state, the delay line of the last `d` torques; `q_d` is the torque applied).
-    pub fn closed_loop_matrix(&self) -> DMatrix<f64> {
+    pub(crate) fn closed_loop_matrix(&self) -> DMatrix<f64> {
         let (p, k) = self.systems();
         let (np, nk) = (p.a.nrows(), k.a.nrows());
         let d = if self.period().is_some() { self.delay_samples as usize } else { 0 };
@@ -321,7 +321,7 @@ impl LinearLoop {
 
     /// The frequency grid of `opts`, Hz (up to the Nyquist frequency when sampled, where the
     /// sampled loop gain is real: its phase reaches -180 deg there at the latest).
-    pub fn grid(&self, opts: &Options) -> Vec<f64> {
+    pub(crate) fn grid(&self, opts: &Options) -> Vec<f64> {
         let mut hi = opts.f_max_hz;
         if let Some(ts) = self.period() {
             hi = hi.min(0.5 / ts);
@@ -696,7 +696,7 @@ fn linearise_controller(c: &dyn Controller, point: &SchedulingPoint) -> Result<S
     })
 }
 
-pub mod compensation;
+pub(crate) mod compensation;
 pub mod rule;
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use super::plot::{Bars, Panel, Range, Rgb};
 
 /// Counts of samples in equal-width bins over `[lo, hi]` (the last bin includes `hi`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Histogram {
+pub(crate) struct Histogram {
     /// Lower edge of the first bin.
     pub lo: f64,
     /// Upper edge of the last bin.
@@ -23,7 +23,7 @@ pub struct Histogram {
 impl Histogram {
     /// `bins` equal bins over the range of the finite samples (a single value or no sample
     /// gives a unit-wide range around it).
-    pub fn new(samples: &[f64], bins: usize) -> Self {
+    pub(crate) fn new(samples: &[f64], bins: usize) -> Self {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         for &s in samples.iter().filter(|s| s.is_finite()) {
@@ -39,7 +39,7 @@ impl Histogram {
     }
 
     /// `bins` equal bins over `[lo, hi]`; samples outside are counted in `below` / `above`.
-    pub fn with_range(samples: &[f64], bins: usize, lo: f64, hi: f64) -> Self {
+    pub(crate) fn with_range(samples: &[f64], bins: usize, lo: f64, hi: f64) -> Self {
         let bins = bins.max(1);
         let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
         let mut h = Histogram { lo, hi, counts: vec![0; bins], below: 0, above: 0, non_finite: 0 };
@@ -60,13 +60,14 @@ impl Histogram {
     }
 
     /// Bin edges, `counts.len() + 1` of them.
-    pub fn edges(&self) -> Vec<f64> {
+    pub(crate) fn edges(&self) -> Vec<f64> {
         let n = self.counts.len();
         (0..=n).map(|i| self.lo + (self.hi - self.lo) * i as f64 / n as f64).collect()
     }
 
     /// Total of the samples in the bins.
-    pub fn total(&self) -> u64 {
+    #[cfg(test)]
+    pub(crate) fn total(&self) -> u64 {
         self.counts.iter().sum()
     }
 
@@ -82,7 +83,7 @@ impl Histogram {
 
     /// A panel with these bars (y axis `count` from zero), plus notes on what lies outside the
     /// bins, for the figure caption.
-    pub fn panel(
+    pub(crate) fn panel(
         &self,
         title: impl Into<String>,
         x_label: impl Into<String>,
@@ -94,7 +95,7 @@ impl Histogram {
     }
 
     /// What the bars do not show: samples outside the range, non-finite samples.
-    pub fn notes(&self) -> Vec<String> {
+    pub(crate) fn notes(&self) -> Vec<String> {
         let mut notes = Vec::new();
         if self.below + self.above > 0 {
             notes.push(format!(

@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Escapes `&`, `<`, `>`, `"` and `'` for HTML text and attribute values.
-pub fn escape(s: &str) -> String {
+pub(crate) fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
@@ -30,19 +30,13 @@ pub fn escape(s: &str) -> String {
 
 /// A piece of running text.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Inline {
+pub(crate) enum Inline {
     /// Plain text.
     Plain(String),
     /// Code, symbols, file names: monospace.
     Code(String),
-    /// Emphasis.
-    Em(String),
     /// Strong emphasis.
     Strong(String),
-    /// Subscript.
-    Sub(String),
-    /// Superscript.
-    Sup(String),
     /// A link; `href` is escaped like any text (use relative paths or `#ids`: a report opened from
     /// disk has no network).
     Link {
@@ -58,21 +52,21 @@ pub enum Inline {
 /// `Text::from("a `code` b")` reads backticks as code spans; [`Text::plain`] takes the string
 /// literally.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
-pub struct Text(pub Vec<Inline>);
+pub(crate) struct Text(pub Vec<Inline>);
 
 impl Text {
     /// Empty text.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Text(Vec::new())
     }
 
     /// Text taken literally (no backtick markup).
-    pub fn plain(s: impl Into<String>) -> Self {
+    pub(crate) fn plain(s: impl Into<String>) -> Self {
         Text(vec![Inline::Plain(s.into())])
     }
 
     /// Parses backtick code spans: ``"the gain `K_1` of eq 48"``. An unpaired backtick is kept.
-    pub fn parse(s: &str) -> Self {
+    pub(crate) fn parse(s: &str) -> Self {
         let mut parts = Vec::new();
         let mut rest = s;
         while let Some(a) = rest.find('`') {
@@ -94,43 +88,25 @@ impl Text {
     }
 
     /// Appends plain text (backticks read as code, as in [`Text::parse`]).
-    pub fn push(mut self, s: &str) -> Self {
+    pub(crate) fn push(mut self, s: &str) -> Self {
         self.0.extend(Text::parse(s).0);
         self
     }
 
     /// Appends a code span.
-    pub fn code(mut self, s: impl Into<String>) -> Self {
+    pub(crate) fn code(mut self, s: impl Into<String>) -> Self {
         self.0.push(Inline::Code(s.into()));
         self
     }
 
-    /// Appends emphasised text.
-    pub fn em(mut self, s: impl Into<String>) -> Self {
-        self.0.push(Inline::Em(s.into()));
-        self
-    }
-
     /// Appends strongly emphasised text.
-    pub fn strong(mut self, s: impl Into<String>) -> Self {
+    pub(crate) fn strong(mut self, s: impl Into<String>) -> Self {
         self.0.push(Inline::Strong(s.into()));
         self
     }
 
-    /// Appends a subscript.
-    pub fn subscript(mut self, s: impl Into<String>) -> Self {
-        self.0.push(Inline::Sub(s.into()));
-        self
-    }
-
-    /// Appends a superscript.
-    pub fn superscript(mut self, s: impl Into<String>) -> Self {
-        self.0.push(Inline::Sup(s.into()));
-        self
-    }
-
     /// Appends a link.
-    pub fn link(mut self, text: impl Into<String>, href: impl Into<String>) -> Self {
+    pub(crate) fn link(mut self, text: impl Into<String>, href: impl Into<String>) -> Self {
         self.0.push(Inline::Link { text: text.into(), href: href.into() });
         self
     }
@@ -140,20 +116,10 @@ impl Text {
         self.0
             .iter()
             .map(|i| match i {
-                Inline::Plain(s)
-                | Inline::Code(s)
-                | Inline::Em(s)
-                | Inline::Strong(s)
-                | Inline::Sub(s)
-                | Inline::Sup(s) => s.as_str(),
+                Inline::Plain(s) | Inline::Code(s) | Inline::Strong(s) => s.as_str(),
                 Inline::Link { text, .. } => text.as_str(),
             })
             .collect()
-    }
-
-    /// Whether there is no text.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
     }
 
     fn render(&self, out: &mut String) {
@@ -163,17 +129,8 @@ impl Text {
                 Inline::Code(s) => {
                     let _ = write!(out, "<code>{}</code>", escape(s));
                 }
-                Inline::Em(s) => {
-                    let _ = write!(out, "<em>{}</em>", escape(s));
-                }
                 Inline::Strong(s) => {
                     let _ = write!(out, "<strong>{}</strong>", escape(s));
-                }
-                Inline::Sub(s) => {
-                    let _ = write!(out, "<sub>{}</sub>", escape(s));
-                }
-                Inline::Sup(s) => {
-                    let _ = write!(out, "<sup>{}</sup>", escape(s));
                 }
                 Inline::Link { text, href } => {
                     let _ = write!(out, "<a href=\"{}\">{}</a>", escape(href), escape(text));
@@ -203,7 +160,7 @@ impl From<&String> for Text {
 
 /// A highlight for a table cell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum Mark {
+pub(crate) enum Mark {
     /// No highlight.
     #[default]
     None,
@@ -219,7 +176,7 @@ pub enum Mark {
 
 /// A table cell.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Cell {
+pub(crate) struct Cell {
     /// Content.
     pub text: Text,
     /// Right-aligned with tabular figures.
@@ -238,7 +195,7 @@ pub struct Cell {
 
 impl Cell {
     /// A text cell.
-    pub fn text(t: impl Into<Text>) -> Self {
+    pub(crate) fn text(t: impl Into<Text>) -> Self {
         Cell {
             text: t.into(),
             numeric: false,
@@ -251,23 +208,23 @@ impl Cell {
     }
 
     /// A header cell.
-    pub fn head(t: impl Into<Text>) -> Self {
+    pub(crate) fn head(t: impl Into<Text>) -> Self {
         Cell { header: true, ..Cell::text(t) }
     }
 
     /// A header cell over a column of numbers (right-aligned like them).
-    pub fn head_num(t: impl Into<Text>) -> Self {
+    pub(crate) fn head_num(t: impl Into<Text>) -> Self {
         Cell { header: true, numeric: true, ..Cell::text(t) }
     }
 
     /// A number with 4 significant digits in the paper's style (`0.01881`, `3.507e-5`); the
     /// tooltip holds the full value.
-    pub fn num(v: f64) -> Self {
+    pub(crate) fn num(v: f64) -> Self {
         Cell::num_sig(v, 4)
     }
 
     /// A number with `digits` significant digits.
-    pub fn num_sig(v: f64, digits: usize) -> Self {
+    pub(crate) fn num_sig(v: f64, digits: usize) -> Self {
         Cell { numeric: true, title: Some(format!("{v:e}")), ..Cell::text(Text::plain(sig(v, digits))) }
     }
 
@@ -277,31 +234,25 @@ impl Cell {
     }
 
     /// An empty cell.
-    pub fn empty() -> Self {
+    pub(crate) fn empty() -> Self {
         Cell::text(Text::new())
     }
 
     /// Spans `n` columns.
-    pub fn span(mut self, n: u32) -> Self {
+    pub(crate) fn span(mut self, n: u32) -> Self {
         self.colspan = n.max(1);
         self
     }
 
     /// Spans `n` rows.
-    pub fn rows(mut self, n: u32) -> Self {
+    pub(crate) fn rows(mut self, n: u32) -> Self {
         self.rowspan = n.max(1);
         self
     }
 
     /// Sets the highlight.
-    pub fn mark(mut self, m: Mark) -> Self {
+    pub(crate) fn mark(mut self, m: Mark) -> Self {
         self.mark = m;
-        self
-    }
-
-    /// Sets the tooltip.
-    pub fn tooltip(mut self, t: impl Into<String>) -> Self {
-        self.title = Some(t.into());
         self
     }
 
@@ -342,7 +293,7 @@ impl Cell {
 
 /// A table: caption above, header rows, body rows, an optional note below.
 #[derive(Clone, Debug, PartialEq, Eq, Default)]
-pub struct Table {
+pub(crate) struct Table {
     /// Caption (after the automatic `Table N.`, or after [`Table::label`]).
     pub caption: Text,
     /// A label in place of the automatic `Table N.` (e.g. `Paper's Table 2.`); a labelled table
@@ -360,18 +311,18 @@ pub struct Table {
 
 impl Table {
     /// A table with a caption.
-    pub fn new(caption: impl Into<Text>) -> Self {
+    pub(crate) fn new(caption: impl Into<Text>) -> Self {
         Table { caption: caption.into(), ..Table::default() }
     }
 
     /// Adds a header row.
-    pub fn header(mut self, row: Vec<Cell>) -> Self {
+    pub(crate) fn header(mut self, row: Vec<Cell>) -> Self {
         self.head.push(row);
         self
     }
 
     /// Adds a header row of plain labels.
-    pub fn columns(self, labels: &[&str]) -> Self {
+    pub(crate) fn columns(self, labels: &[&str]) -> Self {
         self.header(labels.iter().map(|l| Cell::head(*l)).collect())
     }
 
@@ -388,25 +339,25 @@ impl Table {
     }
 
     /// Adds a body row.
-    pub fn row(mut self, row: Vec<Cell>) -> Self {
+    pub(crate) fn row(mut self, row: Vec<Cell>) -> Self {
         self.rows.push(row);
         self
     }
 
     /// Sets the note under the table.
-    pub fn note(mut self, t: impl Into<Text>) -> Self {
+    pub(crate) fn note(mut self, t: impl Into<Text>) -> Self {
         self.note = Some(t.into());
         self
     }
 
     /// Sets the anchor id.
-    pub fn id(mut self, id: impl Into<String>) -> Self {
+    pub(crate) fn id(mut self, id: impl Into<String>) -> Self {
         self.id = Some(id.into());
         self
     }
 
     /// Sets a label in place of the automatic number.
-    pub fn label(mut self, label: impl Into<String>) -> Self {
+    pub(crate) fn label(mut self, label: impl Into<String>) -> Self {
         self.label = Some(label.into());
         self
     }
@@ -414,7 +365,7 @@ impl Table {
 
 /// Kind of a note box.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum NoteKind {
+pub(crate) enum NoteKind {
     /// Background information (blue).
     Info,
     /// Something the reader must weigh (amber): an assumption broken, a setting guessed.
@@ -425,7 +376,7 @@ pub enum NoteKind {
 
 /// One element of a report.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Block {
+pub(crate) enum Block {
     /// A section heading, level 2 (numbered `1`, `2`, ...) or 3 (numbered `1.1`, ...); `id` is
     /// the anchor.
     Heading {
@@ -469,7 +420,7 @@ pub enum Block {
 
 /// A self-contained HTML report.
 #[derive(Clone, Debug, PartialEq, Default)]
-pub struct Report {
+pub(crate) struct Report {
     /// Document title (`<title>` and the `<h1>`).
     pub title: String,
     /// A line under the title.
@@ -484,24 +435,24 @@ pub struct Report {
 
 impl Report {
     /// An empty report with a table of contents.
-    pub fn new(title: impl Into<String>) -> Self {
+    pub(crate) fn new(title: impl Into<String>) -> Self {
         Report { title: title.into(), toc: true, ..Report::default() }
     }
 
     /// Sets the subtitle.
-    pub fn subtitle(&mut self, t: impl Into<Text>) -> &mut Self {
+    pub(crate) fn subtitle(&mut self, t: impl Into<Text>) -> &mut Self {
         self.subtitle = Some(t.into());
         self
     }
 
     /// Sets the footer.
-    pub fn footer(&mut self, t: impl Into<Text>) -> &mut Self {
+    pub(crate) fn footer(&mut self, t: impl Into<Text>) -> &mut Self {
         self.footer = Some(t.into());
         self
     }
 
     /// Starts a numbered section; returns its anchor id.
-    pub fn section(&mut self, title: &str) -> String {
+    pub(crate) fn section(&mut self, title: &str) -> String {
         self.heading(2, title)
     }
 
@@ -532,19 +483,19 @@ impl Report {
     }
 
     /// Adds a paragraph.
-    pub fn para(&mut self, t: impl Into<Text>) -> &mut Self {
+    pub(crate) fn para(&mut self, t: impl Into<Text>) -> &mut Self {
         self.blocks.push(Block::Paragraph(t.into()));
         self
     }
 
     /// Adds a bulleted list.
-    pub fn list<T: Into<Text>>(&mut self, items: impl IntoIterator<Item = T>) -> &mut Self {
+    pub(crate) fn list<T: Into<Text>>(&mut self, items: impl IntoIterator<Item = T>) -> &mut Self {
         self.blocks.push(Block::List(items.into_iter().map(Into::into).collect()));
         self
     }
 
     /// Adds a definition list.
-    pub fn definitions<A: Into<Text>, B: Into<Text>>(
+    pub(crate) fn definitions<A: Into<Text>, B: Into<Text>>(
         &mut self,
         items: impl IntoIterator<Item = (A, B)>,
     ) -> &mut Self {
@@ -553,7 +504,7 @@ impl Report {
     }
 
     /// Adds a table.
-    pub fn table(&mut self, t: Table) -> &mut Self {
+    pub(crate) fn table(&mut self, t: Table) -> &mut Self {
         self.blocks.push(Block::Table(t));
         self
     }
@@ -565,35 +516,30 @@ impl Report {
     }
 
     /// Renders and adds a figure.
-    pub fn figure(&mut self, fig: &Figure, caption: impl Into<Text>, id: Option<&str>) -> Result<&mut Self> {
+    pub(crate) fn figure(
+        &mut self,
+        fig: &Figure,
+        caption: impl Into<Text>,
+        id: Option<&str>,
+    ) -> Result<&mut Self> {
         let svg = fig.to_svg()?;
         Ok(self.figure_svg(svg, caption, id))
     }
 
     /// Adds a note box.
-    pub fn note(&mut self, kind: NoteKind, title: impl Into<String>, body: Vec<Text>) -> &mut Self {
+    pub(crate) fn note(&mut self, kind: NoteKind, title: impl Into<String>, body: Vec<Text>) -> &mut Self {
         self.blocks.push(Block::Note { kind, title: title.into(), body });
         self
     }
 
     /// Adds preformatted text.
-    pub fn pre(&mut self, s: impl Into<String>) -> &mut Self {
+    pub(crate) fn pre(&mut self, s: impl Into<String>) -> &mut Self {
         self.blocks.push(Block::Pre(s.into()));
         self
     }
 
-    /// The number the next figure will get.
-    pub fn next_figure_number(&self) -> usize {
-        1 + self.blocks.iter().filter(|b| matches!(b, Block::Figure { .. })).count()
-    }
-
-    /// The number the next table will get.
-    pub fn next_table_number(&self) -> usize {
-        1 + self.blocks.iter().filter(|b| matches!(b, Block::Table(t) if t.label.is_none())).count()
-    }
-
     /// The whole document.
-    pub fn to_html(&self) -> String {
+    pub(crate) fn to_html(&self) -> String {
         let mut o = String::with_capacity(64 * 1024);
         o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
         o.push_str("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n");
@@ -746,7 +692,7 @@ impl Report {
     }
 
     /// Writes the document to `path` atomically (see [`crate::io::write_atomic`]).
-    pub fn write(&self, path: &Path) -> Result<()> {
+    pub(crate) fn write(&self, path: &Path) -> Result<()> {
         crate::io::write_atomic(path, self.to_html().as_bytes())
     }
 }
@@ -755,7 +701,7 @@ impl Table {
     /// The table as plain text for a terminal: the caption, the header rows (grouped headings
     /// centred over the columns they span), a rule, the body (numbers right-aligned), and the
     /// note. Marks and tooltips are dropped.
-    pub fn to_text(&self) -> String {
+    pub(crate) fn to_text(&self) -> String {
         // Lay the cells out on a grid, honouring row and column spans.
         let rows: Vec<&Vec<Cell>> = self.head.iter().chain(&self.rows).collect();
         let mut occupied: Vec<Vec<bool>> = vec![Vec::new(); rows.len()];

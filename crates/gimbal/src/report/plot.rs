@@ -33,7 +33,7 @@ impl Rgb {
 
 /// Default series colours in order (Okabe-Ito: distinguishable with the common colour-vision
 /// deficiencies, and in greyscale print by their dash patterns where callers set them).
-pub const PALETTE: [Rgb; 8] = [
+pub(crate) const PALETTE: [Rgb; 8] = [
     Rgb(0, 114, 178),   // blue
     Rgb(213, 94, 0),    // vermillion
     Rgb(0, 158, 115),   // bluish green
@@ -45,7 +45,7 @@ pub const PALETTE: [Rgb; 8] = [
 ];
 
 /// Grey for reference lines.
-pub const GREY: Rgb = Rgb(90, 90, 90);
+pub(crate) const GREY: Rgb = Rgb(90, 90, 90);
 
 /// Line pattern.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -108,18 +108,18 @@ pub struct Series {
 
 impl Series {
     /// A series with the default style.
-    pub fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
+    pub(crate) fn new(name: impl Into<String>, x: Vec<f64>, y: Vec<f64>) -> Self {
         Series { name: name.into(), x, y, style: Style::default() }
     }
 
     /// Sets the colour.
-    pub fn color(mut self, c: Rgb) -> Self {
+    pub(crate) fn color(mut self, c: Rgb) -> Self {
         self.style.color = Some(c);
         self
     }
 
     /// Sets the line pattern.
-    pub fn dash(mut self, d: Dash) -> Self {
+    pub(crate) fn dash(mut self, d: Dash) -> Self {
         self.style.dash = d;
         self
     }
@@ -229,12 +229,16 @@ pub struct Panel {
 
 impl Panel {
     /// An empty panel with axis labels.
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub(crate) fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Panel { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), ..Panel::default() }
     }
 
     /// Adds a line.
-    pub fn series(mut self, s: Series) -> Self {
+    pub(crate) fn series(mut self, s: Series) -> Self {
         self.series.push(s);
         self
     }
@@ -246,13 +250,13 @@ impl Panel {
     }
 
     /// Adds a horizontal reference line `y = value`.
-    pub fn hline(mut self, value: f64, label: impl Into<String>, color: Rgb) -> Self {
+    pub(crate) fn hline(mut self, value: f64, label: impl Into<String>, color: Rgb) -> Self {
         self.refs.push(RefLine { orientation: Orientation::Horizontal, value, label: label.into(), color });
         self
     }
 
     /// Adds a vertical reference line `x = value`.
-    pub fn vline(mut self, value: f64, label: impl Into<String>, color: Rgb) -> Self {
+    pub(crate) fn vline(mut self, value: f64, label: impl Into<String>, color: Rgb) -> Self {
         self.refs.push(RefLine { orientation: Orientation::Vertical, value, label: label.into(), color });
         self
     }
@@ -264,13 +268,13 @@ impl Panel {
     }
 
     /// Sets the y range policy.
-    pub fn y_range(mut self, r: Range) -> Self {
+    pub(crate) fn y_range(mut self, r: Range) -> Self {
         self.y_range = r;
         self
     }
 
     /// Sets the legend placement.
-    pub fn legend(mut self, l: Legend) -> Self {
+    pub(crate) fn legend(mut self, l: Legend) -> Self {
         self.legend = l;
         self
     }
@@ -298,12 +302,16 @@ pub(crate) const DEFAULT_MAX_POINTS: usize = 4000;
 
 impl Figure {
     /// A single-panel figure (add lines with [`Figure::series`]).
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub(crate) fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         Figure::stacked(title, vec![Panel::new("", x_label, y_label)])
     }
 
     /// A figure of stacked panels.
-    pub fn stacked(title: impl Into<String>, panels: Vec<Panel>) -> Self {
+    pub(crate) fn stacked(title: impl Into<String>, panels: Vec<Panel>) -> Self {
         Figure {
             title: title.into(),
             panels,
@@ -315,7 +323,7 @@ impl Figure {
     }
 
     /// Adds a line to the last panel (creating one if there is none).
-    pub fn series(mut self, s: Series) -> Self {
+    pub(crate) fn series(mut self, s: Series) -> Self {
         if self.panels.is_empty() {
             self.panels.push(Panel::default());
         }
@@ -324,27 +332,27 @@ impl Figure {
     }
 
     /// Panels share their x range; only the bottom one is labelled.
-    pub fn share_x(mut self) -> Self {
+    pub(crate) fn share_x(mut self) -> Self {
         self.share_x = true;
         self
     }
 
     /// Sets the size: total width and the height of each panel, in SVG pixels.
-    pub fn size(mut self, width: u32, panel_height: u32) -> Self {
+    pub(crate) fn size(mut self, width: u32, panel_height: u32) -> Self {
         self.width = width.max(200);
         self.panel_height = panel_height.max(120);
         self
     }
 
     /// Renders the figure to an SVG string.
-    pub fn to_svg(&self) -> Result<Svg, PlotError> {
+    pub(crate) fn to_svg(&self) -> Result<Svg, PlotError> {
         render(self)
     }
 }
 
 /// A rendered figure.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Svg {
+pub(crate) struct Svg {
     /// The SVG document, starting with `<svg`.
     pub markup: String,
     /// What the reader should know about the drawing: skipped non-finite points, clipped data,
@@ -358,7 +366,7 @@ pub struct Svg {
 
 /// Plotting failed (an internal error of the drawing backend).
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct PlotError(pub String);
+pub(crate) struct PlotError(pub String);
 
 impl fmt::Display for PlotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -379,7 +387,7 @@ impl From<PlotError> for crate::error::Error {
 /// last, smallest and largest `y` in their original order. The global extremes therefore
 /// survive, and so does every peak wider than a bucket. Series already short enough are
 /// returned unchanged. Expects finite values (see [`finite_runs`]).
-pub fn decimate(x: &[f64], y: &[f64], max_points: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn decimate(x: &[f64], y: &[f64], max_points: usize) -> (Vec<f64>, Vec<f64>) {
     let n = x.len().min(y.len());
     let max_points = max_points.max(4);
     if n <= max_points {
@@ -412,7 +420,7 @@ pub fn decimate(x: &[f64], y: &[f64], max_points: usize) -> (Vec<f64>, Vec<f64>)
 
 /// Splits a series into runs of consecutive finite points, dropping the points where `x` or `y`
 /// is NaN or infinite. Returns the runs and the number of points dropped.
-pub fn finite_runs(x: &[f64], y: &[f64]) -> (Vec<Vec<(f64, f64)>>, usize) {
+pub(crate) fn finite_runs(x: &[f64], y: &[f64]) -> (Vec<Vec<(f64, f64)>>, usize) {
     let n = x.len().min(y.len());
     let mut runs = Vec::new();
     let mut cur = Vec::new();

@@ -9,7 +9,7 @@ use crate::model::GimbalParams;
 use crate::sim::Experiment;
 
 /// `a / b`, NaN unless `b > 0`.
-pub fn ratio(a: f64, b: f64) -> f64 {
+pub(crate) fn ratio(a: f64, b: f64) -> f64 {
     if b > 0.0 { a / b } else { f64::NAN }
 }
 
@@ -26,12 +26,12 @@ pub(crate) fn mean_over(t: &[f64], e: &[f64], t0: f64, t1: f64) -> f64 {
 }
 
 /// The largest |v|.
-pub fn max_abs(v: &[f64]) -> f64 {
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
 /// The mean of this design's vertex gains: the gain at the box centre with exact weights.
-pub fn nominal(rep: &Reproduction) -> [[f64; 4]; 2] {
+pub(crate) fn nominal(rep: &Reproduction) -> [[f64; 4]; 2] {
     nominal_of(&rep.design.gain_rows())
 }
 
@@ -169,7 +169,7 @@ fn max_ratio_range(get: &dyn Fn(Exp, Ctl, Role) -> Option<super::tables::Errors>
 
 impl Findings {
     /// Computes every finding of a reproduction (every main run must be present).
-    pub fn of(rep: &Reproduction) -> Findings {
+    pub(crate) fn of(rep: &Reproduction) -> Findings {
         let get = rep.errors_of(Variant::Paper);
         let e = |exp, ctl, role| get(exp, ctl, role).expect("every main run is present");
         let per = |ctl: Ctl, over: Ctl, role: Role| {

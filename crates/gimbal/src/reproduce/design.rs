@@ -5,12 +5,12 @@ use crate::synthesis::{Design, FtbDesign};
 use serde::Serialize;
 
 /// The paper's published gains, eq 48, K_1..K_4 in the printed order.
-pub fn paper_gains() -> Vec<Gain> {
+pub(crate) fn paper_gains() -> Vec<Gain> {
     crate::paper::eq48_gains()
 }
 
 /// A gain as rows, for JSON.
-pub fn rows(k: &Gain) -> [[f64; 4]; 2] {
+pub(crate) fn rows(k: &Gain) -> [[f64; 4]; 2] {
     let mut r = [[0.0; 4]; 2];
     for (i, row) in r.iter_mut().enumerate() {
         for (j, v) in row.iter_mut().enumerate() {

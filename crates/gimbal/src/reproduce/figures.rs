@@ -8,7 +8,7 @@ use crate::report::plot::{Dash, Figure, GREY, Legend, PALETTE, Panel, Range, Rgb
 
 /// The recorded signals of one closed-loop run that the figures use (SI units).
 #[derive(Clone, Copy, Debug)]
-pub struct Traces<'a> {
+pub(crate) struct Traces<'a> {
     /// Time, s.
     pub t: &'a [f64],
     /// The command on the tracking channel, rad/s.
@@ -25,7 +25,7 @@ pub struct Traces<'a> {
 }
 
 /// Colour of each controller, the same in every figure.
-pub fn color(c: Ctl) -> Rgb {
+pub(crate) fn color(c: Ctl) -> Rgb {
     match c {
         Ctl::Pi => PALETTE[1],
         Ctl::PiMatched => PALETTE[2],
@@ -72,7 +72,7 @@ pub(crate) fn angle_lag(tr: &Traces<'_>) -> (f64, f64) {
 
 /// Fig. 3: the rate command and the corresponding framework angle of one experiment, with the
 /// joint angle of the FTB run.
-pub fn command(exp: Exp, ftb: &Traces<'_>) -> Figure {
+pub(crate) fn command(exp: Exp, ftb: &Traces<'_>) -> Figure {
     let axis = exp.tracking_channel();
     let joint = match exp {
         Exp::Pitch => "theta",
@@ -99,7 +99,7 @@ pub fn command(exp: Exp, ftb: &Traces<'_>) -> Figure {
 /// parts, then `others`, the study's other controllers, dotted), in deg/s.
 /// Panel order as in the paper: Fig. 4 has (a) pitch tracking, (b) yaw coupling; Fig. 5 has (a)
 /// pitch coupling, (b) yaw tracking.
-pub fn errors(exp: Exp, runs: &[(Ctl, Traces<'_>)], others: &[(String, Traces<'_>)]) -> Figure {
+pub(crate) fn errors(exp: Exp, runs: &[(Ctl, Traces<'_>)], others: &[(String, Traces<'_>)]) -> Figure {
     let panel = |title: String, pick: &dyn Fn(&Traces<'_>) -> Vec<f64>| {
         let mut p = Panel::new(title, "time (s)", "error (deg/s)").y_range(Range::Symmetric);
         // Draw the largest first so the smaller errors stay visible on top.

@@ -1,6 +1,6 @@
 //! `gimbal reproduce`: the paper's sec. 4 end to end, as one study.
 //!
-//! `reproduce` runs the study [`PAPER_STUDY`], which is `examples/paper-study.toml` compiled in
+//! `reproduce` runs the study `PAPER_STUDY`, which is `examples/paper-study.toml` compiled in
 //! (with the design file it names), through the same code as `gimbal study`: the FTB design
 //! synthesised with the paper's setting, then both built-in experiments (`paper-pitch`,
 //! `paper-yaw`) with each controller (`pi`: eq 55; `pi-matched`: eq 55 retuned to the FTB design's
@@ -11,21 +11,21 @@
 //! The study's `[paper]` section says which controller plays which part; it switches on what is
 //! only the paper's: [`Reproduction`] prints Tables 2-3 and the quoted maxima beside the paper's
 //! ([`Reproduction::tables_text`]), and writes `summary.json`, `design.json`, one CSV per run and a
-//! self-contained `report.html` with the errata and the discussion ([`Reproduction::write`]). A
+//! self-contained `report.html` with the errata and the discussion (`Reproduction::write`). A
 //! second, smaller set of runs without Coulomb friction (`no_coulomb`, both experiments) backs the
 //! report's discussion of why this project's errors are larger than the paper's. Any other
 //! controller of the study is run, written (`design-NAME.json` for a design), summarised and
 //! listed with the others.
 
-pub mod analysis;
-pub mod design;
-pub mod figures;
+pub(crate) mod analysis;
+pub(crate) mod design;
+pub(crate) mod figures;
 pub mod paper_results;
-pub mod report;
-pub mod summary;
-pub mod tables;
-pub mod tuned;
-pub mod yardstick;
+pub(crate) mod report;
+pub(crate) mod summary;
+pub(crate) mod tables;
+pub(crate) mod tuned;
+pub(crate) mod yardstick;
 
 pub use crate::study::{RunOptions as Options, Timing, Variant};
 
@@ -40,7 +40,7 @@ use std::path::{Path, PathBuf};
 use tables::Errors;
 
 /// The study `gimbal reproduce` runs: `examples/paper-study.toml`, compiled in.
-pub const PAPER_STUDY: &str = include_str!("../../../../examples/paper-study.toml");
+pub(crate) const PAPER_STUDY: &str = include_str!("../../../../examples/paper-study.toml");
 
 /// The files [`PAPER_STUDY`] names, compiled in with it: `(name, contents)`.
 pub(crate) const PAPER_STUDY_FILES: &[(&str, &str)] = &[
@@ -66,7 +66,7 @@ pub struct PiGains {
 }
 
 /// Tracking or coupling error statistics of a run.
-pub fn errors(m: &Metrics, role: Role) -> Errors {
+pub(crate) fn errors(m: &Metrics, role: Role) -> Errors {
     let s = match role {
         Role::Tracking => m.tracking(),
         Role::Coupling => m.coupling(),
@@ -107,7 +107,7 @@ impl Reproduction {
     ///
     /// # Errors
     /// [`Error::Input`] for a study without `[paper]`.
-    pub fn new(study: Study) -> Result<Self> {
+    pub(crate) fn new(study: Study) -> Result<Self> {
         let paper = study.setup.paper.clone().ok_or_else(|| {
             Error::input(study.setup.file.as_deref(), "paper", "the study has no [paper] section")
         })?;
@@ -138,24 +138,24 @@ impl Reproduction {
     }
 
     /// The `[paper]` section's `tuned` and `tuned_matched` controllers (study indices), if any.
-    pub fn tuned(&self) -> Option<(usize, Option<usize>)> {
+    pub(crate) fn tuned(&self) -> Option<(usize, Option<usize>)> {
         let p = self.study.setup.paper.as_ref()?;
         let index = |n: &String| self.study.setup.controller(n).map(|(i, _)| i);
         Some((index(p.tuned.as_ref()?)?, p.tuned_matched.as_ref().and_then(index)))
     }
 
     /// The study's controller index of a part.
-    pub fn controller(&self, ctl: Ctl) -> usize {
+    pub(crate) fn controller(&self, ctl: Ctl) -> usize {
         self.roles[role_index(ctl)]
     }
 
     /// The part a controller plays, if any.
-    pub fn role(&self, controller: usize) -> Option<Ctl> {
+    pub(crate) fn role(&self, controller: usize) -> Option<Ctl> {
         Ctl::ALL.into_iter().find(|&c| self.controller(c) == controller)
     }
 
     /// The name of controller `i` in tables and legends: its part's label, else its name.
-    pub fn label(&self, i: usize) -> String {
+    pub(crate) fn label(&self, i: usize) -> String {
         match self.role(i) {
             Some(c) => c.label().to_string(),
             None => self.study.controllers[i].setup.name.clone(),
@@ -169,7 +169,7 @@ impl Reproduction {
     }
 
     /// The paper's experiment an index of the study's experiments is.
-    pub fn exp(&self, experiment: usize) -> Exp {
+    pub(crate) fn exp(&self, experiment: usize) -> Exp {
         Exp::ALL[self.exps.iter().position(|&i| i == experiment).expect("a [paper] study runs only these")]
     }
 
@@ -247,7 +247,7 @@ impl Reproduction {
             .collect()
     }
 
-    /// The output files [`Reproduction::write`] writes into `dir`, in writing order.
+    /// The output files `Reproduction::write` writes into `dir`, in writing order.
     pub fn output_files(&self, dir: &Path) -> Vec<PathBuf> {
         let mut v: Vec<PathBuf> = self.study.runs.iter().map(|r| dir.join(self.csv_name(r))).collect();
         v.extend(self.design_files().into_iter().map(|(f, _)| dir.join(f)));
@@ -258,7 +258,7 @@ impl Reproduction {
     /// Writes the design files, `summary.json` and `report.html` into `dir` (which must exist),
     /// each atomically, and the runs' CSV files too unless `csv_written` (they were written by
     /// [`run_study`] with [`Options::csv_dir`]). Returns every output path.
-    pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
+    pub(crate) fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
         let csv: Vec<_> =
             self.study.runs.iter().map(|r| (dir.join(self.csv_name(r)), &r.run.trajectory)).collect();
         let designs: Vec<_> = self.design_files().into_iter().map(|(f, json)| (dir.join(f), json)).collect();
@@ -280,8 +280,8 @@ pub enum Finished {
     Paper(Box<Reproduction>),
 }
 
-/// Runs a study (`gimbal study` and `gimbal reproduce` alike): see [`run_study`] and
-/// [`Reproduction::new`].
+/// Runs a study (`gimbal study` and `gimbal reproduce` alike): see `run_study` and
+/// `Reproduction::new`.
 pub fn run(setup: &StudySetup, opts: &Options) -> Result<Finished> {
     let study = run_study(setup, opts)?;
     Ok(if setup.paper.is_some() {
@@ -292,7 +292,7 @@ pub fn run(setup: &StudySetup, opts: &Options) -> Result<Finished> {
 }
 
 /// Runs a study into the output directory `out` as one unit (`gimbal study` and `gimbal
-/// reproduce`): every output name planned and checked first ([`crate::study::output_plan`]), the
+/// reproduce`): every output name planned and checked first (`crate::study::output_plan`), the
 /// runs' CSV files and the rest written into a staging directory ([`crate::io::OutputDir`]) and
 /// moved into place when all are written. Returns the study and the paths written.
 pub fn run_into(setup: &StudySetup, opts: &Options, out: &Path) -> Result<(Finished, Vec<PathBuf>)> {
@@ -322,7 +322,7 @@ impl Finished {
         }
     }
 
-    /// Writes every output into `dir` (see [`Study::write`], [`Reproduction::write`]).
+    /// Writes every output into `dir` (see `Study::write`, `Reproduction::write`).
     pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
         match self {
             Finished::Study(s) => s.write(dir, csv_written),

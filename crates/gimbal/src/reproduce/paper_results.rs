@@ -68,10 +68,10 @@ pub enum Ctl {
 
 impl Ctl {
     /// All of them, in report order.
-    pub const ALL: [Ctl; 4] = [Ctl::Pi, Ctl::PiMatched, Ctl::Ftb, Ctl::FtbEq48];
+    pub(crate) const ALL: [Ctl; 4] = [Ctl::Pi, Ctl::PiMatched, Ctl::Ftb, Ctl::FtbEq48];
 
     /// The controller's command-line name.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Ctl::Pi => "pi",
             Ctl::PiMatched => "pi-matched",
@@ -81,7 +81,7 @@ impl Ctl {
     }
 
     /// The name in tables and legends.
-    pub fn label(self) -> &'static str {
+    pub(crate) fn label(self) -> &'static str {
         match self {
             Ctl::Pi => "PI",
             Ctl::PiMatched => "PI matched",
@@ -102,10 +102,10 @@ pub enum Role {
 
 impl Role {
     /// Both.
-    pub const ALL: [Role; 2] = [Role::Tracking, Role::Coupling];
+    pub(crate) const ALL: [Role; 2] = [Role::Tracking, Role::Coupling];
 
     /// The key in `summary.json`.
-    pub fn name(self) -> &'static str {
+    pub(crate) fn name(self) -> &'static str {
         match self {
             Role::Tracking => "tracking",
             Role::Coupling => "coupling",
@@ -113,12 +113,12 @@ impl Role {
     }
 }
 
-pub use crate::paper::Published;
+pub(crate) use crate::paper::Published;
 
 /// The paper's value for an experiment, role and controller (`None` for `pi-matched`, which the
 /// paper does not have), from [`crate::paper::PUBLISHED`]. The paper's FTB values are those of its
 /// eq-48 gains: `Ftb` and `FtbEq48` get the same.
-pub fn published(exp: Exp, role: Role, ctl: Ctl) -> Option<Published> {
+pub(crate) fn published(exp: Exp, role: Role, ctl: Ctl) -> Option<Published> {
     let ctl = match ctl {
         Ctl::Pi => "pi",
         Ctl::Ftb | Ctl::FtbEq48 => "ftb",

@@ -47,7 +47,7 @@ fn describe_signal(s: &Signal) -> String {
 }
 
 /// Builds the report.
-pub fn build(rep: &Reproduction) -> Result<Report> {
+pub(crate) fn build(rep: &Reproduction) -> Result<Report> {
     let mut r = Report::new(
         "Reproduction of Chen et al., sec. 4: FTB gain-scheduled state feedback against a PI compensator",
     );

@@ -146,7 +146,7 @@ fn pi_gains(rep: &Reproduction) -> Value {
 }
 
 /// The whole summary.
-pub fn summary(rep: &Reproduction) -> Value {
+pub(crate) fn summary(rep: &Reproduction) -> Value {
     let d = &rep.design;
     let mut sens = Map::new();
     let nc = experiments(rep, Variant::NoCoulomb);

@@ -18,10 +18,10 @@ pub struct Errors {
 
 /// The controllers of a study beyond the paper's four: each with its label and its errors by
 /// experiment and role (extra columns of every table).
-pub type Others<'a> = [Other<'a>];
+pub(crate) type Others<'a> = [Other<'a>];
 
 /// One of [`Others`]: a label and the controller's errors by experiment and role.
-pub type Other<'a> = (String, Box<dyn Fn(Exp, Role) -> Option<Errors> + 'a>);
+pub(crate) type Other<'a> = (String, Box<dyn Fn(Exp, Role) -> Option<Errors> + 'a>);
 
 /// Which integral a row shows.
 #[derive(Clone, Copy)]
@@ -186,7 +186,7 @@ fn table3_reading() -> String {
 }
 
 /// The maximum errors quoted in sec. 4, in deg/s, against this project's.
-pub fn maxima(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>, others: &Others<'_>) -> Table {
+pub(crate) fn maxima(get: &dyn Fn(Exp, Ctl, Role) -> Option<Errors>, others: &Others<'_>) -> Table {
     let mut t = Table::new(
         "Maximum errors |e| in deg/s, as quoted in the text of the paper's sec. 4, and this project's.",
     )

@@ -19,7 +19,7 @@ pub(crate) const TARGET_OF_PI_BEST: f64 = 1.1;
 
 /// One Table 2-3 cell.
 #[derive(Debug, Clone, Serialize)]
-pub struct TunedCell {
+pub(crate) struct TunedCell {
     /// `paper-pitch` or `paper-yaw`.
     pub experiment: &'static str,
     /// `tracking` or `coupling`.
@@ -44,7 +44,7 @@ pub struct TunedCell {
 
 /// The tuned design's own certificate against one run.
 #[derive(Debug, Clone, Serialize)]
-pub struct TunedCoverage {
+pub(crate) struct TunedCoverage {
     /// The experiment.
     pub experiment: &'static str,
     /// Measured residual `int w'w`, N^2 m^2 s.
@@ -65,7 +65,7 @@ pub struct TunedCoverage {
 
 /// Everything the reproduction says about the tuned design.
 #[derive(Debug, Clone, Serialize)]
-pub struct Tuned {
+pub(crate) struct Tuned {
     /// The controller's name.
     pub controller: String,
     /// The matched PI's name.
@@ -107,7 +107,7 @@ fn run_of(rep: &Reproduction, exp: Exp, controller: usize) -> Option<&StudyRun> 
 }
 
 /// The comparison, for a study whose `[paper]` section names a `tuned` design.
-pub fn tuned(rep: &Reproduction) -> Option<Tuned> {
+pub(crate) fn tuned(rep: &Reproduction) -> Option<Tuned> {
     let (ti, mi) = rep.tuned()?;
     let c = &rep.study.controllers[ti];
     let (_, cert) = c.design.as_ref()?;
@@ -302,7 +302,7 @@ fn findings(t: &Tuned) -> Vec<String> {
 
 impl Tuned {
     /// For the terminal: the four cells and the findings.
-    pub fn text(&self) -> String {
+    pub(crate) fn text(&self) -> String {
         let mut o = format!(
             "Designed to a specification (`{}`, examples/design-spec.toml) against the paper's PI{}:\n",
             self.controller,
@@ -328,7 +328,7 @@ impl Tuned {
     }
 
     /// The report's section.
-    pub fn section(&self, r: &mut Report) {
+    pub(crate) fn section(&self, r: &mut Report) {
         r.section("Designed to a specification");
         r.para(Text::new().push("The controller ").code(self.controller.clone()).push(
             " is designed from examples/design-spec.toml, a specification in engineering terms: the loop as it runs (1 kHz, \

@@ -14,7 +14,7 @@ use serde::Serialize;
 
 /// One controller's IAE in the four cells against `pi-best`'s.
 #[derive(Debug, Clone, Serialize)]
-pub struct YardstickRow {
+pub(crate) struct YardstickRow {
     /// The controller's name.
     pub controller: String,
     /// How it runs, in words (continuous, or the rate and the delay).
@@ -28,7 +28,7 @@ pub struct YardstickRow {
 
 /// A compensated controller against `pi-best` (issue #22's targets).
 #[derive(Debug, Clone, Serialize)]
-pub struct CompensatedRow {
+pub(crate) struct CompensatedRow {
     /// The controller's name.
     pub controller: String,
     /// What it is, in words (its law and its compensation).
@@ -49,12 +49,12 @@ pub struct CompensatedRow {
 }
 
 /// Issue #22's target in the tracking cells: at most this times `pi-best`'s IAE.
-pub const TRACKING_TARGET: f64 = 0.67;
+pub(crate) const TRACKING_TARGET: f64 = 0.67;
 /// Issue #22's target in the coupling cells.
-pub const COUPLING_TARGET: f64 = 0.5;
+pub(crate) const COUPLING_TARGET: f64 = 0.5;
 
 /// Every controller with a compensation, against `pi-best`.
-pub fn compensated_rows(rep: &Reproduction) -> Vec<CompensatedRow> {
+pub(crate) fn compensated_rows(rep: &Reproduction) -> Vec<CompensatedRow> {
     let target = CELLS.map(|(_, r)| if r == Role::Tracking { TRACKING_TARGET } else { COUPLING_TARGET });
     rows(rep)
         .into_iter()
@@ -100,7 +100,7 @@ fn runs_as(c: &StudyController) -> String {
 }
 
 /// The `pi-best` controller of the study (the first), with its tuning.
-pub fn pi_best(rep: &Reproduction) -> Option<(usize, &PiBest)> {
+pub(crate) fn pi_best(rep: &Reproduction) -> Option<(usize, &PiBest)> {
     rep.study
         .controllers
         .iter()
@@ -120,7 +120,7 @@ fn cell_iae(rep: &Reproduction, controller: usize, exp: Exp, role: Role) -> Opti
 }
 
 /// Every controller's row against `pi-best` (none without a `pi-best` controller).
-pub fn rows(rep: &Reproduction) -> Vec<YardstickRow> {
+pub(crate) fn rows(rep: &Reproduction) -> Vec<YardstickRow> {
     let Some((b, _)) = pi_best(rep) else { return Vec::new() };
     let best: Vec<Option<f64>> = CELLS.iter().map(|&(e, r)| cell_iae(rep, b, e, r)).collect();
     let mut out = Vec::new();
@@ -137,7 +137,7 @@ pub fn rows(rep: &Reproduction) -> Vec<YardstickRow> {
 }
 
 /// The report's section on the compensated controllers (nothing without one).
-pub fn compensation_section(r: &mut Report, rep: &Reproduction) {
+pub(crate) fn compensation_section(r: &mut Report, rep: &Reproduction) {
     let rows = compensated_rows(rep);
     if rows.is_empty() {
         return;
@@ -186,7 +186,7 @@ pub fn compensation_section(r: &mut Report, rep: &Reproduction) {
 }
 
 /// The report's section (nothing without a `pi-best` controller).
-pub fn section(r: &mut Report, rep: &Reproduction) {
+pub(crate) fn section(r: &mut Report, rep: &Reproduction) {
     let Some((b, t)) = pi_best(rep) else { return };
     let name = rep.study.controllers[b].setup.name.clone();
     r.section("The yardstick: the best PI for the loop as it runs");

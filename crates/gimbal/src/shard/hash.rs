@@ -3,7 +3,7 @@
 /// A 64-bit FNV-1a hash, for telling configurations apart (not cryptographic: it detects mistakes,
 /// not tampering).
 #[derive(Debug, Clone, Copy)]
-pub struct Fnv64(u64);
+pub(crate) struct Fnv64(u64);
 
 impl Default for Fnv64 {
     fn default() -> Self {
@@ -13,12 +13,12 @@ impl Default for Fnv64 {
 
 impl Fnv64 {
     /// A fresh hasher.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         Self::default()
     }
 
     /// Feeds bytes.
-    pub fn update(&mut self, bytes: &[u8]) -> &mut Self {
+    pub(crate) fn update(&mut self, bytes: &[u8]) -> &mut Self {
         for &b in bytes {
             self.0 ^= u64::from(b);
             self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
@@ -27,7 +27,7 @@ impl Fnv64 {
     }
 
     /// Feeds a string followed by a separator byte (so `("ab","c")` and `("a","bc")` differ).
-    pub fn field(&mut self, s: &str) -> &mut Self {
+    pub(crate) fn field(&mut self, s: &str) -> &mut Self {
         self.update(s.as_bytes()).update(&[0x1f])
     }
 
@@ -45,7 +45,7 @@ pub(crate) fn config_hash(kind: &str, canonical: &str) -> String {
     format!("fnv1a64:{}", h.hex())
 }
 /// `sha256:` and the 64 hex digits of the SHA-256 of `bytes`.
-pub fn sha256(bytes: &[u8]) -> String {
+pub(crate) fn sha256(bytes: &[u8]) -> String {
     use sha2::Digest;
     let digest = sha2::Sha256::digest(bytes);
     let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();

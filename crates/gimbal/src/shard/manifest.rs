@@ -53,7 +53,7 @@ pub(crate) fn tool_id() -> String {
 
 impl Manifest {
     /// A manifest for this build.
-    pub fn new(kind: &str, config_hash: String, shard: Shard, tables: Vec<TableInfo>) -> Self {
+    pub(crate) fn new(kind: &str, config_hash: String, shard: Shard, tables: Vec<TableInfo>) -> Self {
         Manifest {
             tool: tool_id(),
             kind: kind.into(),
@@ -66,14 +66,14 @@ impl Manifest {
     }
 
     /// Pretty JSON with a trailing newline.
-    pub fn to_json(&self) -> String {
+    pub(crate) fn to_json(&self) -> String {
         let mut s = serde_json::to_string_pretty(self).expect("a manifest serialises");
         s.push('\n');
         s
     }
 
     /// Writes `manifest.json` into `dir` atomically.
-    pub fn write(&self, dir: &Path) -> Result<()> {
+    pub(crate) fn write(&self, dir: &Path) -> Result<()> {
         crate::io::write_atomic(&dir.join(MANIFEST), self.to_json().as_bytes())
     }
 
@@ -91,7 +91,7 @@ impl Manifest {
     }
 
     /// Reads `dir/manifest.json`.
-    pub fn read(dir: &Path) -> Result<Manifest> {
+    pub(crate) fn read(dir: &Path) -> Result<Manifest> {
         let path = dir.join(MANIFEST);
         crate::io::note_input(&path);
         let text = std::fs::read_to_string(&path).map_err(|source| Error::Io {

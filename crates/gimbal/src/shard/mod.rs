@@ -4,9 +4,9 @@
 //! single-run output. One concept a file:
 //!
 //! * `split`: [`Shard`], which global indices a shard owns;
-//! * `table`: [`Table`], a CSV table in global-index order;
-//! * `manifest`: [`Manifest`] and [`TableInfo`], `manifest.json`;
-//! * `hash`: `config_hash`, [`Fnv64`] and [`sha256`];
+//! * `table`: `Table`, a CSV table in global-index order;
+//! * `manifest`: `Manifest` and `TableInfo`, `manifest.json`;
+//! * `hash`: `config_hash`, `Fnv64` and `sha256`;
 //! * `merge`: [`merge_shards`] and [`Merged`];
 //! * `par`: [`par_map_indexed`], the parallel map (rayon) with a progress bar.
 //!
@@ -20,9 +20,9 @@
 //! # Outputs and merge
 //!
 //! A run writes into its output directory one or more CSV tables (first column `index`, the global
-//! index, rows in increasing index order) and `manifest.json` ([`Manifest`]): the tool version,
+//! index, rows in increasing index order) and `manifest.json` (`Manifest`): the tool version,
 //! the kind of run (`sweep`, `verify`), a hash of the resolved configuration, the shard id and the
-//! total number of rows of every table. Floats are written by [`crate::float::fmt_f64`] (Rust's shortest
+//! total number of rows of every table. Floats are written by `crate::float::fmt_f64` (Rust's shortest
 //! round-trip representation, independent of locale and thread), so a row's text depends only on
 //! its own computation.
 //!
@@ -40,10 +40,9 @@ mod split;
 mod table;
 
 pub(crate) use hash::config_hash;
-pub use hash::{Fnv64, sha256};
 pub(crate) use manifest::MANIFEST;
-pub use manifest::{Manifest, TableInfo};
+pub(crate) use manifest::{Manifest, TableInfo};
 pub use merge::{Merged, merge_shards};
 pub use par::par_map_indexed;
 pub use split::Shard;
-pub use table::Table;
+pub(crate) use table::Table;

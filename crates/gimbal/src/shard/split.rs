@@ -87,7 +87,7 @@ impl Shard {
     }
 
     /// The global indices of this shard among `0..total`, in increasing order.
-    pub fn indices(&self, total: usize) -> Vec<usize> {
+    pub(crate) fn indices(&self, total: usize) -> Vec<usize> {
         (self.index - 1..total).step_by(self.count).collect()
     }
 

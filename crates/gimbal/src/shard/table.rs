@@ -34,7 +34,7 @@ impl Table {
 
     /// Reads a CSV written by [`Table::write`]: the first field of every row must be its global
     /// index.
-    pub fn read(path: &Path) -> Result<Table> {
+    pub(crate) fn read(path: &Path) -> Result<Table> {
         crate::io::note_input(path);
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),

@@ -68,7 +68,7 @@ mod meter;
 use meter::{Meter, Sample};
 
 /// The integrated state of a closed-loop run (see the module documentation for the layout).
-pub type ClosedLoopState = SVector<f64, 15>;
+pub(crate) type ClosedLoopState = SVector<f64, 15>;
 
 const XC: usize = 4;
 const GYRO_F: usize = 8;
@@ -114,7 +114,7 @@ pub struct Experiment {
     /// Continuous-time or sampled-data controller.
     pub sampling: Sampling,
     /// Whole samples of computation delay of a sampled-data controller (0: its torque is applied
-    /// at the sample instant it reads the sensors). At most [`crate::limits::MAX_DELAY_SAMPLES`]; must be 0 for a
+    /// at the sample instant it reads the sensors). At most `crate::limits::MAX_DELAY_SAMPLES`; must be 0 for a
     /// continuous-time controller.
     pub computation_delay_samples: u32,
     /// The FTB design whose claim `(c1, c2, T, R, d)` the run is measured against (x'Rx, the

@@ -18,16 +18,16 @@
 //! or a joint rate beyond [`RATE_LIMIT`] stops the run with [`Error::Numerical`], so a trajectory
 //! never contains NaN or infinity.
 
-pub mod closed_loop;
-pub mod experiments;
+pub(crate) mod closed_loop;
+pub(crate) mod experiments;
 mod plant;
 mod signal;
 mod trajectory;
 
 pub use closed_loop::{
-    CLOSED_LOOP_COLUMNS, ClosedLoopRun, ClosedLoopTrajectory, ControllerSample, Experiment, run_experiment,
-    run_experiment_observed,
+    CLOSED_LOOP_COLUMNS, ClosedLoopRun, Experiment, run_experiment, run_experiment_observed,
 };
+pub(crate) use closed_loop::{ClosedLoopTrajectory, ControllerSample};
 pub use experiments::{BUILTIN_EXPERIMENTS, PAPER_DT, builtin_experiment, paper_experiment};
 pub use plant::{Inputs, RATE_LIMIT, describe_state, rk4_step, state_in_range};
 use signal::GridSignal;
@@ -117,7 +117,7 @@ impl Timing {
         self.dt
     }
     /// A row is recorded every this many steps (and after the last one).
-    pub fn output_every(&self) -> u64 {
+    pub(crate) fn output_every(&self) -> u64 {
         self.output_every
     }
     /// Number of integration steps, `ceil(duration / dt)`.
@@ -146,7 +146,7 @@ impl Timing {
     ///
     /// # Errors
     /// [`Error::Input`] naming `dt`; as [`Timing::new`].
-    pub fn with_dt_keeping_rows(&self, dt: f64) -> Result<Timing> {
+    pub(crate) fn with_dt_keeping_rows(&self, dt: f64) -> Result<Timing> {
         crate::check::positive(None, "dt", dt)?;
         let spacing = self.output_every as f64 * self.dt;
         let ratio = spacing / dt;
@@ -230,7 +230,7 @@ impl Scenario {
     /// in range, every number finite, each sinusoid resolved by the step, and friction that
     /// fixed-step RK4 can integrate at this `dt`. Errors name the scenario-file field.
     /// [`simulate`] calls this; [`crate::config::scenario`] calls it once when loading a file.
-    pub fn check(&self) -> Result<()> {
+    pub(crate) fn check(&self) -> Result<()> {
         let dt = self.timing.dt;
         check_params(&self.gimbal.params)?;
         for (i, field) in ["initial.psi_deg", "initial.theta_deg"].iter().enumerate() {
@@ -423,7 +423,7 @@ fn check_friction(g: &Gimbal, dt: f64) -> Result<()> {
 /// [`crate::progress::on_this_thread`].
 ///
 /// # Errors
-/// [`Error::Input`] if [`Scenario::check`] fails; [`Error::Numerical`] if the state becomes
+/// [`Error::Input`] if `Scenario::check` fails; [`Error::Numerical`] if the state becomes
 /// non-finite or a joint rate exceeds [`RATE_LIMIT`], naming the time, the state and the likely
 /// cause.
 pub fn simulate(s: &Scenario) -> Result<Trajectory> {

@@ -67,7 +67,7 @@ impl Signal {
 
     /// The value at `t` (s).
     #[inline]
-    pub fn value(&self, t: f64) -> f64 {
+    pub(crate) fn value(&self, t: f64) -> f64 {
         self.value_and_rate(t).0
     }
 
@@ -97,7 +97,7 @@ impl BaseMotion {
 
     /// omega_B and its exact derivative at `t` (s).
     #[inline]
-    pub fn sample(&self, t: f64) -> BaseSample {
+    pub(crate) fn sample(&self, t: f64) -> BaseSample {
         let (p, p_dot) = self.p.value_and_rate(t);
         let (q, q_dot) = self.q.value_and_rate(t);
         let (r, r_dot) = self.r.value_and_rate(t);
@@ -127,7 +127,7 @@ impl TorqueProfile {
 
     /// The torques at `t` (s).
     #[inline]
-    pub fn at(&self, t: f64) -> Torques {
+    pub(crate) fn at(&self, t: f64) -> Torques {
         Torques { elevation: self.elevation.value(t), azimuth: self.azimuth.value(t) }
     }
 

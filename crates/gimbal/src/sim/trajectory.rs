@@ -43,7 +43,7 @@ pub struct Trajectory {
 
 impl Trajectory {
     /// An empty trajectory with room for `rows` rows, so that recording does not allocate.
-    pub fn with_capacity(rows: usize) -> Self {
+    pub(crate) fn with_capacity(rows: usize) -> Self {
         let v = || Vec::with_capacity(rows);
         Trajectory {
             t: v(),
@@ -62,7 +62,7 @@ impl Trajectory {
 
     /// Appends the row for state `x` at time `t` with base rate `omega_b` (rad/s).
     #[inline]
-    pub fn push(&mut self, t: f64, x: &JointState, omega_b: &Vector3<f64>) {
+    pub(crate) fn push(&mut self, t: f64, x: &JointState, omega_b: &Vector3<f64>) {
         self.push_rates(t, x, &frame_rates(x, omega_b));
     }
 
@@ -135,7 +135,7 @@ impl Trajectory {
     /// Values are written in their shortest round-trip form, so reading the file back gives the
     /// same numbers; the time column is rounded to 12 significant digits so that it reads
     /// `0.003`, not `0.0030000000000000005`.
-    pub fn write_csv_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
+    pub(crate) fn write_csv_to(&self, w: &mut dyn Write) -> std::io::Result<()> {
         write_columns_csv(w, &COLUMNS, &self.columns())
     }
 

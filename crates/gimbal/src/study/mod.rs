@@ -9,12 +9,12 @@
 //! rest, for an unscheduled one). [`Study::write`] writes `report.html`, `summary.json`, one
 //! `design-NAME.json` per design and one CSV per run, each atomically.
 
-pub mod controllers;
-pub mod report;
-pub mod summary;
+pub(crate) mod controllers;
+pub(crate) mod report;
+pub(crate) mod summary;
 
-pub use controllers::StudyController;
-pub use summary::StudySummary;
+pub(crate) use controllers::StudyController;
+pub(crate) use summary::StudySummary;
 
 use crate::config::study::{ExperimentSource, StudySetup};
 use crate::control::Sampling;
@@ -124,7 +124,7 @@ pub(crate) fn design_file_name(setup: &StudySetup, i: usize) -> Option<String> {
 /// [`Error::Input`] when two of them have one name (two file experiments with one stem, an
 /// experiment named like a built-in, a controller named like a run of the no-Coulomb check, the
 /// same experiment twice, ...), naming both, or a name that is not a valid file name.
-pub fn output_plan(setup: &StudySetup, opts: &RunOptions) -> Result<crate::io::OutputPlan> {
+pub(crate) fn output_plan(setup: &StudySetup, opts: &RunOptions) -> Result<crate::io::OutputPlan> {
     let file = setup.file.as_deref();
     let in_file = |e: Error| match e {
         Error::Input { field, reason, .. } => Error::input(file, field, reason),
@@ -176,7 +176,7 @@ pub struct Timing {
     pub report_s: f64,
 }
 
-/// How [`run_study`] runs.
+/// How `run_study` runs.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
     /// Threads for the closed-loop runs (at least 1).
@@ -330,7 +330,7 @@ fn design_points(c: &StudyController, centre: SchedulingPoint) -> Vec<(String, S
 /// independent and comes back in job order. The CSV files are written by `opts.threads` writer
 /// threads beside the workers, and none before every controller is built and analysed: a study
 /// whose design fails writes nothing.
-pub fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
+pub(crate) fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> {
     let started = Instant::now();
     let experiments = build_experiments(setup, opts)?;
     let jobs = jobs(setup, opts, experiments.len());
@@ -765,7 +765,7 @@ fn frequency_view(
 
 impl Study {
     /// The gains (kp, zero) of controller `i`, if it is a PI.
-    pub fn pi_gains(&self, i: usize) -> Option<([f64; 2], [f64; 2])> {
+    pub(crate) fn pi_gains(&self, i: usize) -> Option<([f64; 2], [f64; 2])> {
         self.controllers.get(i).and_then(|c| c.pi_gains)
     }
 
@@ -784,7 +784,7 @@ impl Study {
     /// Writes every output into `dir` (which must exist), each atomically, the runs' CSV files too
     /// unless `csv_written` (they were written by [`run_study`] with [`RunOptions::csv_dir`]).
     /// Returns the paths.
-    pub fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
+    pub(crate) fn write(&mut self, dir: &Path, csv_written: bool) -> Result<Vec<PathBuf>> {
         let csv: Vec<_> = self.runs.iter().map(|r| (dir.join(r.csv_name(self)), &r.run.trajectory)).collect();
         let designs: Vec<_> = self
             .controllers

@@ -217,7 +217,7 @@ pub(crate) fn setup_tables(r: &mut Report, s: &Study) {
 }
 
 /// The report.
-pub fn build(s: &Study) -> Result<Report> {
+pub(crate) fn build(s: &Study) -> Result<Report> {
     let g = &s.setup.gimbal_params;
     let mut r = Report::new(format!("Study {}: LOS stabilization of the {} gimbal", s.setup.name, g.name));
     r.subtitle(format!(

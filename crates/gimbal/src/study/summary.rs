@@ -30,7 +30,7 @@ use std::collections::BTreeMap;
 /// A study's `summary.json`: the study's part or, for a `[paper]` study, the paper's part, and the
 /// frequency-domain analysis of every controller at every design point.
 #[derive(Debug, Clone, Serialize)]
-pub struct StudySummary {
+pub(crate) struct StudySummary {
     /// The study's layout (a study without `[paper]`).
     #[serde(flatten)]
     pub study: Option<StudyPart>,
@@ -43,7 +43,7 @@ pub struct StudySummary {
 
 /// The study's part of its summary.
 #[derive(Debug, Clone, Serialize)]
-pub struct StudyPart {
+pub(crate) struct StudyPart {
     /// `gimbal-study`.
     pub format: &'static str,
     /// The program's version.
@@ -64,7 +64,7 @@ pub struct StudyPart {
 
 /// The study's gimbal.
 #[derive(Debug, Clone, Serialize)]
-pub struct GimbalPart {
+pub(crate) struct GimbalPart {
     /// Its name.
     pub name: String,
     /// `paper` or its file.
@@ -75,7 +75,7 @@ pub struct GimbalPart {
 
 /// One experiment.
 #[derive(Debug, Clone, Serialize)]
-pub struct ExperimentPart {
+pub(crate) struct ExperimentPart {
     /// Its name.
     pub name: String,
     /// Where it comes from, in words.
@@ -94,7 +94,7 @@ pub struct ExperimentPart {
 
 /// One controller.
 #[derive(Debug, Clone, Serialize)]
-pub struct ControllerPart {
+pub(crate) struct ControllerPart {
     /// Its name.
     pub name: String,
     /// Its kind.
@@ -107,7 +107,7 @@ pub struct ControllerPart {
 
 /// One run's metrics.
 #[derive(Debug, Clone, Serialize)]
-pub struct RunPart {
+pub(crate) struct RunPart {
     /// Pitch error statistics.
     pub pitch: ErrorStats,
     /// Yaw error statistics.
@@ -125,7 +125,7 @@ pub struct RunPart {
 
 /// A run against its design's certificate.
 #[derive(Debug, Clone, Serialize)]
-pub struct FtbPart {
+pub(crate) struct FtbPart {
     /// Largest x'Rx.
     #[serde(rename = "max_xRx")]
     pub max_xrx: f64,
@@ -141,7 +141,7 @@ pub struct FtbPart {
 
 /// The paper's part of a `[paper]` study's summary (`crate::reproduce::summary` fills it).
 #[derive(Debug, Clone, Serialize)]
-pub struct PaperPart {
+pub(crate) struct PaperPart {
     /// `gimbal-reproduce-summary`.
     pub format: &'static str,
     /// The layout's version.
@@ -173,7 +173,7 @@ pub struct PaperPart {
 
 impl StudySummary {
     /// The summary of a study without `[paper]`.
-    pub fn of(s: &Study) -> StudySummary {
+    pub(crate) fn of(s: &Study) -> StudySummary {
         StudySummary { study: Some(study_part(s)), paper: None, frequency: frequency(s) }
     }
 
@@ -189,7 +189,7 @@ impl StudySummary {
 }
 
 /// Every controller's analysis at each design point, by name.
-pub fn frequency(s: &Study) -> BTreeMap<String, Vec<PointAnalysis>> {
+pub(crate) fn frequency(s: &Study) -> BTreeMap<String, Vec<PointAnalysis>> {
     s.controllers.iter().zip(&s.frequency).map(|(c, pts)| (c.setup.name.clone(), pts.clone())).collect()
 }
 

@@ -33,7 +33,7 @@ pub(crate) const SETTLE_HORIZON: f64 = 1000.0;
 
 /// The figures of one frozen closed loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Figures {
+pub(crate) struct Figures {
     /// Pitch rate bandwidth, Hz.
     pub bandwidth_pitch_hz: f64,
     /// Yaw rate bandwidth, Hz.
@@ -88,7 +88,7 @@ fn max_singular(h: &Matrix2<Complex<f64>>) -> f64 {
 }
 
 /// The -3 dB frequency of channel `ch` (0 pitch, 1 yaw) of the command-to-rate response, Hz.
-pub fn bandwidth_hz(a: &Matrix4<f64>, e: &Matrix4x2<f64>, ch: usize) -> f64 {
+pub(crate) fn bandwidth_hz(a: &Matrix4<f64>, e: &Matrix4x2<f64>, ch: usize) -> f64 {
     let level = std::f64::consts::FRAC_1_SQRT_2;
     let gain = |f: f64| -> f64 {
         match rate_response(a, e, std::f64::consts::TAU * f) {
@@ -122,12 +122,12 @@ pub fn bandwidth_hz(a: &Matrix4<f64>, e: &Matrix4x2<f64>, ch: usize) -> f64 {
 }
 
 /// Eigenvalues of a 4 x 4 real matrix as complex numbers.
-pub fn poles(a: &Matrix4<f64>) -> Vec<Complex<f64>> {
+pub(crate) fn poles(a: &Matrix4<f64>) -> Vec<Complex<f64>> {
     a.complex_eigenvalues().iter().copied().collect()
 }
 
 /// `(min damping ratio, max real part)` of the poles.
-pub fn damping(poles: &[Complex<f64>]) -> (f64, f64) {
+pub(crate) fn damping(poles: &[Complex<f64>]) -> (f64, f64) {
     let mut zmin = f64::INFINITY;
     let mut rmax = f64::NEG_INFINITY;
     for p in poles {
@@ -198,7 +198,7 @@ pub(crate) fn settling_time(a: &Matrix4<f64>, e: &Matrix4x2<f64>, ch: usize, max
 }
 
 /// All figures of the frozen loop `(A, B, G, K)` with the rejection frequency `rejection_hz`.
-pub fn figures(
+pub(crate) fn figures(
     a: &Matrix4<f64>,
     b: &Matrix4x2<f64>,
     g: &Matrix4x2<f64>,

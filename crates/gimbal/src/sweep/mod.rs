@@ -1,10 +1,9 @@
 //! Design-space sweeps: synthesis, certificate and closed-loop figures over a grid or a list of
 //! design settings. See `docs/sweep-verify.md`.
 
-pub mod figures;
+pub(crate) mod figures;
 pub mod run;
 pub mod summary;
 
-pub use figures::{Figures, figures};
 pub use run::{SweepOutput, run_sweep};
 pub use summary::SweepSummary;

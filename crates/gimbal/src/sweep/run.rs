@@ -17,7 +17,7 @@
 //!   certificate's lambdas), `c2_lyapunov` (the bound the Lyapunov certificate proves directly), `alpha_used`, `min_margin`, `gain_norm_max` (largest
 //!   `||K_j||_2`), `k_pitch_rate_mean`, `k_yaw_rate_mean` (mean over the vertices of `-K_j[0][1]`
 //!   and `-K_j[1][3]`, the rate gains, N m s/rad);
-//! * the frozen-vertex figures (worst vertex for each, see [`super::figures`](mod@super::figures)):
+//! * the frozen-vertex figures (worst vertex for each, see `super::figures`):
 //!   `bandwidth_pitch_hz`, `bandwidth_yaw_hz` (smallest), `rejection_db` (largest), `min_damping`,
 //!   `max_real`, `settling_pitch_s`, `settling_yaw_s` (largest);
 //! * with `figures.experiments = true`, the paper's experiments (paper-pitch, paper-yaw, the full
@@ -40,9 +40,8 @@ use std::path::Path;
 
 /// The point table's file name.
 pub(crate) const POINTS_CSV: &str = "points.csv";
-pub use super::summary::SUMMARY_JSON;
 /// The kind written in manifests.
-pub const KIND: &str = super::summary::KIND_SWEEP;
+pub(crate) const KIND: &str = super::summary::KIND_SWEEP;
 
 const SETTINGS_COLUMNS: &str = "index,c1,c2,alpha,T,d,omega_ax0,omega_ay0,theta_min_deg,theta_max_deg,mode,form,scheduling,status,message";
 const DESIGN_COLUMNS: &str = "c2_certified,c2_lmi,c2_lyapunov,alpha_used,min_margin,gain_norm_max,k_pitch_rate_mean,\
@@ -51,7 +50,7 @@ const EXPERIMENT_COLUMNS: &str = "iae_pitch,ise_pitch,iae_yaw,ise_yaw,coupling_i
 coupling_iae_pitch,coupling_ise_pitch";
 
 /// The header of `points.csv` for a sweep with or without experiments.
-pub fn header(experiments: bool) -> String {
+pub(crate) fn header(experiments: bool) -> String {
     let mut h = format!("{SETTINGS_COLUMNS},{DESIGN_COLUMNS}");
     if experiments {
         h.push(',');

@@ -89,7 +89,7 @@ pub struct SweepSummary {
 pub const KIND_SWEEP: &str = "sweep";
 
 /// The summary's file name.
-pub const SUMMARY_JSON: &str = "summary.json";
+pub(crate) const SUMMARY_JSON: &str = "summary.json";
 
 struct Row {
     c2: f64,

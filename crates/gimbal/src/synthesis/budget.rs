@@ -61,7 +61,7 @@ pub struct PhysicalBounds {
 
 impl PhysicalBounds {
     /// Checks every value; errors name the design file's `budget.` fields.
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         let nonneg = |f: &str, v: &[f64]| -> Result<()> {
             match v.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
                 Some(x) => Err(Error::input(
@@ -126,10 +126,10 @@ pub struct Tolerance {
 
 impl Tolerance {
     /// The `c2` a tolerance design uses: the ellipsoid `x'Rx <= 1`.
-    pub const C2: f64 = 1.0;
+    pub(crate) const C2: f64 = 1.0;
 
     /// `R = c2^2 diag(1/I_y^2, 1/E_y^2, 1/I_z^2, 1/E_z^2)` with `c2 = `[`Tolerance::C2`].
-    pub fn weight(&self) -> DMatrix<f64> {
+    pub(crate) fn weight(&self) -> DMatrix<f64> {
         let c2 = Self::C2;
         let [ey, ez] = self.peak_error;
         let [iy, iz] = self.integral;
@@ -142,7 +142,7 @@ impl Tolerance {
     }
 
     /// Checks every value; errors name the design file's `tolerance.` fields.
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         for (f, v) in
             [("tolerance.peak_error_deg_s", self.peak_error), ("tolerance.integral_deg", self.integral)]
         {
@@ -160,7 +160,7 @@ impl Tolerance {
 
 /// The peak LOS-rate errors `(|e_y|, |e_z|)` (rad/s) that `x'Rx <= c2^2` guarantees:
 /// `c2 sqrt((R^-1)_22)` and `c2 sqrt((R^-1)_44)` (the largest `|x_2|`, `|x_4|` on the ellipsoid).
-pub fn guaranteed_peak(r: &DMatrix<f64>, c2: f64) -> [f64; 2] {
+pub(crate) fn guaranteed_peak(r: &DMatrix<f64>, c2: f64) -> [f64; 2] {
     match r.clone().try_inverse() {
         Some(ri) => [c2 * ri[(1, 1)].max(0.0).sqrt(), c2 * ri[(3, 3)].max(0.0).sqrt()],
         None => [f64::INFINITY; 2],
@@ -169,7 +169,7 @@ pub fn guaranteed_peak(r: &DMatrix<f64>, c2: f64) -> [f64; 2] {
 
 impl super::FtbDesign {
     /// The peak LOS-rate errors `(|e_y|, |e_z|)`, rad/s, that this design's certificate guarantees
-    /// while its hypotheses hold ([`guaranteed_peak`] with its R and c2).
+    /// while its hypotheses hold (`guaranteed_peak` with its R and c2).
     pub fn guaranteed_peak(&self) -> [f64; 2] {
         guaranteed_peak(&DMatrix::from_fn(4, 4, |i, j| self.r[(i, j)]), self.c2)
     }
@@ -274,7 +274,7 @@ fn joint_torque_gain(model: &LpvModel, design_box: &SchedulingBox, theta: f64) -
 /// Derives the disturbance budget (see the module documentation). `error_bound` bounds the
 /// LOS-rate errors `(|e_y|, |e_z|)`, rad/s (the tolerance, or what the specification's c2 and R
 /// guarantee); `t` is the horizon, s.
-pub fn derive_budget(
+pub(crate) fn derive_budget(
     model: &LpvModel,
     design_box: &SchedulingBox,
     bounds: &PhysicalBounds,

@@ -129,19 +129,19 @@ impl FtbDesign {
     }
 
     /// The certificate, or an error saying the design has none.
-    pub fn lyapunov(&self) -> Result<&LyapunovCertificate> {
+    pub(crate) fn lyapunov(&self) -> Result<&LyapunovCertificate> {
         self.certificate.as_ref().ok_or_else(|| {
             Error::input(None, "certificate", "the design carries no certificate (Q1, Q2, lambdas) to check")
         })
     }
 
     /// The blending weights at a point (clamped onto the box first), in vertex order.
-    pub fn weights(&self, pt: &SchedulingPoint) -> Result<crate::lpv::Weights> {
+    pub(crate) fn weights(&self, pt: &SchedulingPoint) -> Result<crate::lpv::Weights> {
         self.polytope.scheduled_weights(self.scheduling, pt)
     }
 
     /// `K(p) = sum_j p_j K_j` at a point (clamped onto the box first).
-    pub fn gain(&self, pt: &SchedulingPoint) -> Result<Matrix2x4<f64>> {
+    pub(crate) fn gain(&self, pt: &SchedulingPoint) -> Result<Matrix2x4<f64>> {
         let w = self.weights(pt)?;
         if w.len() != self.gains.len() {
             return Err(Error::Numerical(format!("{} weights for {} gains", w.len(), self.gains.len())));
@@ -150,7 +150,10 @@ impl FtbDesign {
     }
 
     /// The design model's `(A(p), B(theta), G(theta))` at a point.
-    pub fn plant(&self, pt: &SchedulingPoint) -> Result<(Matrix4<f64>, Matrix4x2<f64>, Matrix4x2<f64>)> {
+    pub(crate) fn plant(
+        &self,
+        pt: &SchedulingPoint,
+    ) -> Result<(Matrix4<f64>, Matrix4x2<f64>, Matrix4x2<f64>)> {
         Ok((self.model.a(pt)?, self.model.b(pt.theta)?, self.model.g(pt.theta)?))
     }
 

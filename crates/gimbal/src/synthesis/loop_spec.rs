@@ -3,7 +3,7 @@
 //!
 //! One type, [`LoopSpec`], read by every part that tunes or checks a controller for the loop as it
 //! runs: the PI tuner ([`crate::tune`]), the margin rule ([`crate::metrics::frequency::rule`]) and
-//! the sampled-data certificate ([`crate::synthesis::sampled`]). Data only: the checks against a
+//! the sampled-data certificate (`crate::synthesis::sampled`). Data only: the checks against a
 //! loop live in `metrics`.
 
 use crate::error::{Error, Result};
@@ -62,7 +62,7 @@ impl Default for LoopSpec {
 
 impl LoopSpec {
     /// The sample period, s.
-    pub fn period(&self) -> f64 {
+    pub(crate) fn period(&self) -> f64 {
         1.0 / self.sample_rate_hz
     }
 
@@ -70,7 +70,7 @@ impl LoopSpec {
     ///
     /// # Errors
     /// [`Error::Input`] naming the field and the rule.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    pub(crate) fn validate(&self, prefix: &str) -> Result<()> {
         let field = |f: &str| if prefix.is_empty() { f.to_string() } else { format!("{prefix}.{f}") };
         let (lo, hi) = crate::limits::SAMPLE_RATE_HZ;
         crate::check::in_range(None, &field("sample_rate_hz"), self.sample_rate_hz, lo, hi)?;

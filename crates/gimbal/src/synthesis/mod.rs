@@ -4,21 +4,21 @@
 //! The theorem, its proof sketch and how each LMI maps to this code are in `docs/synthesis.md`.
 //!
 //! * [`spec`]: the FTB specification and the options (mode, scheduling, gain bound, stability).
-//! * [`verify`]: the independent `f64` check of a certificate.
-//! * [`spectrum`]: closed-loop eigenvalues at the vertices and on a grid of the box.
+//! * `verify`: the independent `f64` check of a certificate.
+//! * `spectrum`: closed-loop eigenvalues at the vertices and on a grid of the box.
 
-pub mod budget;
-pub mod ftb;
+pub(crate) mod budget;
+pub(crate) mod ftb;
 pub mod loop_spec;
-pub mod peak;
-pub mod result;
-pub mod sampled;
+pub(crate) mod peak;
+pub(crate) mod result;
+pub(crate) mod sampled;
 pub mod scaling;
 pub mod solve;
 pub mod spec;
-pub mod spectrum;
-pub mod text;
-pub mod verify;
+pub(crate) mod spectrum;
+pub(crate) mod text;
+pub(crate) mod verify;
 
 mod design;
 mod objective;
@@ -28,7 +28,6 @@ pub use design::design;
 pub use ftb::{FtbDesign, LyapunovCertificate};
 pub use objective::{Synthesis, max_gain_norm, plant_vertices, synthesize, synthesize_polytope};
 pub use result::Design;
-pub use solve::LmiSolution;
 pub use spec::DesignSetup;
 pub use text::design_report;
 pub use verify::{PlantVertex, Verification};

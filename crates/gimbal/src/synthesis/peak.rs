@@ -54,7 +54,7 @@ pub struct PeakBound {
 /// The re-check's verdict threshold: every rebuilt block's largest eigenvalue must be below it
 /// (relative to the block's scale). Zero: `F <= 0` is all the argument needs, and the solve asks for
 /// `F <= -1e-7 I`, so a point that holds only up to the solver's tolerance is not certified.
-pub const RECHECK_TOLERANCE: f64 = 0.0;
+pub(crate) const RECHECK_TOLERANCE: f64 = 0.0;
 
 fn lambda_max(m: &DMatrix<f64>) -> f64 {
     let s = (m + m.transpose()) * 0.5;
@@ -143,7 +143,7 @@ fn solve_at(b: &Blocks, c: &DMatrix<f64>, alpha: f64) -> Option<DMatrix<f64>> {
 /// # Errors
 /// [`Error::Input`] for inconsistent shapes or bounds; [`Error::Infeasible`] when no alpha gives a
 /// certificate that passes the re-check.
-pub fn peak_bound(
+pub(crate) fn peak_bound(
     vertices: &[PlantVertex],
     gains: &[DMatrix<f64>],
     c: &DMatrix<f64>,

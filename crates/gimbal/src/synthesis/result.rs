@@ -22,10 +22,10 @@ use std::path::Path;
 /// The `format` tag of a design JSON.
 pub(crate) const FORMAT: &str = "gimbal-design";
 /// The version of the design JSON layout.
-pub const VERSION: u32 = 1;
+pub(crate) const VERSION: u32 = 1;
 
 /// A row-major matrix as nested lists.
-pub type Rows = Vec<Vec<f64>>;
+pub(crate) type Rows = Vec<Vec<f64>>;
 
 /// Row-major nested lists of a matrix.
 pub(crate) fn to_rows(m: &DMatrix<f64>) -> Rows {
@@ -122,7 +122,7 @@ pub struct DesignSettings {
 
 impl DesignSettings {
     /// The scheduling box.
-    pub fn bounds(&self) -> SchedulingBox {
+    pub(crate) fn bounds(&self) -> SchedulingBox {
         SchedulingBox {
             omega_ax0: self.omega_ax0,
             omega_ay0: self.omega_ay0,
@@ -287,7 +287,7 @@ pub struct PaperComparison {
 pub struct Design {
     /// Always `FORMAT` (`"gimbal-design"`).
     pub format: String,
-    /// Always [`VERSION`].
+    /// Always `VERSION`.
     pub version: u32,
     /// The settings.
     pub settings: DesignSettings,
@@ -359,7 +359,7 @@ impl Design {
 
     /// The checks of a design JSON on a parsed design (see the module docs; the file is read by
     /// `config::design::read_design_json`).
-    pub fn check(&self, file: Option<&Path>) -> Result<()> {
+    pub(crate) fn check(&self, file: Option<&Path>) -> Result<()> {
         let bad = |field: &str, reason: String| Error::input(file, field, reason);
         if self.format != FORMAT || self.version != VERSION {
             return Err(bad(

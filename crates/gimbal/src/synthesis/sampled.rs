@@ -84,7 +84,7 @@ fn lambda_min(m: &DMatrix<f64>) -> f64 {
 }
 
 /// The largest spectral radius of the maps.
-pub fn spectral_radius(phis: &[DMatrix<f64>]) -> f64 {
+pub(crate) fn spectral_radius(phis: &[DMatrix<f64>]) -> f64 {
     phis.iter()
         .map(|p| p.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max))
         .fold(0.0, f64::max)
@@ -136,7 +136,7 @@ fn solve_at(phis: &[DMatrix<f64>], rho: f64) -> std::result::Result<DMatrix<f64>
 /// # Errors
 /// [`Error::Input`] for no maps or maps of different sizes; [`Error::Infeasible`] when the LMIs
 /// have no solution or the solution fails the re-check.
-pub fn certify(phis: &[DMatrix<f64>], rho: f64, ts: Option<f64>) -> Result<SampledCertificate> {
+pub(crate) fn certify(phis: &[DMatrix<f64>], rho: f64, ts: Option<f64>) -> Result<SampledCertificate> {
     let Some(first) = phis.first() else {
         return Err(Error::input(None, "sampled certificate", "needs at least one vertex"));
     };

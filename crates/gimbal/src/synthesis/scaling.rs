@@ -1,7 +1,7 @@
 //! Scaled coordinates for the LMI solve (conditioning).
 //!
 //! The LMIs are solved for the plant in scaled time, states and inputs, and the answer is mapped
-//! back exactly and re-checked in the original (SI) units by [`super::verify`]:
+//! back exactly and re-checked in the original (SI) units by `super::verify`:
 //!
 //! ```text
 //! t = tau / w0,   x = S x~,   u = U u~,   w = sqrt(w0) w~,
@@ -76,7 +76,7 @@ impl Scaling {
     }
 
     /// The vertices in scaled coordinates.
-    pub fn vertices(&self, v: &[PlantVertex]) -> Vec<PlantVertex> {
+    pub(crate) fn vertices(&self, v: &[PlantVertex]) -> Vec<PlantVertex> {
         let (s, si, u) = (self.sm(), self.sinv(), self.um());
         v.iter()
             .map(|p| PlantVertex {
@@ -88,7 +88,7 @@ impl Scaling {
     }
 
     /// `R~ = S R S`.
-    pub fn weight(&self, r: &DMatrix<f64>) -> DMatrix<f64> {
+    pub(crate) fn weight(&self, r: &DMatrix<f64>) -> DMatrix<f64> {
         let s = self.sm();
         &s * r * &s
     }

@@ -2,7 +2,7 @@
 //! `(c1, c2, T, R, d)` with the scalar `alpha` of the paper's eqs 37-45, and the synthesis options
 //! (mode, scheduling rule, gain bound, stability option, solver settings).
 //!
-//! Every value is checked by [`FtbSpec::validate`] and [`SynthesisOptions::validate`]; the errors
+//! Every value is checked by `FtbSpec::validate` and `SynthesisOptions::validate`; the errors
 //! name the field, the value and the rule, so the same checks serve the design file
 //! (`config::design`) and programmatic use.
 
@@ -78,7 +78,7 @@ impl FtbSpec {
 
     /// Checks every value: finite numbers, `c1 > 0`, `c2 > c1`, `T > 0`, `d >= 0`, `alpha >= 0`,
     /// and R square, symmetric (to 1e-12 relative) and positive definite. Errors name the field.
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         let field = |f: &str, v: f64, ok: bool, rule: &str| -> Result<()> {
             if v.is_finite() && ok {
                 Ok(())
@@ -131,7 +131,7 @@ pub(crate) const MIN_T: f64 = 1e-3;
 pub(crate) const MAX_T: f64 = 86_400.0;
 
 /// `ln(c2^2 / c1^2) / T`, see [`FtbSpec::alpha_cap`].
-pub fn alpha_cap(c1: f64, c2: f64, t: f64) -> f64 {
+pub(crate) fn alpha_cap(c1: f64, c2: f64, t: f64) -> f64 {
     (c2 * c2 / (c1 * c1)).ln() / t
 }
 
@@ -198,7 +198,7 @@ pub enum Mode {
 impl Mode {
     /// Every mode, in the order files, menus and sweeps list them. A new mode goes here, in
     /// [`Mode::name`] and [`Mode::summary`] (a test checks this list against serde's).
-    pub const ALL: [Mode; 6] =
+    pub(crate) const ALL: [Mode; 6] =
         [Mode::Feasibility, Mode::MaxMargin, Mode::MinC2, Mode::Analysis, Mode::MinGamma, Mode::MaxDecay];
 
     /// The mode of a file name (`min-c2`), if there is one.
@@ -207,7 +207,7 @@ impl Mode {
     }
 
     /// What the mode computes, in a few words (for menus).
-    pub fn summary(&self) -> &'static str {
+    pub(crate) fn summary(&self) -> &'static str {
         match self {
             Mode::Feasibility => "any point of (39)-(45), the paper's",
             Mode::MaxMargin => "largest margin of every LMI, LMI Lab's feasp",
@@ -232,7 +232,7 @@ impl Mode {
 
     /// The name used in files (`feasibility`, `max-margin`, `min-c2`, `analysis`, `min-gamma`,
     /// `max-decay`).
-    pub fn name(&self) -> &'static str {
+    pub(crate) fn name(&self) -> &'static str {
         match self {
             Mode::Feasibility => "feasibility",
             Mode::MaxMargin => "max-margin",
@@ -267,7 +267,7 @@ pub struct PoleRegion {
     /// Smallest damping ratio zeta of every pole, in (0, 1).
     #[serde(default)]
     pub min_damping: Option<f64>,
-    /// Largest |lambda|, rad/s. `None` with a `sample_rate_hz`: [`PoleRegion::SAMPLES_PER_RAD`]
+    /// Largest |lambda|, rad/s. `None` with a `sample_rate_hz`: `PoleRegion::SAMPLES_PER_RAD`
     /// below the sample rate, `2 pi f_s / 20`.
     #[serde(default)]
     pub max_frequency: Option<f64>,
@@ -280,10 +280,10 @@ impl PoleRegion {
     /// The default disk radius is the sampling rate in rad/s divided by this: a sampled loop wants
     /// its poles 10-20x below the sample rate (ZOH phase lag `omega T_s / 2` stays below ~9 deg at
     /// the disk's edge).
-    pub const SAMPLES_PER_RAD: f64 = 20.0;
+    pub(crate) const SAMPLES_PER_RAD: f64 = 20.0;
 
     /// The disk radius imposed, rad/s: `max_frequency`, or from `sample_rate_hz`.
-    pub fn radius(&self) -> Option<f64> {
+    pub(crate) fn radius(&self) -> Option<f64> {
         self.max_frequency
             .or(self.sample_rate_hz.map(|f| 2.0 * std::f64::consts::PI * f / Self::SAMPLES_PER_RAD))
     }
@@ -344,7 +344,7 @@ impl Hinf {
     pub(crate) const BACKOFF: f64 = 1.1;
 
     /// `C`, p x n.
-    pub fn c(&self, n: usize) -> DMatrix<f64> {
+    pub(crate) fn c(&self, n: usize) -> DMatrix<f64> {
         let mut c = DMatrix::zeros(self.outputs.len(), n);
         for (r, &i) in self.outputs.iter().enumerate() {
             c[(r, i)] = 1.0;
@@ -478,7 +478,7 @@ impl SynthesisOptions {
     }
 
     /// Checks every value (the field names are those of the design file).
-    pub fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         if let Some(k) = self.gain_bound
             && !(k.is_finite() && k > 0.0)
         {
@@ -790,7 +790,7 @@ impl DesignSetup {
     /// [`SynthesisOptions::validate`], the box) and the combinations those cannot see (the paper's
     /// scheduling rule needs its 4-vertex box, analysis gains come one per vertex). The design file
     /// ends with it (`config::design`); a setup built in Rust may call it to fail early.
-    pub fn validated(self) -> Result<Self> {
+    pub(crate) fn validated(self) -> Result<Self> {
         super::check_setup(&self.bounds, &self.spec, &self.options)?;
         Ok(self)
     }

@@ -48,7 +48,7 @@ pub struct Spectra {
 }
 
 /// Eigenvalues of a 4 x 4 matrix, sorted by decreasing real part.
-pub fn eigenvalues(m: &Matrix4<f64>) -> Vec<[f64; 2]> {
+pub(crate) fn eigenvalues(m: &Matrix4<f64>) -> Vec<[f64; 2]> {
     let mut ev: Vec<[f64; 2]> = m.complex_eigenvalues().iter().map(|z| [z.re, z.im]).collect();
     ev.sort_by(|a, b| b[0].total_cmp(&a[0]).then(b[1].total_cmp(&a[1])));
     ev

@@ -41,7 +41,7 @@ impl PlantVertex {
 
 /// The certificate's unknowns (other than the gains).
 #[derive(Debug, Clone, PartialEq)]
-pub struct CertificateValues {
+pub(crate) struct CertificateValues {
     /// Q1 (n x n): `X = R^{-1/2} Q1 R^{-1/2}`, `V = x' X^{-1} x`.
     pub q1: DMatrix<f64>,
     /// Q2 (l x l): the disturbance weight, `V_dot < alpha V + w' Q2^{-1} w`.
@@ -111,7 +111,7 @@ pub(crate) fn x_from_q1(q1: &DMatrix<f64>, r: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// Smallest and largest eigenvalue of a symmetric matrix (symmetrised first).
-pub fn eig_range(m: &DMatrix<f64>) -> (f64, f64) {
+pub(crate) fn eig_range(m: &DMatrix<f64>) -> (f64, f64) {
     let e = SymmetricEigen::new((m + m.transpose()) * 0.5).eigenvalues;
     (e.min(), e.max())
 }
@@ -136,7 +136,7 @@ fn ax_bl(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>) -> (DMatrix<f64>, 
 }
 
 /// `Theta_ij` of eq 44 with `L_j = K_j X`, and its term scale.
-pub fn theta(
+pub(crate) fn theta(
     v: &PlantVertex,
     k: &DMatrix<f64>,
     x: &DMatrix<f64>,
@@ -158,13 +158,13 @@ pub fn theta(
 }
 
 /// `A_i X + B_i K_j X + (.)' + 2 beta X` of the stability option, and its term scale.
-pub fn psi(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, beta: f64) -> (DMatrix<f64>, f64) {
+pub(crate) fn psi(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, beta: f64) -> (DMatrix<f64>, f64) {
     let (p, s1) = ax_bl(v, k, x);
     (&p + p.transpose() + x * (2.0 * beta), 2.0 * s1 + 2.0 * beta * frob(x))
 }
 
 /// The disk block `[-r X, Phi; Phi', -r X]` (|lambda| < r) with `Phi = A_i X + B_i K_j X`.
-pub fn disk(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, r: f64) -> (DMatrix<f64>, f64) {
+pub(crate) fn disk(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, r: f64) -> (DMatrix<f64>, f64) {
     let n = x.nrows();
     let (ph, s1) = ax_bl(v, k, x);
     let mut m = DMatrix::zeros(2 * n, 2 * n);
@@ -177,7 +177,7 @@ pub fn disk(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, r: f64) -> (DMa
 
 /// The conic-sector block (damping >= zeta):
 /// `[sin t He(Phi), cos t (Phi - Phi'); cos t (Phi' - Phi), sin t He(Phi)]`, `cos t = zeta`.
-pub fn cone(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, zeta: f64) -> (DMatrix<f64>, f64) {
+pub(crate) fn cone(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, zeta: f64) -> (DMatrix<f64>, f64) {
     let n = x.nrows();
     let (ph, s1) = ax_bl(v, k, x);
     let (sn, cs) = ((1.0 - zeta * zeta).sqrt(), zeta);
@@ -192,7 +192,7 @@ pub fn cone(v: &PlantVertex, k: &DMatrix<f64>, x: &DMatrix<f64>, zeta: f64) -> (
 }
 
 /// The bounded-real-lemma block `[He(Phi), G, X C'; G', -gamma I, 0; C X, 0, -gamma I]`.
-pub fn brl(
+pub(crate) fn brl(
     v: &PlantVertex,
     k: &DMatrix<f64>,
     x: &DMatrix<f64>,
@@ -265,7 +265,7 @@ pub(crate) fn m41(spec: &FtbSpec, c2: f64, lambda1: f64, lambda2: f64) -> DMatri
 
 /// Everything the independent check needs.
 #[derive(Debug, Clone, Copy)]
-pub struct CheckInput<'a> {
+pub(crate) struct CheckInput<'a> {
     /// The vertices.
     pub vertices: &'a [PlantVertex],
     /// The FTB specification (its alpha is used).
@@ -292,7 +292,7 @@ pub struct CheckInput<'a> {
 ///
 /// Panics if the shapes are inconsistent (callers build them; the design-file loader checks
 /// shapes first).
-pub fn verify(input: &CheckInput) -> Verification {
+pub(crate) fn verify(input: &CheckInput) -> Verification {
     let CheckInput { vertices, spec, c2, scheduling, gains, cert, gain_bound, stability, pole_region, hinf } =
         *input;
     assert_eq!(vertices.len(), gains.len(), "one gain per vertex");

@@ -39,20 +39,20 @@ use std::time::Instant;
 
 /// The bound on the initial state of the searched designs: small, so that (39)-(41) leave the
 /// decay and the disk all the room (the runs start at rest).
-pub const SEARCH_C1: f64 = 1e-4;
+pub(crate) const SEARCH_C1: f64 = 1e-4;
 /// The damping cone of the searched LMI designs.
-pub const SEARCH_MIN_DAMPING: f64 = 0.5;
+pub(crate) const SEARCH_MIN_DAMPING: f64 = 0.5;
 /// The disks tried, as fractions of the crossover the delay allows.
-pub const SEARCH_DISKS: [f64; 2] = [0.7, 0.85];
+pub(crate) const SEARCH_DISKS: [f64; 2] = [0.7, 0.85];
 /// The integral factors tried on each axis.
-pub const SEARCH_INTEGRAL: [f64; 4] = [0.8, 1.0, 1.25, 1.6];
+pub(crate) const SEARCH_INTEGRAL: [f64; 4] = [0.8, 1.0, 1.25, 1.6];
 /// The fractions of the margin edge tried.
-pub const SEARCH_EDGE: [f64; 2] = [1.0, 0.9];
+pub(crate) const SEARCH_EDGE: [f64; 2] = [1.0, 0.9];
 
 /// The crossover a loop of `spec` allows, rad/s: `(d + 1/2) w Ts = 90 - PM - 14 deg` (zero-order
 /// hold and delay on an integrator plant with a PI zero at a quarter of the crossover), capped by
 /// `max_crossover_hz`.
-pub fn crossover_allowed(spec: &LoopSpec) -> f64 {
+pub(crate) fn crossover_allowed(spec: &LoopSpec) -> f64 {
     let phase = (90.0 - spec.phase_margin_deg - 14.0).max(5.0).to_radians();
     let w = phase / ((spec.computation_delay_samples as f64 + 0.5) * spec.period());
     match spec.max_crossover_hz {
@@ -319,7 +319,7 @@ impl Search<'_> {
 /// # Errors
 /// [`Error::Input`] without a `[loop]` or experiments; [`Error::Infeasible`] when no candidate
 /// meets the rule and passes both certificates.
-pub fn design_to_loop(setup: &DesignSetup, experiments: &[Experiment]) -> Result<Design> {
+pub(crate) fn design_to_loop(setup: &DesignSetup, experiments: &[Experiment]) -> Result<Design> {
     let Some(spec) = setup.loop_spec else {
         return Err(Error::input(setup.source.as_deref(), "loop", "a design to a loop needs a [loop] table"));
     };

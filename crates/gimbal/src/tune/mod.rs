@@ -16,9 +16,9 @@
 //! steps on an axis that no longer meets them with the other axis at its final gains.
 //! `tests/synthesis/pi_best.rs` compares the result with a dense `kp x z` grid.
 
-pub mod design;
+pub(crate) mod design;
 
-pub use design::design_to_loop;
+pub(crate) use design::design_to_loop;
 
 use crate::control::compensation::{Compensated, Compensation};
 use crate::control::{Pi, Sampling};
@@ -421,7 +421,7 @@ pub fn tune_pi_with(
 /// The experiments a design to a loop is tuned on outside a study (`gimbal design`): the paper's
 /// two (sec. 4: the 6 deg/s trapezoid on one channel, base motion 3 deg/s at 3 Hz on all three
 /// axes, 13 s), run on the design's gimbal with every effect.
-pub fn default_experiments(setup: &crate::synthesis::DesignSetup) -> Vec<Experiment> {
+pub(crate) fn default_experiments(setup: &crate::synthesis::DesignSetup) -> Vec<Experiment> {
     [crate::control::Channel::Pitch, crate::control::Channel::Yaw]
         .map(|c| {
             let mut e = crate::sim::paper_experiment(c);
@@ -432,7 +432,7 @@ pub fn default_experiments(setup: &crate::synthesis::DesignSetup) -> Vec<Experim
 }
 
 /// The design of a design problem as `gimbal design` makes it: with a `[loop]`, the search of
-/// [`design_to_loop`] on [`default_experiments`]; else the synthesis ([`crate::synthesis::design`]).
+/// `design_to_loop` on `default_experiments`; else the synthesis ([`crate::synthesis::design`]).
 pub fn design_setup(setup: &crate::synthesis::DesignSetup) -> Result<crate::synthesis::Design> {
     if setup.loop_spec.is_some() {
         design_to_loop(setup, &default_experiments(setup))

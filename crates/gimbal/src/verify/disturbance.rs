@@ -46,7 +46,7 @@ pub enum DisturbanceKind {
 
 impl DisturbanceKind {
     /// Every kind, in a fixed order.
-    pub const ALL: [DisturbanceKind; 5] = [
+    pub(crate) const ALL: [DisturbanceKind; 5] = [
         DisturbanceKind::Sine,
         DisturbanceKind::Step,
         DisturbanceKind::Pulse,
@@ -55,7 +55,7 @@ impl DisturbanceKind {
     ];
 
     /// The name used in files and tables.
-    pub fn name(&self) -> &'static str {
+    pub(crate) fn name(&self) -> &'static str {
         match self {
             DisturbanceKind::Sine => "sine",
             DisturbanceKind::Step => "step",
@@ -93,7 +93,7 @@ impl DisturbanceSettings {
     /// Checks the ranges: finite, `0 < low <= high`, frequencies resolved by the step `dt` (at least
     /// 10 steps a period), the shortest pulse at least one step and at most `t_end` (the longest is cut
     /// at `t_end`).
-    pub fn validate(&self, dt: f64, t_end: f64) -> Result<()> {
+    pub(crate) fn validate(&self, dt: f64, t_end: f64) -> Result<()> {
         let range = |field: &str, r: [f64; 2]| -> Result<()> {
             if !(r[0].is_finite() && r[1].is_finite() && r[0] > 0.0 && r[0] <= r[1]) {
                 return Err(Error::input(
@@ -158,12 +158,12 @@ impl SampledDisturbance {
     }
 
     /// `sum_k |w_k|^2 dt`, the exact energy of the held signal.
-    pub fn energy(&self) -> f64 {
+    pub(crate) fn energy(&self) -> f64 {
         self.samples.iter().map(|w| w[0] * w[0] + w[1] * w[1]).sum::<f64>() * self.dt
     }
 
     /// The largest `|w_k|`.
-    pub fn peak(&self) -> f64 {
+    pub(crate) fn peak(&self) -> f64 {
         self.samples.iter().map(|w| (w[0] * w[0] + w[1] * w[1]).sqrt()).fold(0.0, f64::max)
     }
 
@@ -337,7 +337,7 @@ impl Biquad {
 
     /// Filters one sample.
     #[inline]
-    pub fn step(&mut self, x: f64) -> f64 {
+    pub(crate) fn step(&mut self, x: f64) -> f64 {
         let y = self.b[0] * x + self.b[1] * self.x[0] + self.b[2] * self.x[1]
             - self.a[0] * self.y[0]
             - self.a[1] * self.y[1];
@@ -370,7 +370,7 @@ pub(crate) fn zoh(a: &Matrix4<f64>, g: &Matrix4x2<f64>, dt: f64) -> (Matrix4<f64
 /// The sign of `v` is chosen so that the forced response adds to the free response from `x0`
 /// (`(Phi^N x0)' R x_N >= 0`). The signal is returned at unit scale (call
 /// `SampledDisturbance::scale_to`); the description gives `lambda`.
-pub fn worst_case(
+pub(crate) fn worst_case(
     lp: &LinearLoop,
     r: &Matrix4<f64>,
     dt: f64,

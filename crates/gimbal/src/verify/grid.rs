@@ -106,7 +106,7 @@ pub struct GridVerdict {
 }
 
 /// Runs the grid check of `gimbal verify` on `design` (default density: [`GridSettings`]).
-pub fn grid_verdict(design: &crate::synthesis::result::Design) -> Result<GridVerdict> {
+pub(crate) fn grid_verdict(design: &crate::synthesis::result::Design) -> Result<GridVerdict> {
     use rayon::prelude::*;
     let target = FtbDesign::from_design(design)?;
     let points = grid_points(&target, &GridSettings::default());
@@ -124,7 +124,7 @@ pub fn grid_verdict(design: &crate::synthesis::result::Design) -> Result<GridVer
 /// One verdict: a design is certified only if the grid check `gimbal verify` runs passes too.
 /// The vertex certificate and the grid can disagree only over a theta range (A(p) is not affine
 /// in theta, so the polytope only approximates the model there); for a fixed theta this returns
-/// `Ok(None)` without work. Over a theta range it runs [`grid_verdict`] and refuses a design whose
+/// `Ok(None)` without work. Over a theta range it runs `grid_verdict` and refuses a design whose
 /// grid fails, as a numerical failure naming the count and the worst point.
 pub fn confirm_certificate(design: &crate::synthesis::result::Design) -> Result<Option<GridVerdict>> {
     if design.settings.theta_min == design.settings.theta_max {

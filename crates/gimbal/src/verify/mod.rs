@@ -3,14 +3,13 @@
 //! states on the ellipsoid), a dense grid check of the design's LMIs, and Monte-Carlo runs on the
 //! nonlinear plant. See `docs/sweep-verify.md`.
 
-pub mod disturbance;
+pub(crate) mod disturbance;
 pub mod grid;
 pub mod monte_carlo;
-pub mod plots;
+pub(crate) mod plots;
 pub mod run;
-pub mod summary;
+pub(crate) mod summary;
 
-pub use crate::rng::Rng;
 pub use disturbance::{DisturbanceKind, DisturbanceSettings, InitialSet, LinearLoop, SampledDisturbance};
 pub use monte_carlo::{McSettings, PlantSet, Prepared, RunResult};
 pub use run::{VerifyOutput, VerifySettings, estimate, run_verify};

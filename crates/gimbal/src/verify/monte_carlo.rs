@@ -97,7 +97,7 @@ impl Default for McSettings {
 pub struct RunResult {
     /// Global run index.
     pub index: usize,
-    /// The run's 64-bit seed ([`run_seed`]).
+    /// The run's 64-bit seed (`run_seed`).
     pub run_seed: u64,
     /// Disturbance kind.
     pub kind: DisturbanceKind,
@@ -129,7 +129,7 @@ pub struct RunResult {
 
 impl RunResult {
     /// A violation of the FTB claim: `max x'Rx > c2^2`, or divergence.
-    pub fn violation(&self) -> bool {
+    pub(crate) fn violation(&self) -> bool {
         self.diverged || self.ratio.is_nan() || self.ratio > 1.0
     }
 }
@@ -239,7 +239,7 @@ impl Prepared {
     }
 
     /// Runs the runs with global indices `gs`, [`LANES`] at a time in lockstep
-    /// ([`crate::model::rk4_step_lanes`]); the results, in the order of `gs`, are bit-identical
+    /// (`crate::model::rk4_step_lanes`); the results, in the order of `gs`, are bit-identical
     /// to [`Prepared::run`] of each index (each lane's arithmetic is that of a run alone).
     pub fn run_batch(&self, gs: &[usize]) -> Vec<Result<RunResult>> {
         let mut out: Vec<Option<Result<RunResult>>> = (0..gs.len()).map(|_| None).collect();

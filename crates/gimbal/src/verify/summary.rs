@@ -25,7 +25,7 @@ pub struct Stats {
 
 impl Stats {
     /// The figures of `v` (NaN for an empty sample; infinities count as the largest values).
-    pub fn of(v: &[f64]) -> Stats {
+    pub(crate) fn of(v: &[f64]) -> Stats {
         let mut s: Vec<f64> = v.iter().copied().filter(|x| !x.is_nan()).collect();
         s.sort_by(f64::total_cmp);
         let q = |p: f64| -> f64 {

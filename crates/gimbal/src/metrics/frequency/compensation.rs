@@ -73,7 +73,7 @@ pub struct CompensationCheck {
 ///
 /// # Errors
 /// As [`LinearLoop::at_point`] (a theta the model refuses).
-pub fn check(
+pub(crate) fn check(
     model: &LpvModel,
     feedback: &dyn Controller,
     comp: &Compensation,

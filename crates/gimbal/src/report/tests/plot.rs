@@ -1,8 +1,8 @@
 //! The SVG plots of the report toolkit: valid-looking SVG with the series names, decimation that
 //! keeps extremes, non-finite values skipped and reported, histograms.
 
-use gimbal::report::histogram::Histogram;
-use gimbal::report::plot::{Dash, Figure, PALETTE, Panel, Range, Rgb, Series, decimate, finite_runs};
+use crate::report::histogram::Histogram;
+use crate::report::plot::{Dash, Figure, PALETTE, Panel, Range, Rgb, Series, decimate, finite_runs};
 
 fn sine(n: usize, dt: f64) -> (Vec<f64>, Vec<f64>) {
     let t: Vec<f64> = (0..n).map(|i| i as f64 * dt).collect();

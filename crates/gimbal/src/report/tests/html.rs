@@ -3,12 +3,12 @@
 //! `GIMBAL_REPORT_SAMPLE=/path/sample.html cargo test -p gimbal --test report_html` also writes a
 //! sample report there, to look at in a browser.
 
-use gimbal::report::html::{Block, Cell, Mark, NoteKind, Report, Table, Text, escape};
-use gimbal::report::plot::{Dash, Figure, GREY, Legend, PALETTE, Panel, Range, Rgb, Series};
-use gimbal::report::{Histogram, sig};
+use crate::report::html::{Block, Cell, Mark, NoteKind, Report, Table, Text, escape};
+use crate::report::plot::{Dash, Figure, GREY, Legend, PALETTE, Panel, Range, Rgb, Series};
+use crate::report::{Histogram, sig};
 use std::fs;
 
-use super::scratch as tmpdir;
+use crate::io::scratch as tmpdir;
 
 #[test]
 fn escaping_covers_text_attributes_and_every_block() {
@@ -20,10 +20,10 @@ fn escaping_covers_text_attributes_and_every_block() {
     r.para(evil);
     r.list([evil]);
     r.definitions([(evil, evil)]);
-    r.table(Table::new(evil).columns(&[evil]).row(vec![Cell::text(evil).tooltip(evil)]).note(evil));
+    r.table(Table::new(evil).columns(&[evil]).row(vec![Cell::text(evil)]).note(evil));
     r.note(NoteKind::Warning, evil, vec![Text::from(evil)]);
     r.pre(evil);
-    r.para(Text::new().link(evil, evil).code(evil).em(evil).strong(evil).subscript(evil).superscript(evil));
+    r.para(Text::new().link(evil, evil).code(evil).strong(evil));
     r.footer(evil);
     let html = r.to_html();
     assert!(!html.contains("<script"), "unescaped markup");
@@ -69,8 +69,6 @@ fn a_report_is_one_self_contained_document() {
     assert!(html.contains("<aside class=\"note danger\" role=\"alert\">"));
     assert!(html.contains("<code>K_1</code>"));
     assert!(html.trim_end().ends_with("</html>"));
-    assert_eq!(r.next_figure_number(), 2);
-    assert_eq!(r.next_table_number(), 2);
 }
 
 #[test]
