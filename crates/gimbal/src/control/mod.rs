@@ -34,8 +34,9 @@ pub use crate::lpv::Scheduling;
 pub use command::{Channel, CommandProfile, RateProfile};
 pub use hardware::{Encoders, GyroModel, Hardware, MotorLimit, NoiseSource, PayloadGyros, integrates};
 pub use pi::{PAPER_KP, PAPER_ZERO, Pi};
-pub(crate) use spec::{Against, BuiltController, DesignUse, Law, PerAxis, PlantPolicy};
+pub use spec::{Against, BuiltController, PlantPolicy};
 pub use spec::{ControllerKind, ControllerSpec, KINDS};
+pub(crate) use spec::{DesignUse, Law, PerAxis};
 pub use spec::{KEYS, KindDef};
 pub use state_feedback::{Gain, Schedule, ScheduledStateFeedback};
 

@@ -263,7 +263,7 @@ pub struct ControllerSpec {
 
 /// Whether a design may run on a plant it was not made for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum PlantPolicy<'a> {
+pub enum PlantPolicy<'a> {
     /// Refused; the text (may be empty) tells the user how to allow it.
     Refuse(&'a str),
     /// Allowed (a robustness study on a perturbed plant); the build records it.
@@ -272,7 +272,7 @@ pub(crate) enum PlantPolicy<'a> {
 
 /// What a controller is built against.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Against<'a> {
+pub struct Against<'a> {
     /// The plant it will run on.
     pub plant: &'a GimbalParams,
     /// The design of its `design` key, loaded by the caller, with the words that name it
@@ -290,7 +290,7 @@ pub(crate) struct Against<'a> {
 
 impl<'a> Against<'a> {
     /// Against `plant` alone: no design, mismatches refused, errors naming the bare keys.
-    pub(crate) fn plant(plant: &'a GimbalParams) -> Self {
+    pub fn plant(plant: &'a GimbalParams) -> Self {
         Against {
             plant,
             design: None,
@@ -381,7 +381,7 @@ impl BuiltController {
     }
 
     /// A PI's gains (kp, zero), elevation and azimuth, N m s/rad and rad/s.
-    pub(crate) fn pi_gains(&self) -> Option<([f64; 2], [f64; 2])> {
+    pub fn pi_gains(&self) -> Option<([f64; 2], [f64; 2])> {
         match &self.law {
             Law::Pi(p) => Some((p.kp(), p.zero())),
             Law::StateFeedback(_) => None,
@@ -417,7 +417,7 @@ pub(crate) fn check_plant(design: &FtbDesign, label: &str, with: &Against<'_>) -
 
 impl ControllerSpec {
     /// A spec of this kind and nothing else.
-    pub(crate) fn of(kind: ControllerKind) -> Self {
+    pub fn of(kind: ControllerKind) -> Self {
         ControllerSpec { kind: Some(kind), ..ControllerSpec::default() }
     }
 
@@ -576,12 +576,12 @@ impl ControllerSpec {
     }
 
     /// Builds the controller named `name` against a plant and a design ([`Against`]): checks the
-    /// spec ([`ControllerSpec::check`]), the plant rule ([`check_plant`]) and the defaults.
+    /// spec (`ControllerSpec::check`), the plant rule (`check_plant`) and the defaults.
     ///
     /// # Errors
     /// [`Error::Input`] for a bad value, a key the kind does not take, a missing kind or design, a
     /// design on another gimbal, the paper's gains or the paper's PI gain on another gimbal.
-    pub(crate) fn build(&self, name: &str, with: &Against<'_>) -> Result<BuiltController> {
+    pub fn build(&self, name: &str, with: &Against<'_>) -> Result<BuiltController> {
         let mut built = self.build_law(name, with)?;
         if let Some(c) = self.compensation(with)? {
             built.description = format!("{}, with {}", built.description, c.describe());

@@ -27,7 +27,7 @@ pub(crate) mod tables;
 pub(crate) mod tuned;
 pub(crate) mod yardstick;
 
-pub use crate::study::{RunOptions as Options, Timing, Variant};
+pub use crate::study::{RunOptions as Options, Variant, WallTimes};
 
 use crate::config::study::StudySetup;
 use crate::error::{Error, Result};
@@ -196,7 +196,7 @@ impl Reproduction {
     }
 
     /// Wall times.
-    pub fn timing(&self) -> &Timing {
+    pub fn timing(&self) -> &WallTimes {
         &self.study.timing
     }
 

@@ -160,7 +160,7 @@ const ROW_BYTES: f64 = 160.0;
 
 /// Wall times of a study's parts, s.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-pub struct Timing {
+pub struct WallTimes {
     /// Building the controllers (the design step): from the start until the last one is built.
     /// The runs that need no design overlap it.
     pub design_s: f64,
@@ -245,7 +245,7 @@ pub struct Study {
     /// Every experiment with every controller, experiment-major, then the no-Coulomb runs.
     pub runs: Vec<StudyRun>,
     /// Wall times.
-    pub timing: Timing,
+    pub timing: WallTimes,
 }
 
 fn base_frequencies(e: &Experiment) -> Vec<f64> {
@@ -424,7 +424,7 @@ pub(crate) fn run_study(setup: &StudySetup, opts: &RunOptions) -> Result<Study> 
     let controllers: Vec<StudyController> =
         controllers.into_iter().map(|c| c.into_inner().expect("built: no error")).collect();
     let runs: Vec<StudyRun> = runs.into_iter().map(|r| r.into_inner().expect("run: no error")).collect();
-    let timing = Timing {
+    let timing = WallTimes {
         design_s: design_s.into_inner().expect("set when the last design ended"),
         simulation_s,
         simulation_sequential_s: runs.iter().map(|r| r.seconds).sum(),

@@ -165,7 +165,7 @@ pub(crate) struct PaperPart {
     /// The paper's published values.
     pub published: Value,
     /// Wall times.
-    pub timing: super::Timing,
+    pub timing: super::WallTimes,
     /// The design to a specification against the PI, if the study has one.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tuned: Option<Value>,

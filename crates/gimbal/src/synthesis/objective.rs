@@ -132,7 +132,7 @@ fn solve_and_verify(
         lambda2: sol.lambda2,
         lambda3: sol.lambda3,
     };
-    let v = verify::verify(&CheckInput {
+    let v = verify::recheck(&CheckInput {
         vertices,
         spec,
         c2: sol.c2,

@@ -11,7 +11,7 @@ use super::spec::{
     AlphaSearch, DecaySearch, FtbSpec, Hinf, Mode, PoleRegion, Scheduling, SolverOptions, Stability,
 };
 use super::spectrum::Spectra;
-use super::verify::{CertificateValues, CheckInput, ConditionCheck, PlantVertex, verify, x_from_q1};
+use super::verify::{CertificateValues, CheckInput, ConditionCheck, PlantVertex, recheck, x_from_q1};
 use crate::error::{Error, Result};
 use crate::lpv::{LpvForm, LpvModel, Polytope, SchedulingBox, ThetaRange};
 use crate::model::GimbalParams;
@@ -496,7 +496,7 @@ impl Design {
                 ));
             }
         };
-        let v = verify(&CheckInput {
+        let v = recheck(&CheckInput {
             vertices: &plant,
             spec: &spec,
             c2: c.c2,

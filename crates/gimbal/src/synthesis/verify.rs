@@ -292,7 +292,7 @@ pub(crate) struct CheckInput<'a> {
 ///
 /// Panics if the shapes are inconsistent (callers build them; the design-file loader checks
 /// shapes first).
-pub(crate) fn verify(input: &CheckInput) -> Verification {
+pub(crate) fn recheck(input: &CheckInput) -> Verification {
     let CheckInput { vertices, spec, c2, scheduling, gains, cert, gain_bound, stability, pole_region, hinf } =
         *input;
     assert_eq!(vertices.len(), gains.len(), "one gain per vertex");

@@ -191,7 +191,7 @@ impl SampledDisturbance {
 
 /// A frozen linear closed loop for the worst-case generator.
 #[derive(Debug, Clone, PartialEq)]
-pub struct LinearLoop {
+pub struct FrozenLoop {
     /// A name for the run table, e.g. `vertex 2` or `operating point`.
     pub name: String,
     /// `A + B K` at the frozen point.
@@ -212,7 +212,7 @@ pub(crate) struct GeneratorInput<'a> {
     /// The generator ranges.
     pub settings: &'a DisturbanceSettings,
     /// The frozen loops the worst-case generator picks from (uniformly); must not be empty for it.
-    pub loops: &'a [LinearLoop],
+    pub loops: &'a [FrozenLoop],
     /// The weight R of `x' R x`.
     pub r: &'a Matrix4<f64>,
     /// The run's initial state (the worst-case input takes the sign that adds to its free response).
@@ -371,7 +371,7 @@ pub(crate) fn zoh(a: &Matrix4<f64>, g: &Matrix4x2<f64>, dt: f64) -> (Matrix4<f64
 /// (`(Phi^N x0)' R x_N >= 0`). The signal is returned at unit scale (call
 /// `SampledDisturbance::scale_to`); the description gives `lambda`.
 pub(crate) fn worst_case(
-    lp: &LinearLoop,
+    lp: &FrozenLoop,
     r: &Matrix4<f64>,
     dt: f64,
     steps: usize,
@@ -395,7 +395,7 @@ pub(crate) struct WorstCaseBasis {
 }
 
 impl WorstCaseBasis {
-    pub(crate) fn new(lp: &LinearLoop, r: &Matrix4<f64>, dt: f64, steps: usize) -> Result<Self> {
+    pub(crate) fn new(lp: &FrozenLoop, r: &Matrix4<f64>, dt: f64, steps: usize) -> Result<Self> {
         let (phi, gamma) = zoh(&lp.a_cl, &lp.g, dt);
         if !phi.iter().chain(gamma.iter()).all(|v| v.is_finite()) {
             return Err(Error::Numerical(format!("worst-case input: e^(A dt) of {} is not finite", lp.name)));
@@ -502,7 +502,7 @@ pub(crate) fn initial_state(
 mod tests {
     use super::*;
 
-    fn test_loop() -> LinearLoop {
+    fn test_loop() -> FrozenLoop {
         // A damped double-integrator-like pair of axes.
         #[rustfmt::skip]
         let a = Matrix4::new(
@@ -514,7 +514,7 @@ mod tests {
         let mut g = Matrix4x2::zeros();
         g[(1, 0)] = 1.0 / 0.325;
         g[(3, 1)] = 1.0 / 0.8;
-        LinearLoop { name: "test".into(), a_cl: a, g }
+        FrozenLoop { name: "test".into(), a_cl: a, g }
     }
 
     #[test]
@@ -573,7 +573,7 @@ mod tests {
     #[test]
     fn a_kept_worst_case_basis_gives_the_same_bits() {
         let settings = DisturbanceSettings::default();
-        let loops = [test_loop(), LinearLoop { name: "other".into(), ..test_loop() }];
+        let loops = [test_loop(), FrozenLoop { name: "other".into(), ..test_loop() }];
         let r = Matrix4::from_diagonal(&Vector4::new(1.0, 2.0, 1.0, 0.5));
         let cells = [BasisCell::new(), BasisCell::new()];
         let kept: Vec<Option<&BasisCell>> = cells.iter().map(Some).collect();

@@ -10,7 +10,7 @@ pub(crate) mod plots;
 pub mod run;
 pub(crate) mod summary;
 
-pub use disturbance::{DisturbanceKind, DisturbanceSettings, InitialSet, LinearLoop, SampledDisturbance};
+pub use disturbance::{DisturbanceKind, DisturbanceSettings, FrozenLoop, InitialSet, SampledDisturbance};
 pub use monte_carlo::{McSettings, PlantSet, Prepared, RunResult};
 pub use run::{VerifyOutput, VerifySettings, estimate, run_verify};
 pub use summary::Summary;

@@ -24,7 +24,7 @@
 //! a violation when the ratio exceeds 1, divergence (non-finite or rates beyond 1e4 rad/s).
 
 use super::disturbance::{
-    BasisCell, DisturbanceKind, DisturbanceSettings, GeneratorInput, InitialSet, LinearLoop,
+    BasisCell, DisturbanceKind, DisturbanceSettings, FrozenLoop, GeneratorInput, InitialSet,
     SampledDisturbance, generate, initial_state, sqrt_and_inv_sqrt,
 };
 use crate::error::{Error, Result};
@@ -149,7 +149,7 @@ pub struct Prepared {
     /// `R^{-1/2}`.
     pub r_inv_half: Matrix4<f64>,
     /// The frozen vertex loops `A_j + B_j K_j`, `G_j`.
-    pub vertex_loops: Vec<LinearLoop>,
+    pub vertex_loops: Vec<FrozenLoop>,
     /// The worst-case generator's basis of each vertex loop, computed by the first run that picks
     /// it (the Gramian over every step: most of the generator's cost, the same in every run).
     vertex_bases: Vec<BasisCell>,
@@ -189,7 +189,7 @@ impl Prepared {
             .iter()
             .zip(&target.gains)
             .enumerate()
-            .map(|(j, (v, k))| LinearLoop { name: format!("vertex{}", j + 1), a_cl: v.a + v.b * k, g: v.g })
+            .map(|(j, (v, k))| FrozenLoop { name: format!("vertex{}", j + 1), a_cl: v.a + v.b * k, g: v.g })
             .collect();
         let effects = match settings.plant {
             PlantSet::Covered => Effects { viscous: true, ..Effects::NONE },
@@ -278,7 +278,7 @@ impl Prepared {
         let pt0 = SchedulingPoint::new(0.0, 0.0, theta0);
         let (a0, b0, g0) = t.plant(&pt0)?;
         let mut loops =
-            vec![LinearLoop { name: "operating-point".into(), a_cl: a0 + b0 * self.gain_at(theta0), g: g0 }];
+            vec![FrozenLoop { name: "operating-point".into(), a_cl: a0 + b0 * self.gain_at(theta0), g: g0 }];
         loops.extend(self.vertex_loops.iter().cloned());
         let mut bases = vec![self.operating_basis.as_ref()];
         bases.extend(self.vertex_bases.iter().map(Some));
