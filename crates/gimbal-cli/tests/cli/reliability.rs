@@ -235,7 +235,7 @@ fn every_example_of_the_issue_is_refused_before_work() {
         ),
         (
             vec!["reproduce", "--dt", "1e-5", "--csv-every", "1", "--out", "s"],
-            vec!["--dt 0.00001 with --csv-every 1 over 20 runs", "memory", "--csv-every"],
+            vec!["--dt 0.00001 with --csv-every 1 over 22 runs", "memory", "--csv-every"],
         ),
         // settings that would be dropped
         (
@@ -557,8 +557,8 @@ fn peak_memory_on_the_largest_accepted_inputs_stays_under_2_gb() {
             "v2",
         ],
         vec!["export", "--design", d, "--sample-rate-hz", "76923", "--out", "x"],
-        // 1/36 ms: the finest step dividing the 1 ms sample period that fits the 20 runs' rows
-        vec!["reproduce", "--dt", "2.7777777777777776e-5", "--csv-every", "1", "--out", "s"],
+        // 1/32 ms: the finest step dividing the 1 ms sample period that fits the 22 runs' rows
+        vec!["reproduce", "--dt", "3.125e-5", "--csv-every", "1", "--out", "s"],
         vec!["simulate", "--scenario", "long.toml", "--out", "long.csv"],
     ];
     let mut report = Vec::new();

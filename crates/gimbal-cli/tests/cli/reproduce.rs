@@ -9,8 +9,17 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 const EXPERIMENTS: [&str; 2] = ["paper-pitch", "paper-yaw"];
-const CONTROLLERS: [&str; 8] =
-    ["pi", "pi-matched", "ftb", "ftb-eq48", "ftb-tuned", "pi-matched-tuned", "pi-best", "pi-best-comp"];
+const CONTROLLERS: [&str; 9] = [
+    "pi",
+    "pi-matched",
+    "ftb",
+    "ftb-eq48",
+    "ftb-tuned",
+    "pi-matched-tuned",
+    "pi-best",
+    "pi-best-comp",
+    "ftb-comp",
+];
 
 /// One `gimbal reproduce` run shared by the tests of this file: (output dir, stdout).
 fn reproduced() -> &'static (PathBuf, String) {
@@ -34,8 +43,13 @@ fn summary() -> Value {
 #[test]
 fn writes_every_promised_file() {
     let (dir, stdout) = reproduced();
-    let mut expected: Vec<String> =
-        vec!["summary.json".into(), "design.json".into(), "design-tuned.json".into(), "report.html".into()];
+    let mut expected: Vec<String> = vec![
+        "summary.json".into(),
+        "design.json".into(),
+        "design-tuned.json".into(),
+        "design-ftb-comp.json".into(),
+        "report.html".into(),
+    ];
     for e in EXPERIMENTS {
         for c in CONTROLLERS {
             expected.push(format!("{e}-{c}.csv"));
@@ -352,8 +366,8 @@ fn the_paper_study_writes_what_reproduce_writes() {
         }
     }
     assert_eq!(
-        csvs, 20,
-        "12 of the paper's parts, 4 of ftb-tuned and its matched PI, 2 of pi-best, 2 of pi-best-comp"
+        csvs, 22,
+        "12 of the paper's parts, 4 of ftb-tuned and its matched PI, 2 of pi-best, 2 of pi-best-comp, 2 of ftb-comp"
     );
 }
 
@@ -373,6 +387,48 @@ fn pi_best_comp_meets_issue_22s_targets_with_a_stable_check() {
         }
     }
     assert!(text_of_report().contains("Beyond the PI: friction and base-motion feed-forward"));
+}
+
+/// Issue #22's targets for `ftb-comp` (ftb-tuned's design with pi-best-comp's compensation): at
+/// most 0.67x pi-best's IAE in both tracking cells and 0.5x in both coupling cells, its feedback
+/// (ftb-tuned's, the same synthesis) within the margin rule at every design point, and the peak
+/// torque within the limit.
+#[test]
+fn ftb_comp_meets_issue_22s_targets_with_the_margins_of_its_feedback() {
+    let (dir, _) = reproduced();
+    let s = summary();
+    let rows = s["compensation"].as_array().unwrap();
+    let c = rows.iter().find(|r| r["controller"] == "ftb-comp").expect("an ftb-comp row");
+    assert_eq!(c["check"]["stable"], true, "{c}");
+    let of: Vec<f64> = c["of_pi_best"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for (k, target) in [0.67, 0.5, 0.67, 0.5].iter().enumerate() {
+        assert!(of[k] > 0.0 && of[k] <= *target, "cell {k}: {} x pi-best > {target}: {c}", of[k]);
+    }
+    assert_eq!(c["targets_met"], true, "{c}");
+    let search = &s["tuned"]["search"];
+    let spec = &search["spec"];
+    let chosen = search["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|k| k["verdict"].as_str().unwrap().starts_with("chosen"))
+        .expect("a chosen candidate");
+    for a in 0..2 {
+        let pm = chosen["phase_margin_deg"][a].as_f64().unwrap();
+        let gm = chosen["gain_margin_db"][a].as_f64().unwrap();
+        assert!(pm >= spec["phase_margin_deg"].as_f64().unwrap(), "PM {pm}: {chosen}");
+        assert!(gm >= spec["gain_margin_db"].as_f64().unwrap(), "GM {gm}: {chosen}");
+        let peak = c["peak_torque"][a].as_f64().unwrap();
+        assert!(peak > 0.0 && peak <= spec["torque_max_nm"][a].as_f64().unwrap(), "peak torque {peak}");
+    }
+    // the feedback is ftb-tuned's: one synthesis, the same gains
+    let read = |f: &str| -> Value { serde_json::from_str(&fs::read_to_string(dir.join(f)).unwrap()).unwrap() };
+    assert_eq!(read("design-ftb-comp.json")["gains"], read("design-tuned.json")["gains"]);
+    for e in EXPERIMENTS {
+        let run = &s["experiments"][e]["ftb-comp"];
+        assert!(run["max_xRx"].as_f64().is_some(), "{e}: ftb-tuned's layout: {run}");
+    }
+    assert!(text_of_report().contains("<td>ftb-comp</td>"), "the report's tables list ftb-comp");
 }
 
 fn text_of_report() -> String {

@@ -70,9 +70,18 @@ pub fn compensated_rows(rep: &Reproduction) -> Vec<CompensatedRow> {
                         [a[0].max(p[0]), a[1].max(p[1])]
                     },
                 );
+            // a design's file by its name: the study of examples/paper-study.toml and `reproduce`
+            // (its files compiled in) say the same
+            let description = match &c.setup.design {
+                Some((path, _)) => c.description.replace(
+                    &path.display().to_string(),
+                    &path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+                ),
+                None => c.description.clone(),
+            };
             Some(CompensatedRow {
                 controller: row.controller,
-                description: c.description.clone(),
+                description,
                 iae: row.iae,
                 targets_met: (0..4).all(|k| row.of_pi_best[k] <= target[k]),
                 of_pi_best: row.of_pi_best,

@@ -104,7 +104,8 @@ pub(crate) enum Needs {
     Nothing,
     /// Its own synthesis or design file: a design.
     Design,
-    /// The design controller of this index: a matched PI.
+    /// The design controller of this index: a matched PI, or a design of the same file (which
+    /// takes that synthesis).
     Controller(usize),
 }
 
@@ -119,9 +120,22 @@ pub(crate) fn needs(setup: &StudySetup, i: usize) -> Needs {
         (Some(to), _) => Needs::Controller(
             setup.controllers.iter().position(|d| &d.name == to).expect("checked by the config"),
         ),
-        (None, Some(_)) => Needs::Design,
+        (None, Some(_)) => match same_design(setup, i) {
+            Some(j) => Needs::Controller(j),
+            None => Needs::Design,
+        },
         (None, None) => Needs::Nothing,
     }
+}
+
+/// The earlier controller whose design file controller `i` names too (the same file, the same
+/// contents): `i` takes that synthesis instead of running it again (`ftb-comp` is `ftb-tuned`'s
+/// design with a compensation).
+fn same_design(setup: &StudySetup, i: usize) -> Option<usize> {
+    let d = setup.controllers[i].design.as_ref()?;
+    setup.controllers[..i]
+        .iter()
+        .position(|e| e.spec.to.is_none() && e.kind() != ControllerKind::PiBest && e.design.as_ref() == Some(d))
 }
 
 /// The order in which the controllers were built before they were built concurrently (designs and
@@ -197,7 +211,10 @@ pub(crate) fn build(
     }
     let (built, synthesis) = match &c.design {
         Some((path, text)) => {
-            let d = load_design(path, *text, tune.experiments)?;
+            let d = match matched.and_then(|m| m.synthesis.as_ref().filter(|_| m.setup.design == c.design)) {
+                Some(d) => d.clone(),
+                None => load_design(path, *text, tune.experiments)?,
+            };
             // a design to a loop runs as its loop says, unless the controller says otherwise
             if let Some(lp) = d.settings.loop_spec
                 && c.spec.sample_rate_hz.is_none()
