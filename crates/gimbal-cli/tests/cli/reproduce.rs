@@ -422,7 +422,8 @@ fn ftb_comp_meets_issue_22s_targets_with_the_margins_of_its_feedback() {
         assert!(peak > 0.0 && peak <= spec["torque_max_nm"][a].as_f64().unwrap(), "peak torque {peak}");
     }
     // the feedback is ftb-tuned's: one synthesis, the same gains
-    let read = |f: &str| -> Value { serde_json::from_str(&fs::read_to_string(dir.join(f)).unwrap()).unwrap() };
+    let read =
+        |f: &str| -> Value { serde_json::from_str(&fs::read_to_string(dir.join(f)).unwrap()).unwrap() };
     assert_eq!(read("design-ftb-comp.json")["gains"], read("design-tuned.json")["gains"]);
     for e in EXPERIMENTS {
         let run = &s["experiments"][e]["ftb-comp"];

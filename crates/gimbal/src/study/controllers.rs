@@ -133,9 +133,9 @@ pub(crate) fn needs(setup: &StudySetup, i: usize) -> Needs {
 /// design with a compensation).
 fn same_design(setup: &StudySetup, i: usize) -> Option<usize> {
     let d = setup.controllers[i].design.as_ref()?;
-    setup.controllers[..i]
-        .iter()
-        .position(|e| e.spec.to.is_none() && e.kind() != ControllerKind::PiBest && e.design.as_ref() == Some(d))
+    setup.controllers[..i].iter().position(|e| {
+        e.spec.to.is_none() && e.kind() != ControllerKind::PiBest && e.design.as_ref() == Some(d)
+    })
 }
 
 /// The order in which the controllers were built before they were built concurrently (designs and
