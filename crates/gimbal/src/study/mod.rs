@@ -875,7 +875,7 @@ mod tests {
         };
         let ((one, d1), (three, d3)) = (at(1), at(3));
         assert_eq!((one.timing.threads, three.timing.threads), (1, 3));
-        assert_eq!(one.runs.len(), 20);
+        assert_eq!(one.runs.len(), 22);
         for (a, b) in one.runs.iter().zip(&three.runs) {
             assert_eq!((a.experiment, a.controller, a.variant), (b.experiment, b.controller, b.variant));
             assert_eq!(a.run, b.run, "{}", a.csv_name(&one));
