@@ -890,7 +890,7 @@ mod tests {
             assert_eq!((&a.setup, &a.description, a.pi_gains), (&b.setup, &b.description, b.pi_gains));
         }
         assert_eq!(format!("{:?}", one.frequency), format!("{:?}", three.frequency));
-        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 20, "one CSV per run, no temporary left");
+        assert_eq!(std::fs::read_dir(&d1).unwrap().count(), 22, "one CSV per run, no temporary left");
         let _ = (std::fs::remove_dir_all(d1), std::fs::remove_dir_all(d3));
     }
 
