@@ -310,7 +310,8 @@ fn budget_peak(
     let mut best: Option<super::peak::PeakBound> = None;
     let mut solves = 0;
     for _ in 0..4 {
-        let p = match super::peak::peak_bound(vertices, gains, &c, &amp, (0.01, 2000.0)) {
+        let near = best.as_ref().map(|p| p.alpha.clone());
+        let p = match super::peak::peak_bound_near(vertices, gains, &c, &amp, (0.01, 2000.0), near.as_deref()) {
             Ok(p) => p,
             Err(Error::Infeasible(_) | Error::Numerical(_)) => break,
             Err(err) => return Err(err),
@@ -321,6 +322,10 @@ fn budget_peak(
         }
         let next = [p.bound[0], p.bound[1]];
         best = Some(super::peak::PeakBound { error_bound_assumed: e.to_vec(), solves, ..p });
+        // converged: deriving the budget again would change the bound by less than this
+        if next[0] >= 0.99 * e[0] && next[1] >= 0.99 * e[1] {
+            break;
+        }
         e = next;
         amp = budget::derive_budget(&model, &setup.bounds, &b.bounds, setup.spec.t, e)?.peak;
     }
@@ -332,4 +337,176 @@ fn budget_peak(
         );
     }
     Ok(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{
+        Channel, Controller, ControllerState, Hardware, Measurement, RateCommand, ScheduledStateFeedback,
+    };
+    use crate::model::Torques;
+    use crate::sim::{Signal, Sine, TorqueProfile, paper_experiment, run_experiment};
+    use crate::synthesis::FtbDesign;
+
+    /// A controller that adds a torque of `a` N m per axis at the motors, `|d| <= a`: bang-bang
+    /// with the sign of the axis' error (`switch: None`: it pushes the error away from zero), or the
+    /// shape of the linear loop's worst case for a peak at a given time: `-a s` until a switch time,
+    /// `+a s` after (`switch: Some([(t, s); 2])`; the error's response to a torque step changes sign
+    /// once, a few ms after the step). The clock is the controller state's free slot 1.
+    struct Pushed<'a> {
+        inner: &'a ScheduledStateFeedback,
+        a: f64,
+        switch: Option<[(f64, f64); 2]>,
+    }
+
+    impl Controller for Pushed<'_> {
+        fn name(&self) -> &str {
+            "pushed"
+        }
+        fn output(&self, xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> Torques {
+            let u = self.inner.output(xc, m, cmd);
+            let sign = |v: f64| if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+            let push = |i: usize, e: f64| match self.switch {
+                None => self.a * sign(e),
+                Some(sw) => self.a * sw[i].1 * if xc[1] < sw[i].0 { -1.0 } else { 1.0 },
+            };
+            Torques {
+                elevation: u.elevation + push(0, m.omega_ey - cmd.omega_ey),
+                azimuth: u.azimuth + push(1, m.omega_ez - cmd.omega_ez),
+            }
+        }
+        fn state_derivative(&self, xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> ControllerState {
+            let mut d = self.inner.state_derivative(xc, m, cmd);
+            d[1] = 1.0;
+            d
+        }
+        fn schedule(&self, m: &Measurement) -> Option<crate::control::Schedule> {
+            self.inner.schedule(m)
+        }
+    }
+
+    /// A square wave of amplitude at most `a` at `f` Hz: its Fourier series to the 7th harmonic,
+    /// scaled so that the series' own maximum (Gibbs' overshoot included) is `a`.
+    fn square(a: f64, f: f64) -> Signal {
+        let sines: Vec<Sine> = (0..4)
+            .map(|k| {
+                let h = (2 * k + 1) as f64;
+                Sine { amplitude: 4.0 / (std::f64::consts::PI * h), frequency_hz: f * h, phase: 0.0 }
+            })
+            .collect();
+        let s = Signal::sines(sines.clone());
+        let top = (0..20_000).map(|i| s.value_and_rate(i as f64 / (20_000.0 * f)).0.abs()).fold(0.0, f64::max);
+        Signal::sines(sines.into_iter().map(|x| Sine { amplitude: x.amplitude * a / top, ..x }).collect())
+    }
+
+    /// The invariant-ellipsoid bound on the nonlinear plant (issue #21): the paper's two runs with
+    /// Table 1 friction, the continuous-time loop of a decentralised PI state feedback near
+    /// `ftb-tuned`'s gains (the certificate's loop; ideal sensors), with a worst-case-shaped
+    /// disturbance of amplitude `a` on top of the physical ones: bang-bang pushing each error, a
+    /// square wave at the loop's resonance, and the linear loop's worst
+    /// shape for a peak (a reversal 5.5 ms before the undisturbed run's peak, both signs). The bound is certified for the budget's
+    /// amplitudes plus `a` (at the motors: `G = B`; at the joints: as more Coulomb friction), the
+    /// budget's error assumption brought down to the bound; no run exceeds it, and the worst comes
+    /// within a factor 3 of it (it is not vacuous).
+    #[test]
+    fn no_worst_case_shaped_disturbance_within_the_bounds_exceeds_the_peak_bound() {
+        let mut setup =
+            crate::config::design::parse_design(include_str!("../../../../examples/design-spec.toml"), None, None).unwrap();
+        setup.loop_spec = None;
+        let model = setup.model();
+        let poly = model.polytope(&setup.bounds).unwrap();
+        let vertices = super::super::plant_vertices(&poly);
+        let (kp, z) = ([104.0, 342.0], [99.0, 72.0]);
+        let k = nalgebra::Matrix2x4::new(-kp[0] * z[0], -kp[0], 0.0, 0.0, 0.0, 0.0, -kp[1] * z[1], -kp[1]);
+        let gains: Vec<DMatrix<f64>> = vertices.iter().map(|_| DMatrix::from_fn(2, 4, |i, j| k[(i, j)])).collect();
+        let c = spec::Hinf::default().c(4);
+        let a = 0.25;
+        let budget = setup.budget.clone().unwrap();
+        // the certified bound for extra amplitude a at the motors (`motor`) or at the joints
+        let certify = |motor: bool| -> Vec<f64> {
+            let mut bounds = budget.bounds.clone();
+            if !motor {
+                bounds.coulomb = [bounds.coulomb[0] + a, bounds.coulomb[1] + a];
+            }
+            let mut e = budget.error_bound;
+            let (mut p, mut near): (Vec<f64>, Option<Vec<f64>>) = (Vec::new(), None);
+            for _ in 0..3 {
+                let mut amp = budget::derive_budget(&model, &setup.bounds, &bounds, setup.spec.t, e).unwrap().peak;
+                if motor {
+                    amp = [amp[0] + a, amp[1] + a];
+                }
+                let q = super::super::peak::peak_bound_near(&vertices, &gains, &c, &amp, (0.01, 2000.0), near.as_deref())
+                    .unwrap();
+                assert!(q.certified && q.bound[0] <= e[0] && q.bound[1] <= e[1], "{q:?} against {e:?}");
+                e = [q.bound[0], q.bound[1]];
+                near = Some(q.alpha);
+                p = q.bound;
+            }
+            p
+        };
+        let (at_motor, at_joint) = (certify(true), certify(false));
+        let ftb = FtbDesign {
+            model: model.clone(),
+            polytope: poly.clone(),
+            scheduling: setup.options.scheduling,
+            gains: vec![k; vertices.len()],
+            c1: setup.spec.c1,
+            c2: setup.spec.c2,
+            t: setup.spec.t,
+            d: setup.spec.d,
+            r: nalgebra::Matrix4::from_fn(|i, j| setup.spec.r[(i, j)]),
+            certificate: None,
+        };
+        let pi = ScheduledStateFeedback::from_design("pi", &ftb).unwrap();
+        let f_res = (kp[0] * z[0] / model.params.inner.yy).sqrt() / std::f64::consts::TAU;
+        let mut worst = 0.0f64;
+        for ch in [Channel::Pitch, Channel::Yaw] {
+            let mut e = paper_experiment(ch);
+            e.hardware = Hardware::ideal();
+            e.certificate = None;
+            let none = run_experiment(&e, &pi).unwrap().metrics;
+            // the loop's torque-step response changes sign after about 5-6 ms on both axes
+            let before = 5.5e-3;
+            let t = [none.pitch.max_abs_time - before, none.yaw.max_abs_time - before];
+            let pushed: Vec<Pushed> = [None, Some([1.0, 1.0]), Some([-1.0, -1.0])]
+                .into_iter()
+                .map(|s| Pushed { inner: &pi, a, switch: s.map(|s: [f64; 2]| [(t[0], s[0]), (t[1], s[1])]) })
+                .collect();
+            let mut runs: Vec<(&str, TorqueProfile, &dyn Controller, &Vec<f64>)> = vec![
+                ("none", TorqueProfile::zero(), &pi, &at_joint),
+                ("bang-bang at the motors", TorqueProfile::zero(), &pushed[0], &at_motor),
+                (
+                    "resonant square wave",
+                    TorqueProfile { elevation: square(a, f_res), azimuth: square(a, f_res) },
+                    &pi,
+                    &at_joint,
+                ),
+            ];
+            for p in &pushed[1..] {
+                runs.push(("reversal before the peak", TorqueProfile::zero(), p, &at_motor));
+            }
+            for (what, torque, ctl, bound) in runs {
+                e.scenario.torque = torque;
+                let m = run_experiment(&e, ctl).unwrap().metrics;
+                assert!(m.peak_torque[0] < 2.0 && m.peak_torque[1] < 2.0, "{what}: torque {:?}", m.peak_torque);
+                let peak = [m.pitch.max_abs, m.yaw.max_abs];
+                eprintln!(
+                    "{} {what}: |e_y| {:.4} |e_z| {:.4} deg/s (at {:.3} / {:.3} s), bound {:.4} / {:.4} deg/s",
+                    ch.as_str(),
+                    peak[0].to_degrees(),
+                    peak[1].to_degrees(),
+                    m.pitch.max_abs_time,
+                    m.yaw.max_abs_time,
+                    bound[0].to_degrees(),
+                    bound[1].to_degrees()
+                );
+                for i in 0..2 {
+                    assert!(peak[i] <= bound[i], "{what}: {peak:?} above the bound {bound:?}");
+                    worst = worst.max(peak[i] / bound[i]);
+                }
+            }
+        }
+        assert!(worst > 1.0 / 3.0, "the worst run reaches only {worst} of the bound");
+    }
 }

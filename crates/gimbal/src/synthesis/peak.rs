@@ -2,30 +2,40 @@
 //! (the `*`-norm or peak-to-peak bound; S. Boyd et al., *Linear Matrix Inequalities in System and
 //! Control Theory*, SIAM 1994, sec. 6.1.3; Abedor, Nagpal, Poolla 1996).
 //!
-//! For `x_dot = A x + G w` with `w'w <= 1`: if `Q > 0` and `alpha > 0` satisfy
+//! For `x_dot = A x + G w` with per-channel bounds `|w_j| <= b_j`: if `Q > 0`, `alpha > 0` and
+//! multipliers `mu_j >= 0` with `sum_j mu_j = alpha` satisfy (`G~ = G diag(b)`)
 //!
 //! ```text
-//! [ A Q + Q A' + alpha Q    G        ]
-//! [ G'                      -alpha I ]  <= 0,
+//! [ A Q + Q A' + alpha Q    G~           ]
+//! [ G~'                     -diag(mu)    ]  <= 0,
 //! ```
 //!
-//! then `V = x' Q^-1 x` has `V_dot <= -alpha (V - w'w) <= -alpha (V - 1)`, so the ellipsoid
-//! `V <= 1` is invariant, and from rest every output `z_k = c_k x` stays within
-//! `sqrt(c_k Q c_k')` at all times. Per-channel amplitude bounds `|w_j| <= b_j` of `m` channels
-//! enter as `G diag(b) sqrt(m)` (then `w~ = w / (b sqrt(m))` has `w~'w~ <= 1`).
+//! then `V = x' Q^-1 x` has `V_dot <= -alpha V + sum_j mu_j (w_j / b_j)^2 <= -alpha (V - 1)` (one
+//! S-procedure multiplier per channel), so the ellipsoid `V <= 1` is invariant, and from rest the
+//! output `z_k = c_k x` stays within `sqrt(c_k Q c_k')` at all times. Each output gets its own
+//! ellipsoid (the smallest `c_k Q c_k'`, its own alpha and multipliers): one ellipsoid for both
+//! errors would be a compromise between them.
 //!
 //! On a polytope with vertex gains `K_j` (the closed loop `sum_i sum_j p_i p_j (A_i + B_i K_j)`,
 //! disturbance `sum_i p_i G_i`), the block `F_ij` with `A_i + B_i K_j` and `G_i` is imposed as
 //! `F_ii <= 0` and `F_ij + F_ji <= 0` (the paper's relaxation), with one `Q`: the bound holds for
-//! every scheduling trajectory in the box. `trace(C Q C')` is minimised for each `alpha` of a
-//! grid; the best is refined by golden section. The result is re-checked in plain `f64`: every
-//! block rebuilt from `Q`, its largest eigenvalue at most a rounding allowance, `Q > 0`;
-//! [`PeakBound::certified`] is that check's verdict.
+//! every scheduling trajectory in the box. For each output, `c_k Q c_k'` is minimised for each
+//! `alpha` of a log grid, then by golden section.
+//!
+//! The LMIs are solved in a scaled state `x~ = D^-1 x`, `D` the square roots of the diagonal of
+//! the loop's controllability Gramian rounded to powers of two (the integral states are ~1e-4
+//! rad, the rates ~1e-2 rad/s: unscaled, the solver's margin `F <= -1e-7 I` is of the size of the
+//! blocks themselves and the ellipsoid comes out ~40x too large). The congruence by `diag(D, I)`
+//! is exact, so the scaled blocks are the original ones. The result is re-checked in plain `f64`:
+//! every block rebuilt from `Q` and the multipliers, its largest eigenvalue below zero, `Q > 0`;
+//! the bound uses the level `sum_j mu_j / alpha` the rebuilt blocks prove (1 up to the solver's
+//! tolerance), never the solver's `sum mu <= alpha`. [`PeakBound::certified`] is that check's
+//! verdict.
 
 use crate::error::{Error, Result};
 use crate::synthesis::verify::PlantVertex;
 use gimbal_lmi::{Expr, Problem, SolverSettings};
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
 /// What the invariant-ellipsoid certificate proved.
@@ -40,8 +50,11 @@ pub struct PeakBound {
     /// (at least `bound`, so that the argument closes); empty otherwise.
     #[serde(default)]
     pub error_bound_assumed: Vec<f64>,
-    /// The alpha of the certificate, 1/s.
-    pub alpha: f64,
+    /// The alpha of each output's certificate (one ellipsoid per output), 1/s.
+    pub alpha: Vec<f64>,
+    /// The S-procedure multipliers `mu_j` of each output's certificate, one per disturbance
+    /// channel (`sum_j mu_j <= alpha`), 1/s.
+    pub multipliers: Vec<Vec<f64>>,
     /// The largest eigenvalue of the re-checked blocks relative to their scale (negative or
     /// within the allowance: holds).
     pub margin: f64,
@@ -61,28 +74,55 @@ fn lambda_max(m: &DMatrix<f64>) -> f64 {
     SymmetricEigen::new(s).eigenvalues.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The vertex pairs of the relaxation: `(i, j)` with the closed loop `A_i + B_i K_j` and `G_i`
-/// scaled by the amplitude bounds.
+/// The vertex pairs of the relaxation, in the scaled state `x~ = D^-1 x`: `(i, j)` with the closed
+/// loop `D^-1 (A_i + B_i K_j) D` and `D^-1 G_i diag(b)` (each channel at its amplitude bound).
 struct Blocks {
     acl: Vec<Vec<DMatrix<f64>>>,
     g: Vec<DMatrix<f64>>,
 }
 
-fn blocks(vertices: &[PlantVertex], gains: &[DMatrix<f64>], amplitude: &[f64]) -> Blocks {
-    let m = amplitude.len() as f64;
-    let scale = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
-        amplitude.len(),
-        amplitude.iter().map(|b| b * m.sqrt()),
-    ));
+/// The state scaling `D`: the square roots of the diagonal of the controllability Gramian of the
+/// first vertex's loop (`A Q + Q A' + G G' = 0`, the states' own sizes under the disturbances),
+/// rounded to powers of two so that `D^-1 M D` is exact in `f64`. All ones when that loop is not
+/// stable or the Gramian is degenerate.
+fn scaling(a: &DMatrix<f64>, g: &DMatrix<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let ones = vec![1.0; n];
+    // (I (x) A + A (x) I) vec(Q) = -vec(G G'), column-major vec
+    let mut k = DMatrix::<f64>::zeros(n * n, n * n);
+    for i in 0..n {
+        for j in 0..n {
+            for l in 0..n {
+                // row (i, j) of vec(Q) is index j*n + i: sum_l A_il Q_lj + Q_il A_jl
+                k[(j * n + i, j * n + l)] += a[(i, l)];
+                k[(j * n + i, l * n + i)] += a[(j, l)];
+            }
+        }
+    }
+    let ggt = g * g.transpose();
+    let rhs = DVector::from_iterator(n * n, (0..n * n).map(|p| -ggt[(p % n, p / n)]));
+    let Some(q) = k.lu().solve(&rhs) else { return ones };
+    let d: Vec<f64> = (0..n).map(|i| q[i * n + i]).collect();
+    let top = d.iter().copied().fold(0.0, f64::max);
+    if !(top.is_finite() && top > 0.0) {
+        return ones;
+    }
+    let pow2 = |v: f64| 2f64.powi(v.sqrt().log2().round() as i32);
+    d.iter().map(|&v| pow2(if v > 1e-16 * top { v } else { top })).collect()
+}
+
+fn blocks(vertices: &[PlantVertex], gains: &[DMatrix<f64>], amplitude: &[f64], d: &[f64]) -> Blocks {
+    let scale = |m: DMatrix<f64>| DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * d[j] / d[i]);
+    let gs = |g: &DMatrix<f64>| DMatrix::from_fn(g.nrows(), g.ncols(), |i, j| g[(i, j)] * amplitude[j] / d[i]);
     Blocks {
-        acl: vertices.iter().map(|v| gains.iter().map(|k| &v.a + &v.b * k).collect()).collect(),
-        g: vertices.iter().map(|v| &v.g * &scale).collect(),
+        acl: vertices.iter().map(|v| gains.iter().map(|k| scale(&v.a + &v.b * k)).collect()).collect(),
+        g: vertices.iter().map(|v| gs(&v.g)).collect(),
     }
 }
 
-/// `F_ij` (and for `i != j`, `F_ij + F_ji`) rebuilt from `Q` in `f64`: the largest eigenvalue of
-/// each relative to its scale.
-fn recheck(b: &Blocks, q: &DMatrix<f64>, alpha: f64) -> f64 {
+/// `F_ij` (and for `i != j`, `F_ij + F_ji`) rebuilt from `Q` and the multipliers in `f64`, and
+/// `Q > 0`: the largest eigenvalue of each relative to its scale.
+fn recheck(b: &Blocks, q: &DMatrix<f64>, alpha: f64, mu: &[f64]) -> f64 {
     let n = q.nrows();
     let l = b.g[0].ncols();
     let f = |i: usize, j: usize| {
@@ -91,7 +131,9 @@ fn recheck(b: &Blocks, q: &DMatrix<f64>, alpha: f64) -> f64 {
         m.view_mut((0, 0), (n, n)).copy_from(&(a * q + q * a.transpose() + q * alpha));
         m.view_mut((0, n), (n, l)).copy_from(&b.g[i]);
         m.view_mut((n, 0), (l, n)).copy_from(&b.g[i].transpose());
-        m.view_mut((n, n), (l, l)).copy_from(&(DMatrix::<f64>::identity(l, l) * -alpha));
+        for (k, v) in mu.iter().enumerate() {
+            m[(n + k, n + k)] = -v;
+        }
         m
     };
     let nv = b.g.len();
@@ -107,20 +149,40 @@ fn recheck(b: &Blocks, q: &DMatrix<f64>, alpha: f64) -> f64 {
     worst
 }
 
-/// One solve at `alpha`: minimise `trace(C Q C')`. `None`: infeasible or failed.
-fn solve_at(b: &Blocks, c: &DMatrix<f64>, alpha: f64) -> Option<DMatrix<f64>> {
+/// The level `sum_j max(mu_j, 0) / alpha` of the invariant set `x'Q^-1 x <= level` that the
+/// re-checked blocks prove (`V_dot <= -alpha V + sum_j mu_j w~_j^2` with `|w~_j| <= 1`): 1 when the
+/// multipliers use all of alpha, as the solve asks, and a little more when they exceed it by the
+/// solver's tolerance, so the bound never rests on `sum mu <= alpha` holding exactly.
+fn level(alpha: f64, mu: &[f64]) -> f64 {
+    mu.iter().map(|m| m.max(0.0)).sum::<f64>() / alpha
+}
+
+/// One solve at `alpha`: minimise `c Q c'` (`c` one output row, scaled coordinates) over `Q` and
+/// the multipliers. `None`: infeasible or failed.
+fn solve_at(b: &Blocks, c: &DMatrix<f64>, alpha: f64) -> Option<(DMatrix<f64>, Vec<f64>)> {
     let n = b.acl[0][0].nrows();
     let l = b.g[0].ncols();
     let mut prob = Problem::new();
     let qv = prob.symmetric("Q", n);
     let qe: Expr = qv.into();
     prob.gt(qe.clone(), 1e-9).ok()?;
+    let mus: Vec<_> = (0..l).map(|k| prob.scalar(format!("mu{k}"))).collect();
+    let mut lo = Expr::zeros(l, l);
+    let mut sum = Expr::scalar_constant(0.0);
+    for (k, m) in mus.iter().enumerate() {
+        let me: Expr = (*m).into();
+        let mut e = DMatrix::<f64>::zeros(l, l);
+        e[(k, k)] = -1.0;
+        lo = lo.try_add(&Expr::constant(e).try_mul(&me).ok()?).ok()?;
+        sum = sum.try_add(&me).ok()?;
+        prob.nonneg(me).ok()?;
+    }
+    prob.nonneg(Expr::scalar_constant(alpha).try_sub(&sum).ok()?).ok()?;
     let f = |i: usize, j: usize| -> Option<Expr> {
         let a = &b.acl[i][j];
         let aq = qe.try_left_mul(a).ok()?;
         let top = aq.try_add(&aq.transpose()).ok()?.try_add(&qe.scale(alpha)).ok()?;
         let g = Expr::constant(b.g[i].clone());
-        let lo = Expr::constant(DMatrix::<f64>::identity(l, l) * -alpha);
         Expr::sym_block(&[&[Some(&top), Some(&g)], &[None, Some(&lo)]]).ok()
     };
     let nv = b.g.len();
@@ -132,23 +194,95 @@ fn solve_at(b: &Blocks, c: &DMatrix<f64>, alpha: f64) -> Option<DMatrix<f64>> {
     }
     prob.minimize(qe.congruence(&c.transpose()).ok()?.trace()).ok()?;
     let sol = prob.solve(&SolverSettings::default()).ok()?;
-    Some(sol.value(&qv))
+    Some((sol.value(&qv), mus.iter().map(|m| sol.scalar(m)).collect()))
 }
+
+/// One output's certificate: `(bound, alpha, Q, multipliers, margin)`.
+type Best = (f64, f64, DMatrix<f64>, Vec<f64>, f64);
+
+/// The smallest certified `c Q c'` over alpha: a log grid of `grid` points on `[lo, hi]`, then
+/// `steps` golden-section steps in `log alpha` around the best grid point (one new solve a step).
+/// `None` when no alpha gives a certificate that passes the re-check.
+fn line_search(
+    b: &Blocks,
+    c: &DMatrix<f64>,
+    (lo, hi): (f64, f64),
+    (grid, steps): (usize, usize),
+    solves: &mut usize,
+) -> Option<Best> {
+    // the objective in units of c's own size (the LOS-rate errors' squares are ~1e-4)
+    let cn = c / c.norm().max(f64::MIN_POSITIVE);
+    let mut best: Option<Best> = None;
+    let mut eval = |alpha: f64| -> f64 {
+        *solves += 1;
+        let Some((q, mu)) = solve_at(b, &cn, alpha) else { return f64::INFINITY };
+        let margin = recheck(b, &q, alpha, &mu);
+        if margin >= RECHECK_TOLERANCE {
+            return f64::INFINITY;
+        }
+        let t = (c * &q * c.transpose())[(0, 0)] * level(alpha, &mu);
+        if best.as_ref().is_none_or(|bb| t < bb.0) {
+            best = Some((t, alpha, q, mu, margin));
+        }
+        t
+    };
+    let xs: Vec<f64> = (0..grid).map(|k| lo.ln() + (hi / lo).ln() * k as f64 / (grid - 1) as f64).collect();
+    let values: Vec<f64> = xs.iter().map(|x| eval(x.exp())).collect();
+    let k = values.iter().enumerate().filter(|v| v.1.is_finite()).min_by(|a, b| a.1.total_cmp(b.1))?.0;
+    let (mut a, mut z) = (xs[k.saturating_sub(1)], xs[(k + 1).min(grid - 1)]);
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut x1, mut x2) = (z - g * (z - a), a + g * (z - a));
+    let (mut f1, mut f2) = (eval(x1.exp()), eval(x2.exp()));
+    for _ in 0..steps {
+        if f1 <= f2 {
+            z = x2;
+            (x2, f2) = (x1, f1);
+            x1 = z - g * (z - a);
+            f1 = eval(x1.exp());
+        } else {
+            a = x1;
+            (x1, f1) = (x2, f2);
+            x2 = a + g * (z - a);
+            f2 = eval(x2.exp());
+        }
+    }
+    best.map(|(t, alpha, q, mu, m)| (t.max(0.0).sqrt(), alpha, q, mu, m))
+}
+
+/// Points of the alpha grid of [`peak_bound`], and golden-section steps after it (one solve each).
+const SEARCH: (usize, usize) = (7, 8);
+/// The same near a known alpha ([`peak_bound_near`]): a factor 2 either side.
+const SEARCH_NEAR: (usize, usize) = (3, 5);
 
 /// The certified peak bound of the outputs `c` (p x n) of the closed loops of `vertices` with the
 /// vertex gains `gains` (one per vertex, `u = K x`), for disturbances with `|w_j| <= amplitude[j]`
-/// on the channels of `G`: `alpha` on a log grid of `grid` points over `[alpha_min, alpha_max]`,
-/// then golden-section steps.
+/// on the channels of `G`: one invariant ellipsoid per output (the smallest `c_k Q c_k'`), each
+/// with one S-procedure multiplier per channel, over alpha in `alpha_range` (a log grid, then
+/// golden-section steps).
 ///
 /// # Errors
-/// [`Error::Input`] for inconsistent shapes or bounds; [`Error::Infeasible`] when no alpha gives a
-/// certificate that passes the re-check.
+/// [`Error::Input`] for inconsistent shapes or bounds; [`Error::Infeasible`] when for some output
+/// no alpha gives a certificate that passes the re-check.
 pub fn peak_bound(
     vertices: &[PlantVertex],
     gains: &[DMatrix<f64>],
     c: &DMatrix<f64>,
     amplitude: &[f64],
     alpha_range: (f64, f64),
+) -> Result<PeakBound> {
+    peak_bound_near(vertices, gains, c, amplitude, alpha_range, None)
+}
+
+/// [`peak_bound`], with each output's alpha searched within a factor 2 of `near[k]` (inside
+/// `alpha_range`) when given: for a loop whose amplitudes changed a little (the budget's fixed
+/// point), fewer solves.
+pub(crate) fn peak_bound_near(
+    vertices: &[PlantVertex],
+    gains: &[DMatrix<f64>],
+    c: &DMatrix<f64>,
+    amplitude: &[f64],
+    alpha_range: (f64, f64),
+    near: Option<&[f64]>,
 ) -> Result<PeakBound> {
     let Some(v0) = vertices.first() else {
         return Err(Error::input(None, "peak bound", "needs at least one vertex"));
@@ -167,72 +301,42 @@ pub fn peak_bound(
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return Err(Error::input(None, "peak bound", "alpha range must satisfy 0 < min < max"));
     }
-    let b = blocks(vertices, gains, amplitude);
+    let g0 = DMatrix::from_fn(v0.g.nrows(), v0.g.ncols(), |i, j| v0.g[(i, j)] * amplitude[j]);
+    let d = scaling(&(&v0.a + &v0.b * &gains[0]), &g0);
+    let b = blocks(vertices, gains, amplitude, &d);
     let mut solves = 0usize;
-    let mut eval = |alpha: f64| -> Option<(f64, DMatrix<f64>, f64)> {
-        solves += 1;
-        let q = solve_at(&b, c, alpha)?;
-        let margin = recheck(&b, &q, alpha);
-        (margin < RECHECK_TOLERANCE).then(|| ((c * &q * c.transpose()).trace(), q, margin))
-    };
-    let grid = 7;
-    let xs: Vec<f64> = (0..grid).map(|k| lo * (hi / lo).powf(k as f64 / (grid - 1) as f64)).collect();
-    let mut best: Option<(f64, f64, DMatrix<f64>, f64)> = None;
-    let mut values = Vec::new();
-    for &a in &xs {
-        let r = eval(a);
-        values.push(r.as_ref().map_or(f64::INFINITY, |r| r.0));
-        if let Some((t, q, m)) = r
-            && best.as_ref().is_none_or(|bb| t < bb.0)
-        {
-            best = Some((t, a, q, m));
-        }
-    }
-    let Some(k) =
-        values.iter().enumerate().filter(|v| v.1.is_finite()).min_by(|a, b| a.1.total_cmp(b.1)).map(|v| v.0)
-    else {
-        return Err(Error::Infeasible(format!(
-            "no invariant ellipsoid certified for alpha in [{lo}, {hi}] 1/s ({solves} solves)"
-        )));
-    };
-    // golden section in log alpha around the best grid point
-    let (mut a, mut bb) = (xs[k.saturating_sub(1)].ln(), xs[(k + 1).min(grid - 1)].ln());
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    for _ in 0..6 {
-        let (x1, x2) = (bb - g * (bb - a), a + g * (bb - a));
-        let f1 = eval(x1.exp());
-        let f2 = eval(x2.exp());
-        let (v1, v2) =
-            (f1.as_ref().map_or(f64::INFINITY, |r| r.0), f2.as_ref().map_or(f64::INFINITY, |r| r.0));
-        for (r, x) in [(f1, x1), (f2, x2)] {
-            if let Some((t, q, m)) = r
-                && best.as_ref().is_none_or(|b| t < b.0)
-            {
-                best = Some((t, x.exp(), q, m));
-            }
-        }
-        if v1 <= v2 {
-            bb = x2;
-        } else {
-            a = x1;
-        }
-    }
-    let (_, alpha, q, margin) = best.expect("a finite grid value has a certificate");
-    let bound = (0..c.nrows())
-        .map(|r| {
-            let row = c.row(r);
-            (row * &q * row.transpose())[(0, 0)].max(0.0).sqrt()
-        })
-        .collect();
-    Ok(PeakBound {
-        bound,
+    let mut out = PeakBound {
+        bound: Vec::new(),
         disturbance: amplitude.to_vec(),
         error_bound_assumed: Vec::new(),
-        alpha,
-        margin,
+        alpha: Vec::new(),
+        multipliers: Vec::new(),
+        margin: f64::NEG_INFINITY,
         certified: true,
-        solves,
-    })
+        solves: 0,
+    };
+    for r in 0..c.nrows() {
+        // the output in the scaled state: z = c x = (c D) x~
+        let cr = DMatrix::from_fn(1, c.ncols(), |_, j| c[(r, j)] * d[j]);
+        let (range, search) = match near.and_then(|n| n.get(r)) {
+            Some(&a) if a > lo && a < hi => (((a / 2.0).max(lo), (a * 2.0).min(hi)), SEARCH_NEAR),
+            _ => ((lo, hi), SEARCH),
+        };
+        let Some((bound, alpha, _, mu, margin)) = line_search(&b, &cr, range, search, &mut solves) else {
+            return Err(Error::Infeasible(format!(
+                "no invariant ellipsoid certified for output {} with alpha in [{}, {}] 1/s ({solves} solves)",
+                r + 1,
+                range.0,
+                range.1
+            )));
+        };
+        out.bound.push(bound);
+        out.alpha.push(alpha);
+        out.multipliers.push(mu);
+        out.margin = out.margin.max(margin);
+    }
+    out.solves = solves;
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -256,7 +360,7 @@ mod tests {
             assert!(p.certified);
             assert!(p.bound[0] >= exact * (1.0 - 1e-6), "a {a}: {} below the true peak {exact}", p.bound[0]);
             assert!(p.bound[0] <= exact * 1.01, "a {a}: {} against {exact}", p.bound[0]);
-            assert!((p.alpha / a - 1.0).abs() < 0.1, "alpha {} against {a}", p.alpha);
+            assert!((p.alpha[0] / a - 1.0).abs() < 0.1, "alpha {} against {a}", p.alpha[0]);
         }
     }
 

@@ -106,14 +106,14 @@ pub fn design_report(setup: &DesignSetup, d: &Design) -> String {
                 o,
                 "peak guarantee for amplitude-bounded disturbances (invariant ellipsoid, |w| <= {} / {} N m, the \
                  budget at errors up to {} / {} deg/s): |e_y| <= {} deg/s, |e_z| <= {} deg/s at all times from rest \
-                 (alpha = {} 1/s, {} solves)",
+                 (one ellipsoid per error, alpha = {} 1/s, {} solves)",
                 sig(p.disturbance[0], 4),
                 sig(p.disturbance[1], 4),
                 sig(p.error_bound_assumed.first().copied().unwrap_or(f64::NAN).to_degrees(), 4),
                 sig(p.error_bound_assumed.get(1).copied().unwrap_or(f64::NAN).to_degrees(), 4),
                 sig(p.bound[0].to_degrees(), 4),
                 sig(p.bound[1].to_degrees(), 4),
-                sig(p.alpha, 4),
+                p.alpha.iter().map(|a| sig(*a, 4)).collect::<Vec<_>>().join(" / "),
                 p.solves
             );
         }
