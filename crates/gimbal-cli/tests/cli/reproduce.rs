@@ -131,7 +131,14 @@ fn the_tuned_design_is_near_pi_best_under_its_own_certificate() {
         let pb = tuned["peak_bound"].as_array().expect("experiments.<exp>.ftb-tuned.peak_bound");
         for (i, ch) in ["pitch", "yaw"].iter().enumerate() {
             let measured = tuned["metrics"][ch]["max_abs"].as_f64().unwrap();
-            assert!(measured < pb[i].as_f64().unwrap(), "{e} {ch}: measured {measured} rad/s above {pb:?}");
+            let bound = pb[i].as_f64().unwrap();
+            assert!(measured < bound, "{e} {ch}: measured {measured} rad/s above {pb:?}");
+            // issue #21's target: within 10x of the measured peak (1.5-2.3x at this writing)
+            assert!(
+                bound < 10.0 * measured,
+                "{e} {ch}: bound {bound} rad/s, {} x the measured peak",
+                bound / measured
+            );
         }
         // its own certificate covers the run: its own d^2 and c2
         assert_eq!(tuned["hypotheses_hold"].as_bool(), Some(true), "{e}: {tuned}");

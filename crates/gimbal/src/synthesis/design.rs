@@ -311,7 +311,8 @@ fn budget_peak(
     let mut solves = 0;
     for _ in 0..4 {
         let near = best.as_ref().map(|p| p.alpha.clone());
-        let p = match super::peak::peak_bound_near(vertices, gains, &c, &amp, (0.01, 2000.0), near.as_deref()) {
+        let p = match super::peak::peak_bound_near(vertices, gains, &c, &amp, (0.01, 2000.0), near.as_deref())
+        {
             Ok(p) => p,
             Err(Error::Infeasible(_) | Error::Numerical(_)) => break,
             Err(err) => return Err(err),
@@ -366,7 +367,15 @@ mod tests {
         }
         fn output(&self, xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> Torques {
             let u = self.inner.output(xc, m, cmd);
-            let sign = |v: f64| if v > 0.0 { 1.0 } else if v < 0.0 { -1.0 } else { 0.0 };
+            let sign = |v: f64| {
+                if v > 0.0 {
+                    1.0
+                } else if v < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            };
             let push = |i: usize, e: f64| match self.switch {
                 None => self.a * sign(e),
                 Some(sw) => self.a * sw[i].1 * if xc[1] < sw[i].0 { -1.0 } else { 1.0 },
@@ -376,7 +385,12 @@ mod tests {
                 azimuth: u.azimuth + push(1, m.omega_ez - cmd.omega_ez),
             }
         }
-        fn state_derivative(&self, xc: &ControllerState, m: &Measurement, cmd: &RateCommand) -> ControllerState {
+        fn state_derivative(
+            &self,
+            xc: &ControllerState,
+            m: &Measurement,
+            cmd: &RateCommand,
+        ) -> ControllerState {
             let mut d = self.inner.state_derivative(xc, m, cmd);
             d[1] = 1.0;
             d
@@ -396,7 +410,8 @@ mod tests {
             })
             .collect();
         let s = Signal::sines(sines.clone());
-        let top = (0..20_000).map(|i| s.value_and_rate(i as f64 / (20_000.0 * f)).0.abs()).fold(0.0, f64::max);
+        let top =
+            (0..20_000).map(|i| s.value_and_rate(i as f64 / (20_000.0 * f)).0.abs()).fold(0.0, f64::max);
         Signal::sines(sines.into_iter().map(|x| Sine { amplitude: x.amplitude * a / top, ..x }).collect())
     }
 
@@ -411,15 +426,20 @@ mod tests {
     /// within a factor 3 of it (it is not vacuous).
     #[test]
     fn no_worst_case_shaped_disturbance_within_the_bounds_exceeds_the_peak_bound() {
-        let mut setup =
-            crate::config::design::parse_design(include_str!("../../../../examples/design-spec.toml"), None, None).unwrap();
+        let mut setup = crate::config::design::parse_design(
+            include_str!("../../../../examples/design-spec.toml"),
+            None,
+            None,
+        )
+        .unwrap();
         setup.loop_spec = None;
         let model = setup.model();
         let poly = model.polytope(&setup.bounds).unwrap();
         let vertices = super::super::plant_vertices(&poly);
         let (kp, z) = ([104.0, 342.0], [99.0, 72.0]);
         let k = nalgebra::Matrix2x4::new(-kp[0] * z[0], -kp[0], 0.0, 0.0, 0.0, 0.0, -kp[1] * z[1], -kp[1]);
-        let gains: Vec<DMatrix<f64>> = vertices.iter().map(|_| DMatrix::from_fn(2, 4, |i, j| k[(i, j)])).collect();
+        let gains: Vec<DMatrix<f64>> =
+            vertices.iter().map(|_| DMatrix::from_fn(2, 4, |i, j| k[(i, j)])).collect();
         let c = spec::Hinf::default().c(4);
         let a = 0.25;
         let budget = setup.budget.clone().unwrap();
@@ -432,12 +452,20 @@ mod tests {
             let mut e = budget.error_bound;
             let (mut p, mut near): (Vec<f64>, Option<Vec<f64>>) = (Vec::new(), None);
             for _ in 0..3 {
-                let mut amp = budget::derive_budget(&model, &setup.bounds, &bounds, setup.spec.t, e).unwrap().peak;
+                let mut amp =
+                    budget::derive_budget(&model, &setup.bounds, &bounds, setup.spec.t, e).unwrap().peak;
                 if motor {
                     amp = [amp[0] + a, amp[1] + a];
                 }
-                let q = super::super::peak::peak_bound_near(&vertices, &gains, &c, &amp, (0.01, 2000.0), near.as_deref())
-                    .unwrap();
+                let q = super::super::peak::peak_bound_near(
+                    &vertices,
+                    &gains,
+                    &c,
+                    &amp,
+                    (0.01, 2000.0),
+                    near.as_deref(),
+                )
+                .unwrap();
                 assert!(q.certified && q.bound[0] <= e[0] && q.bound[1] <= e[1], "{q:?} against {e:?}");
                 e = [q.bound[0], q.bound[1]];
                 near = Some(q.alpha);
@@ -489,7 +517,11 @@ mod tests {
             for (what, torque, ctl, bound) in runs {
                 e.scenario.torque = torque;
                 let m = run_experiment(&e, ctl).unwrap().metrics;
-                assert!(m.peak_torque[0] < 2.0 && m.peak_torque[1] < 2.0, "{what}: torque {:?}", m.peak_torque);
+                assert!(
+                    m.peak_torque[0] < 2.0 && m.peak_torque[1] < 2.0,
+                    "{what}: torque {:?}",
+                    m.peak_torque
+                );
                 let peak = [m.pitch.max_abs, m.yaw.max_abs];
                 eprintln!(
                     "{} {what}: |e_y| {:.4} |e_z| {:.4} deg/s (at {:.3} / {:.3} s), bound {:.4} / {:.4} deg/s",

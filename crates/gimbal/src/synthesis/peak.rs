@@ -113,7 +113,8 @@ fn scaling(a: &DMatrix<f64>, g: &DMatrix<f64>) -> Vec<f64> {
 
 fn blocks(vertices: &[PlantVertex], gains: &[DMatrix<f64>], amplitude: &[f64], d: &[f64]) -> Blocks {
     let scale = |m: DMatrix<f64>| DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * d[j] / d[i]);
-    let gs = |g: &DMatrix<f64>| DMatrix::from_fn(g.nrows(), g.ncols(), |i, j| g[(i, j)] * amplitude[j] / d[i]);
+    let gs =
+        |g: &DMatrix<f64>| DMatrix::from_fn(g.nrows(), g.ncols(), |i, j| g[(i, j)] * amplitude[j] / d[i]);
     Blocks {
         acl: vertices.iter().map(|v| gains.iter().map(|k| scale(&v.a + &v.b * k)).collect()).collect(),
         g: vertices.iter().map(|v| gs(&v.g)).collect(),
