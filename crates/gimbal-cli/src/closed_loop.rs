@@ -54,6 +54,19 @@ pub fn run(
     if let Some(m) = &built.built.plant_mismatch {
         let _ = writeln!(so, "  plant mismatch (allowed): the design was made for the gimbal {m}");
     }
+    if let Some(c) = &built.built.compensated {
+        let _ = writeln!(
+            so,
+            "  compensation: {}, added to the feedback's torque at each sample ({})",
+            c.compensation().describe(),
+            if c.compensation().observer.is_some() {
+                "the observer is inside the loop: the feedback's margins and certificate are not the loop's"
+            } else {
+                "outside the loop: the margins and the certificate are the feedback's, for the disturbance before \
+                 compensation"
+            }
+        );
+    }
     let _ = write!(so, "{}", summary(&run.metrics));
     if let Some(d) = &built.built.design {
         let _ = writeln!(so, "{}", peak_line(d, &run.metrics));

@@ -123,3 +123,30 @@ fn help_and_usage() {
         assert!(!text(&o.stderr).contains("panicked"));
     }
 }
+
+/// `simulate` of a compensated controller names its compensation, and an observer's too.
+#[test]
+fn simulate_names_the_compensation() {
+    let dir = scratch("simulate-compensation");
+    let base = fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad-inputs/compensation-velocity-scale-zero.toml"),
+    )
+    .unwrap();
+    for (name, section, want) in [
+        ("ff", "velocity_scale = 2e-3", "compensation: friction feed-forward Tc_hat = 0.7500 / 0.7500 N m"),
+        (
+            "dob",
+            "friction = false\nobserver_bandwidth_rad_s = 100.0",
+            "compensation: disturbance observer (first-order Q filter, w_q = 100.0 rad/s",
+        ),
+    ] {
+        let scenario = dir.join(format!("{name}.toml"));
+        fs::write(&scenario, base.replace("velocity_scale = 0.0", section)).unwrap();
+        let out = dir.join(format!("{name}.csv"));
+        let o =
+            gimbal(&["simulate", "--scenario", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let stdout = text(&o.stdout);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+        assert!(stdout.contains(want), "{name}: {stdout}");
+    }
+}

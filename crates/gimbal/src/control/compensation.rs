@@ -32,11 +32,36 @@
 //!   previous `p`, `q` are kept in the controller state's free slots 1 and 3); at the first sample
 //!   (the whole controller state at zero) it is taken as 0.
 //!
+//! * **Disturbance observer** (DOB, off by default; `observer_bandwidth_rad_s`): per axis the
+//!   nominal inverse model of the axis inertia, `J_n d omega/dt = u + d`, and a first-order Q
+//!   filter `w_q / (s + w_q)` estimate the lumped torque `d` (friction, base motion, coupling, model
+//!   error) from the gyro rate and the commanded torque; `-d_hat` is added to the torque. With one
+//!   filter state `x` per axis (forward Euler at the controller's samples, like the integrators):
+//!
+//!   ```text
+//!   d_hat = J_n w_q omega - x                     (= Q(s) [J_n s omega - u])
+//!   x    <- x + Ts w_q (J_n w_q omega + u - x)     u the total torque of this sample, limited
+//!   J_n   = J_eyy (elevation), Jbar(theta) / cos(theta) (azimuth, LOS-rate form)
+//!   ```
+//!
+//!   On a plant that is the nominal model, `d_hat` follows `d` through `Q(z) = w_q Ts / (z - 1 + w_q
+//!   Ts)`: a constant `d` is reached with the error falling by `1 - w_q Ts` per sample. It is
+//!   inside the loop: its margins are not the feedback's (`metrics::frequency::compensation::observer_loop` is its linear model,
+//!   and [`crate::metrics::frequency::compensation`] checks the loop with it). Its state takes the
+//!   controller state's free slots 1 and 3, which the base-motion feed-forward uses otherwise: the
+//!   two do not go together (the observer estimates the base torque with the rest), and the
+//!   observer's order is 1 (`observer_order`; the state has no room for more). On `gimbal
+//!   reproduce`'s experiments it loses to the feed-forward under the margin rule
+//!   (docs/experiments.md).
+//!
 //! It runs with the controller's samples only ([`Controller::sample`]), so its torque goes through
 //! the zero-order hold and the computation delay like the feedback's. A continuous-time controller
 //! cannot carry it ([`crate::control::ControllerSpec::check`] refuses one). [`Compensated`]'s
 //! `output` and `state_derivative` are the feedback law's, so every linear analysis of it
-//! (margins, the frequency view, the sampled certificate) is the feedback's.
+//! (margins, the frequency view, the sampled certificate) is the feedback's (with an observer,
+//! see `metrics::frequency::compensation::observer_loop`). The feed-forward and the observer's torque go through the motors' torque
+//! limit with the feedback's, and the anti-windup holds the integrators against the *total*
+//! torque ([`Controller::sample_with`]).
 //!
 //! SI units: N m, rad/s.
 
@@ -67,9 +92,54 @@ pub struct CompensationSpec {
     /// `v_s_hat`, rad/s (default [`DEFAULT_VELOCITY_SCALE`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity_scale: Option<f64>,
-    /// Base-motion feed-forward on (default `true`).
+    /// Base-motion feed-forward on (default `true`; `false` with an observer, which it cannot
+    /// go with).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base_motion: Option<bool>,
+    /// The disturbance observer's Q-filter bandwidth `w_q`, rad/s (default: no observer). At
+    /// most half the sample rate in rad/s (`w_q Ts <= 0.5`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observer_bandwidth_rad_s: Option<f64>,
+    /// The Q filter's order (default and only value: 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub observer_order: Option<u32>,
+}
+
+/// The disturbance observer (see the module documentation): a first-order Q filter of bandwidth
+/// `w_q` on the nominal inverse model of each axis' inertia.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observer {
+    /// `w_q`, rad/s.
+    pub bandwidth_rad_s: f64,
+    /// The nominal gimbal whose inertias are inverted.
+    pub params: GimbalParams,
+}
+
+impl Observer {
+    /// The nominal inertias `J_n` (elevation, azimuth) at `sc = (sin, cos)` of theta, kg m^2: the
+    /// torque per LOS acceleration; the azimuth 0 where theta is undefined (`None`).
+    #[inline]
+    pub fn inertia(&self, sc: Option<(f64, f64)>) -> [f64; 2] {
+        [self.params.inner.yy, sc.map_or(0.0, |(s, c)| self.params.jbar_az_sc(s, c) / c)]
+    }
+
+    /// The estimate `d_hat` (elevation, azimuth), N m, from the filter states `x` and the gyro rates.
+    #[inline]
+    pub fn estimate(&self, x: [f64; 2], m: &Measurement) -> [f64; 2] {
+        let j = self.inertia(theta_defined(m.theta));
+        let wq = self.bandwidth_rad_s;
+        [j[0] * wq * m.omega_ey - x[0], j[1] * wq * m.omega_ez - x[1]]
+    }
+
+    /// The filter states at the next sample, given the total torque `u` of this one (limited), N m.
+    #[inline]
+    pub fn advance(&self, x: [f64; 2], m: &Measurement, u: &Torques, ts: f64) -> [f64; 2] {
+        let j = self.inertia(theta_defined(m.theta));
+        let wq = self.bandwidth_rad_s;
+        let y = [m.omega_ey, m.omega_ez];
+        let u = [u.elevation, u.azimuth];
+        [0, 1].map(|i| x[i] + ts * wq * (j[i] * wq * y[i] + u[i] - x[i]))
+    }
 }
 
 /// Friction feed-forward: `Tc_hat tanh(rate_hat / v_s_hat)` per joint.
@@ -97,6 +167,8 @@ pub struct Compensation {
     pub friction: Option<FrictionFeedForward>,
     /// The nominal model whose base-motion torque is cancelled, if on (derived form).
     pub base_motion: Option<LpvModel>,
+    /// The disturbance observer, if on.
+    pub observer: Option<Observer>,
 }
 
 impl Compensation {
@@ -109,6 +181,7 @@ impl Compensation {
                 velocity_scale: DEFAULT_VELOCITY_SCALE,
             }),
             base_motion: Some(LpvModel::new(params.clone(), LpvForm::Derived)),
+            observer: None,
         }
     }
 
@@ -144,10 +217,42 @@ impl Compensation {
             .friction
             .unwrap_or(true)
             .then_some(FrictionFeedForward { coulomb_nm: tc, velocity_scale: vs });
-        if !spec.base_motion.unwrap_or(true) {
+        if let Some(o) = spec.observer_order
+            && o != 1
+        {
+            return Err(crate::Error::input(
+                file,
+                f("observer_order"),
+                format!(
+                    "must be 1, got {o}: the observer's filter states take the controller state's two free slots, one \
+                     per axis"
+                ),
+            ));
+        }
+        if spec.observer_order.is_some() && spec.observer_bandwidth_rad_s.is_none() {
+            return Err(crate::Error::input(
+                file,
+                f("observer_order"),
+                "an observer needs its bandwidth: give observer_bandwidth_rad_s (rad/s)",
+            ));
+        }
+        if let Some(wq) = spec.observer_bandwidth_rad_s {
+            let wq = crate::check::in_range(file, &f("observer_bandwidth_rad_s"), wq, 1e-3, 1e6)?;
+            if spec.base_motion == Some(true) {
+                return Err(crate::Error::input(
+                    file,
+                    f("base_motion"),
+                    "the base-motion feed-forward does not go with an observer (the observer estimates the base \
+                     torque with the rest, and its states take the slots the feed-forward keeps the previous base \
+                     rates in): set base_motion = false or remove observer_bandwidth_rad_s",
+                ));
+            }
+            c.observer = Some(Observer { bandwidth_rad_s: wq, params: params.clone() });
+        }
+        if !spec.base_motion.unwrap_or(c.observer.is_none()) {
             c.base_motion = None;
         }
-        if c.friction.is_none() && c.base_motion.is_none() {
+        if c.friction.is_none() && c.base_motion.is_none() && c.observer.is_none() {
             return Err(crate::Error::input(
                 file,
                 field,
@@ -204,6 +309,12 @@ impl Compensation {
         if self.base_motion.is_some() {
             parts.push("base-motion feed-forward (the model's coupling terms)".to_string());
         }
+        if let Some(o) = &self.observer {
+            parts.push(format!(
+                "disturbance observer (first-order Q filter, w_q = {} rad/s, nominal inertias)",
+                crate::format::num(o.bandwidth_rad_s)
+            ));
+        }
         parts.join(" + ")
     }
 }
@@ -243,6 +354,10 @@ impl Compensated {
 /// both provided laws, whose integrators are slots 0 and 2).
 const PREV_P: usize = 1;
 const PREV_Q: usize = 3;
+/// The slots of the observer's filter states (the same free slots: the two parts exclude each
+/// other, [`Compensation::resolve`]).
+const OBSERVER_EL: usize = 1;
+const OBSERVER_AZ: usize = 3;
 
 impl Controller for Compensated {
     fn name(&self) -> &str {
@@ -274,14 +389,26 @@ impl Controller for Compensated {
         ts: f64,
         limit: &MotorLimit,
     ) -> (Torques, ControllerState) {
-        let (u, mut next) = self.inner.sample(xc, m, cmd, ts, limit);
         let first = xc.iter().all(|v| *v == 0.0);
-        let ff = self.comp.torque(m, (!first).then_some((xc[PREV_P], xc[PREV_Q])), ts);
+        let mut ff = self.comp.torque(m, (!first).then_some((xc[PREV_P], xc[PREV_Q])), ts);
+        let x = [xc[OBSERVER_EL], xc[OBSERVER_AZ]];
+        if let Some(o) = &self.comp.observer {
+            let d = o.estimate(x, m);
+            ff.elevation -= d[0];
+            ff.azimuth -= d[1];
+        }
+        // the feedback's torque plus ff, its integrators held against that total
+        let (u, mut next) = self.inner.sample_with(xc, m, cmd, ts, limit, &ff);
         if self.comp.base_motion.is_some() {
             next[PREV_P] = m.base_omega.x;
             next[PREV_Q] = m.base_omega.y;
         }
-        (Torques { elevation: u.elevation + ff.elevation, azimuth: u.azimuth + ff.azimuth }, next)
+        if let Some(o) = &self.comp.observer {
+            let x = o.advance(x, m, &limit.apply(u), ts);
+            next[OBSERVER_EL] = x[0];
+            next[OBSERVER_AZ] = x[1];
+        }
+        (u, next)
     }
 
     fn output_scheduled(
@@ -332,6 +459,7 @@ mod tests {
         let comp = Compensation {
             friction: Some(FrictionFeedForward { coulomb_nm: [1.0, 1.0], velocity_scale: 1e6 }),
             base_motion: None,
+            observer: None,
         };
         let x = JointState::new(0.3, -0.4, 0.02, -0.05);
         let m = ideal(&x, Vector3::new(0.1, -0.2, 0.05));
@@ -345,7 +473,7 @@ mod tests {
         // On the design model x_dot = A x + B u + G w_base (G = B): B u_ff + G w_base = 0.
         let p = GimbalParams::paper();
         let model = LpvModel::new(p.clone(), LpvForm::Derived);
-        let comp = Compensation { friction: None, base_motion: Some(model.clone()) };
+        let comp = Compensation { friction: None, base_motion: Some(model.clone()), observer: None };
         let ts = 1e-3;
         for &(psi, theta, pq0, pq1, r) in &[
             (0.0, 0.0, (0.0, 0.0), (0.01, 0.02), 0.0),
@@ -373,7 +501,11 @@ mod tests {
         // d omega_ey/dt = omega_ay_dot + theta_ddot, d omega_ez/dt from the frame rates.
         let p = GimbalParams::paper();
         let g = Gimbal::new(p.clone(), Effects { coulomb: false, cable: false, ..Effects::all() });
-        let comp = Compensation { friction: None, base_motion: Some(LpvModel::new(p, LpvForm::Derived)) };
+        let comp = Compensation {
+            friction: None,
+            base_motion: Some(LpvModel::new(p, LpvForm::Derived)),
+            observer: None,
+        };
         let (psi, theta) = (0.4, 0.3);
         let omega_b = Vector3::new(0.2, -0.1, 0.05);
         let omega_dot = Vector3::new(1.5, -0.8, 0.3);
@@ -407,6 +539,81 @@ mod tests {
         assert!(with.norm() < 1e-12 * without.norm().max(1.0), "left {with} of {without}");
     }
 
+    /// The observer on a known first-order plant `J omega' = u + d` (the nominal model, sampled
+    /// exactly: ZOH torque, `d` held over the sample) follows `d` through `Q(z) = (1 - a) / (z -
+    /// a)`, `a = 1 - w_q Ts`: a constant `d` with the error falling by exactly `a` per sample
+    /// (`exp(-w_q t)` to first order), a sinusoid with `Q`'s gain and phase at its frequency, which
+    /// at `w_q` is the designed bandwidth (-3 dB, -45 deg, to `w_q Ts`).
+    #[test]
+    fn observer_converges_with_its_designed_bandwidth() {
+        let p = GimbalParams::paper();
+        let (wq, ts) = (50.0, 1e-3);
+        let o = Observer { bandwidth_rad_s: wq, params: p.clone() };
+        let theta: f64 = 0.3;
+        let j = o.inertia(Some(theta.sin_cos()));
+        assert_eq!(j[0], p.inner.yy);
+        assert!((j[1] - p.jbar_az(theta) / theta.cos()).abs() < 1e-15 * j[1]);
+        let a = 1.0 - wq * ts;
+        // d(t) on each axis, an arbitrary torque u(t) (the estimate must not depend on it)
+        let run = |d: &dyn Fn(f64) -> [f64; 2], n: usize| {
+            let (mut w, mut x) = ([0.0f64; 2], [0.0f64; 2]);
+            let mut out = Vec::with_capacity(n);
+            for k in 0..n {
+                let t = k as f64 * ts;
+                let m = Measurement { omega_ey: w[0], omega_ez: w[1], theta, ..Default::default() };
+                let u = Torques { elevation: 0.3 * (7.0 * t).sin(), azimuth: -0.2 * (3.0 * t).cos() };
+                out.push((o.estimate(x, &m), d(t)));
+                x = o.advance(x, &m, &u, ts);
+                let dk = d(t);
+                w = [w[0] + ts / j[0] * (u.elevation + dk[0]), w[1] + ts / j[1] * (u.azimuth + dk[1])];
+            }
+            out
+        };
+        // constant: e_k = a^k e_0
+        let d0 = [0.75, -0.6];
+        let r = run(&|_| d0, 400);
+        for (k, (dh, _)) in r.iter().enumerate() {
+            for i in 0..2 {
+                let want = a.powi(k as i32) * (r[0].0[i] - d0[i]);
+                assert!(
+                    ((dh[i] - d0[i]) - want).abs() < 1e-12,
+                    "axis {i}, sample {k}: {} vs {want}",
+                    dh[i] - d0[i]
+                );
+            }
+        }
+        // 400 samples = 20 / w_q: converged to e^-20 of the step, within a^400 of exp(-w_q t)
+        assert!((r[399].0[0] - d0[0]).abs() < 1e-8);
+        assert!((a.powi(400) / (-wq * 0.4f64).exp() - 1.0).abs() < 0.6);
+        // sinusoid at the bandwidth and at 4 x it: the steady state is |Q| sin(W t + arg Q)
+        for big_w in [wq, 4.0 * wq] {
+            let q = {
+                let z = nalgebra::Complex::new(0.0, big_w * ts).exp();
+                nalgebra::Complex::new(1.0 - a, 0.0) / (z - a)
+            };
+            let amp = [0.4, 0.25];
+            let r = run(&|t| [amp[0] * (big_w * t).sin(), amp[1] * (big_w * t).sin()], 2000);
+            for (k, (dh, _)) in r.iter().enumerate().skip(1000) {
+                let t = k as f64 * ts;
+                for i in 0..2 {
+                    // Q delays by one sample: d_hat_k responds to d up to k - 1
+                    let want = amp[i] * q.norm() * (big_w * t + q.arg()).sin();
+                    assert!(
+                        (dh[i] - want).abs() < 1e-9,
+                        "W = {big_w}, axis {i}, sample {k}: {} vs {want}",
+                        dh[i]
+                    );
+                }
+            }
+            if big_w == wq {
+                // the designed bandwidth: |Q(j w_q)| = 1 / sqrt 2 of the continuous filter, to w_q Ts
+                assert!((q.norm() * 2f64.sqrt() - 1.0).abs() < wq * ts, "{}", q.norm());
+            } else {
+                assert!((q.norm() - 1.0 / 17f64.sqrt()).abs() < 0.05, "{}", q.norm());
+            }
+        }
+    }
+
     #[test]
     fn bad_values_are_refused_with_their_field() {
         let p = GimbalParams::paper();
@@ -436,6 +643,26 @@ mod tests {
         assert!(
             Compensation::resolve(&off, &p, at, None).unwrap_err().to_string().contains("both parts are off")
         );
+        let obs = |wq: Option<f64>, order: Option<u32>, base: Option<bool>| {
+            let s = CompensationSpec {
+                observer_bandwidth_rad_s: wq,
+                observer_order: order,
+                base_motion: base,
+                ..Default::default()
+            };
+            Compensation::resolve(&s, &p, at, None)
+        };
+        let e = obs(Some(100.0), Some(2), None).unwrap_err().to_string();
+        assert!(e.contains("compensation.observer_order") && e.contains("must be 1"), "{e}");
+        let e = obs(None, Some(1), None).unwrap_err().to_string();
+        assert!(e.contains("observer_bandwidth_rad_s"), "{e}");
+        let e = obs(Some(-1.0), None, None).unwrap_err().to_string();
+        assert!(e.contains("compensation.observer_bandwidth_rad_s") && e.contains("must be in"), "{e}");
+        let e = obs(Some(100.0), None, Some(true)).unwrap_err().to_string();
+        assert!(e.contains("compensation.base_motion") && e.contains("observer"), "{e}");
+        // with an observer the base-motion feed-forward is off unless asked for
+        let c = obs(Some(100.0), Some(1), None).unwrap();
+        assert!(c.base_motion.is_none() && c.friction.is_some() && c.observer.is_some());
         let d = Compensation::resolve(&CompensationSpec::default(), &p, at, None).unwrap();
         assert_eq!(d, Compensation::nominal(&p));
         assert!((d.friction.unwrap().slope(0, 0.0) - 375.0).abs() < 1e-9);

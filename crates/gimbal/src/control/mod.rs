@@ -123,6 +123,25 @@ pub trait Controller: Send + Sync {
         (u, next)
     }
 
+    /// [`Controller::sample`] with `offset` (N m, a feed-forward of [`compensation`]) added to the
+    /// torque *before* the anti-windup decides: the integrators are held against the total torque
+    /// the motors get, feedback plus feed-forward. Returns the total torque (before the limit).
+    /// The default adds `offset` after [`Controller::sample`] (a law without anti-windup of its
+    /// own); the provided laws override it.
+    #[inline]
+    fn sample_with(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+        limit: &MotorLimit,
+        offset: &Torques,
+    ) -> (Torques, ControllerState) {
+        let (u, next) = self.sample(xc, m, cmd, ts, limit);
+        (Torques { elevation: u.elevation + offset.elevation, azimuth: u.azimuth + offset.azimuth }, next)
+    }
+
     /// [`Controller::output`] and [`Controller::schedule`] together: what the closed loop calls
     /// at a step boundary, so that a scheduled controller finds its point once.
     #[inline]

@@ -119,7 +119,41 @@ impl Controller for Pi {
         ts: f64,
         limit: &super::MotorLimit,
     ) -> (Torques, ControllerState) {
-        let u = self.output(xc, m, cmd);
+        self.sample_offset(xc, m, cmd, ts, limit, None)
+    }
+
+    /// The same with a feed-forward `offset` in the torque the anti-windup sees.
+    #[inline]
+    fn sample_with(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+        limit: &super::MotorLimit,
+        offset: &Torques,
+    ) -> (Torques, ControllerState) {
+        self.sample_offset(xc, m, cmd, ts, limit, Some(offset))
+    }
+}
+
+impl Pi {
+    /// [`Controller::sample`], with `offset` added to the torque before the anti-windup (none: the
+    /// torque as it always was, bit for bit).
+    #[inline]
+    fn sample_offset(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+        limit: &super::MotorLimit,
+        offset: Option<&Torques>,
+    ) -> (Torques, ControllerState) {
+        let mut u = self.output(xc, m, cmd);
+        if let Some(o) = offset {
+            u = Torques { elevation: u.elevation + o.elevation, azimuth: u.azimuth + o.azimuth };
+        }
         let (ey, ez) = Pi::errors(m, cmd);
         let mut next = xc + self.state_derivative(xc, m, cmd) * ts;
         let slope = [self.kp[0] * self.zero[0], self.kp[1] * self.zero[1]];

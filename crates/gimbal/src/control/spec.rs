@@ -485,11 +485,26 @@ impl ControllerSpec {
         let Some(spec) = &self.compensation else { return Ok(None) };
         let field = with.field("compensation");
         let c = Compensation::resolve(spec, with.plant, &field, with.file)?;
-        if self.sampling(with)? == Sampling::Continuous {
+        let sampling = self.sampling(with)?;
+        if sampling == Sampling::Continuous {
             return Err(with.error(
                 "compensation",
                 "the feed-forward runs with the controller's samples: give sample_rate_hz (a continuous-time \
                  controller cannot carry it)",
+            ));
+        }
+        if let (Some(o), Sampling::Sampled { rate_hz }) = (&c.observer, sampling)
+            && o.bandwidth_rad_s > 0.5 * rate_hz
+        {
+            return Err(with.error(
+                "compensation.observer_bandwidth_rad_s",
+                format!(
+                    "must be at most half the sample rate in rad/s ({} rad/s at {} Hz), got {}: the observer's \
+                     forward-Euler filter pole 1 - w_q Ts must stay in [0.5, 1)",
+                    crate::format::num(0.5 * rate_hz),
+                    crate::format::num(rate_hz),
+                    crate::format::num(o.bandwidth_rad_s)
+                ),
             ));
         }
         Ok(Some(c))

@@ -363,18 +363,52 @@ impl Controller for ScheduledStateFeedback {
         ts: f64,
         limit: &super::MotorLimit,
     ) -> (Torques, ControllerState) {
-        let k = self.weighted_gain(&self.schedule_of(m).point);
-        let x = Self::design_state(xc, m, cmd);
-        let u = k * x;
-        let u = Torques { elevation: u[0], azimuth: u[1] };
-        let mut next = xc + self.state_derivative(xc, m, cmd) * ts;
-        limit.hold_integrators(&mut next, xc, &u, [k[(0, 0)], k[(1, 2)]], [x[1], x[3]]);
-        (u, next)
+        self.sample_offset(xc, m, cmd, ts, limit, None)
+    }
+
+    /// The same with a feed-forward `offset` in the torque the anti-windup sees.
+    #[inline]
+    fn sample_with(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+        limit: &super::MotorLimit,
+        offset: &Torques,
+    ) -> (Torques, ControllerState) {
+        self.sample_offset(xc, m, cmd, ts, limit, Some(offset))
     }
 
     fn schedule_sc(&self, m: &Measurement, psi_sc: Option<(f64, f64)>) -> Option<Schedule> {
         let (sp, cp) = psi_sc.unwrap_or_else(|| m.psi.sin_cos());
         Some(self.schedule_of_sc(m, sp, cp))
+    }
+}
+
+impl ScheduledStateFeedback {
+    /// [`Controller::sample`], with `offset` added to the torque before the anti-windup (none: the
+    /// torque as it always was, bit for bit).
+    #[inline]
+    fn sample_offset(
+        &self,
+        xc: &ControllerState,
+        m: &Measurement,
+        cmd: &RateCommand,
+        ts: f64,
+        limit: &super::MotorLimit,
+        offset: Option<&Torques>,
+    ) -> (Torques, ControllerState) {
+        let k = self.weighted_gain(&self.schedule_of(m).point);
+        let x = Self::design_state(xc, m, cmd);
+        let u = k * x;
+        let mut u = Torques { elevation: u[0], azimuth: u[1] };
+        if let Some(o) = offset {
+            u = Torques { elevation: u.elevation + o.elevation, azimuth: u.azimuth + o.azimuth };
+        }
+        let mut next = xc + self.state_derivative(xc, m, cmd) * ts;
+        limit.hold_integrators(&mut next, xc, &u, [k[(0, 0)], k[(1, 2)]], [x[1], x[3]]);
+        (u, next)
     }
 }
 

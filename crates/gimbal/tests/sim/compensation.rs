@@ -75,6 +75,7 @@ fn no_chatter_at_rest_nor_at_slow_reversals() {
         with(Compensation {
             friction: Some(FrictionFeedForward { coulomb_nm: [0.75; 2], velocity_scale: vs }),
             base_motion: None,
+            observer: None,
         })
     };
     let a = iae(&rest, &pi());
@@ -191,4 +192,115 @@ fn retuned_with_the_feed_forward_is_fragile_to_the_coulomb_level() {
         }
     }
     assert!(worst_coulomb > 1.0, "the retuned PI held up under a 50 % Coulomb error: {worst_coulomb}");
+}
+
+/// The disturbance observer (issue #22) on `gimbal reproduce`'s runs under the margin rule: at
+/// `pi-best`'s gains and retuned (kp and zero scaled on a grid) until the loop *with the observer*
+/// meets the rule again (PM >= 45 deg, GM >= 6 dB, 1 kHz, one sample of delay, at the four design
+/// points of the paper's box and at rest), against `pi-best` and `pi-best-comp`
+/// (docs/experiments.md). About 250 closed-loop runs:
+/// `cargo test --release -p gimbal --test sim observer_under_the_margin_rule -- --ignored --nocapture`
+#[test]
+#[ignore = "about 250 closed-loop runs"]
+fn observer_under_the_margin_rule() {
+    use gimbal::control::compensation::{CompensationSpec, Observer};
+    use gimbal::lpv::{LpvForm, LpvModel, SchedulingPoint};
+    use gimbal::metrics::frequency::compensation::observer_loop;
+    use gimbal::metrics::frequency::{LinearLoop, rule};
+    use gimbal::synthesis::loop_spec::LoopSpec;
+    let nominal = GimbalParams::paper();
+    let model = LpvModel::new(nominal.clone(), LpvForm::Derived);
+    let theta = 20f64.to_radians();
+    let points: Vec<SchedulingPoint> = [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5), (0.5, 0.5), (0.0, 0.0)]
+        .iter()
+        .map(|&(a, b)| SchedulingPoint::new(a, b, theta))
+        .collect();
+    let spec = LoopSpec::default();
+    let o = rule::options(&spec);
+    let sampling = Sampling::Sampled { rate_hz: spec.sample_rate_hz };
+    // the worst PM and |GM| per axis over the points of the loop of `pi` with the observer
+    let margins = |pi: &Pi, wq: f64| -> ([f64; 2], [f64; 2], bool) {
+        let (mut pm, mut gm, mut ok) = ([f64::INFINITY; 2], [f64::INFINITY; 2], true);
+        for pt in &points {
+            let mut lp = LinearLoop::at_point(&model, pi, pt, sampling, &o).unwrap();
+            let obs = Observer { bandwidth_rad_s: wq, params: nominal.clone() };
+            lp.controller = observer_loop(&lp.controller, wq, obs.inertia(Some(pt.theta.sin_cos())));
+            let a = lp.analyse(&[], &o).unwrap();
+            ok &= rule::meets(&a, &spec);
+            for i in 0..2 {
+                pm[i] = pm[i].min(a.axes[i].phase_margin_deg.unwrap_or(f64::NEG_INFINITY));
+                gm[i] = gm[i].min(a.axes[i].gain_margin_db.map_or(f64::INFINITY, f64::abs));
+                if !a.stable {
+                    pm[i] = f64::NEG_INFINITY;
+                }
+            }
+        }
+        (pm, gm, ok)
+    };
+    let best = pi_best();
+    let yardstick = cells(&best, &nominal, None);
+    let ratio = |c: &dyn Controller| -> Vec<f64> {
+        let c = cells(c, &nominal, None);
+        (0..4).map(|k| c[k] / yardstick[k]).collect()
+    };
+    eprintln!("pi-best-comp (feed-forward): {:.3?}", ratio(&pi_best_comp()));
+    let observer = |wq: f64| {
+        let spec = CompensationSpec {
+            friction: Some(false),
+            observer_bandwidth_rad_s: Some(wq),
+            ..Default::default()
+        };
+        Compensation::resolve(&spec, &nominal, "compensation", None).unwrap()
+    };
+    let mut best_restored = f64::INFINITY;
+    for wq in [25.0, 50.0, 100.0, 200.0, 400.0] {
+        let (pm, gm, ok) = margins(&best, wq);
+        let at_gains = ratio(&Compensated::new(Arc::new(best.clone()), observer(wq)));
+        eprintln!(
+            "w_q = {wq:5} rad/s at pi-best's gains: PM {pm:.1?} deg, |GM| {gm:.1?} dB, rule met: {ok}; ratios {at_gains:.3?}"
+        );
+        // retuned to the rule with the observer in the loop: on a grid of kp and zero scales (both
+        // axes alike), the rule-meeting PI with the lowest worst cell
+        let mut best_here: Option<(f64, f64, Vec<f64>)> = None;
+        for ks in [1.0, 0.85, 0.7, 0.55, 0.4, 0.3, 0.2, 0.1] {
+            for zs in [1.0, 0.7, 0.5, 0.35, 0.25, 0.15, 0.08] {
+                let pi = Pi::new(
+                    "pi-dob",
+                    [best.kp()[0] * ks, best.kp()[1] * ks],
+                    [best.zero()[0] * zs, best.zero()[1] * zs],
+                )
+                .unwrap();
+                if !margins(&pi, wq).2 {
+                    continue;
+                }
+                let r = ratio(&Compensated::new(Arc::new(pi), observer(wq)));
+                let worst = r.iter().copied().fold(0.0, f64::max);
+                if best_here.as_ref().is_none_or(|b| worst < b.2.iter().copied().fold(0.0, f64::max)) {
+                    best_here = Some((ks, zs, r));
+                }
+            }
+        }
+        match best_here {
+            Some((ks, zs, r)) => {
+                let pi = Pi::new(
+                    "pi-dob",
+                    [best.kp()[0] * ks, best.kp()[1] * ks],
+                    [best.zero()[0] * zs, best.zero()[1] * zs],
+                )
+                .unwrap();
+                let (pm, gm, _) = margins(&pi, wq);
+                eprintln!(
+                    "w_q = {wq:5} rad/s retuned to the rule (kp x {ks}, zero x {zs}: PM {pm:.1?} deg, |GM| {gm:.1?} dB): ratios {r:.3?}"
+                );
+                best_restored = best_restored.min(r.iter().copied().fold(0.0, f64::max));
+            }
+            None => eprintln!("w_q = {wq:5} rad/s: no PI of the grid meets the rule"),
+        }
+    }
+    // what the friction note measured: under the rule the observer does not beat the feed-forward
+    let ff_worst = ratio(&pi_best_comp()).iter().copied().fold(0.0, f64::max);
+    assert!(
+        best_restored > ff_worst,
+        "an observer under the rule beat the feed-forward: {best_restored} <= {ff_worst}"
+    );
 }

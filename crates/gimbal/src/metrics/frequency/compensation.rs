@@ -14,7 +14,8 @@
 //! the friction torque entering like the motors' (`G` of the model), the feed-forward's slope
 //! added to the feedback's direct term. The verdict is the spectral radius of the one-step map:
 //! below 1, the equilibrium of the linearised loop is asymptotically stable. The base-motion
-//! feed-forward does not depend on the LOS rates and does not enter. Every design point gets the
+//! feed-forward does not depend on the LOS rates and does not enter. A disturbance observer is in
+//! the loop: its filter states are appended to the controller's ([`observer_loop`]). Every design point gets the
 //! standstill point at its theta (`omega_ax = omega_ay = 0`, the largest slopes).
 //!
 //! What this certifies, and what not: local stability of the linearised sampled loop at the listed
@@ -23,6 +24,7 @@
 //! slope, a plant softer than `v_s`), nor of points between the listed ones. The margins of the
 //! feedback ([`rule`]) are unchanged: the feed-forward is outside the loop they are of.
 
+use super::StateSpace;
 use super::{LinearLoop, rule};
 use crate::control::compensation::Compensation;
 use crate::control::{Controller, Sampling};
@@ -116,6 +118,9 @@ pub fn check(
         for j in 0..2 {
             lp.controller.d[(j, j)] += ff[j] * per[j];
         }
+        if let Some(o) = &comp.observer {
+            lp.controller = observer_loop(&lp.controller, o.bandwidth_rad_s, o.inertia(Some((s, c))));
+        }
         let with = crate::synthesis::sampled::spectral_radius(&[lp.closed_loop_matrix()]);
         out.push(PointCheck {
             point: *pt,
@@ -127,6 +132,30 @@ pub fn check(
     }
     let worst = out.iter().map(|p| p.spectral_radius).fold(0.0, f64::max);
     Ok(CompensationCheck { plant, points: out, worst_spectral_radius: worst, stable: worst < 1.0 })
+}
+
+/// The linear model of a feedback `ctl` (continuous state space `u = C xc + D y`, run by forward
+/// Euler) with the observer of bandwidth `wq` and nominal inertias `j` added: the filter states
+/// `x` appended, `u_total = u + x - J_n w_q y`, `x' = w_q (J_n w_q y + u_total - x) = w_q u`.
+/// Forward Euler of this is the observer of [`crate::control::compensation::Compensated`] exactly (without the torque limit).
+/// Any feed-forward slope must already be in `D`.
+pub fn observer_loop(ctl: &StateSpace, wq: f64, j: [f64; 2]) -> StateSpace {
+    use nalgebra::DMatrix;
+    let (n, m) = (ctl.a.nrows(), ctl.b.ncols());
+    let mut a = DMatrix::<f64>::zeros(n + 2, n + 2);
+    let mut b = DMatrix::<f64>::zeros(n + 2, m);
+    let mut c = DMatrix::<f64>::zeros(2, n + 2);
+    a.view_mut((0, 0), (n, n)).copy_from(&ctl.a);
+    b.view_mut((0, 0), (n, m)).copy_from(&ctl.b);
+    a.view_mut((n, 0), (2, n)).copy_from(&(&ctl.c * wq));
+    b.view_mut((n, 0), (2, m)).copy_from(&(&ctl.d * wq));
+    c.view_mut((0, 0), (2, n)).copy_from(&ctl.c);
+    c[(0, n)] = 1.0;
+    c[(1, n + 1)] = 1.0;
+    let mut d = ctl.d.clone();
+    d[(0, 0)] -= j[0] * wq;
+    d[(1, 1)] -= j[1] * wq;
+    StateSpace { a, b, c, d }
 }
 
 #[cfg(test)]
@@ -150,6 +179,7 @@ mod tests {
             let comp = Compensation {
                 friction: Some(FrictionFeedForward { coulomb_nm: [0.75; 2], velocity_scale: vs }),
                 base_motion: None,
+                observer: None,
             };
             check(&model, &pi, &comp, plant, &pts, &spec).unwrap()
         };
