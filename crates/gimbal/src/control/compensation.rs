@@ -614,6 +614,35 @@ mod tests {
         }
     }
 
+    /// The anti-windup holds an integrator against the total torque: a feedback torque inside the
+    /// limit whose feed-forward takes the sum beyond it, pushing further out, stops integrating;
+    /// the same feedback alone integrates. Below the limit nothing changes, bit for bit.
+    #[test]
+    fn integrators_are_held_against_the_total_torque() {
+        use crate::control::{MotorLimit, Pi};
+        let pi = Pi::new("pi", [10.0, 10.0], [5.0, 5.0]).unwrap();
+        // Tc_hat = 1.8 N m on elevation, the joint moving forward: the feed-forward adds ~1.8 N m
+        let comp = Compensation {
+            friction: Some(FrictionFeedForward { coulomb_nm: [1.8, 0.0], velocity_scale: 2e-3 }),
+            base_motion: None,
+            observer: None,
+        };
+        let c = Compensated::new(Arc::new(pi.clone()), comp);
+        let m = Measurement { omega_ey: 0.05, theta: 0.1, ..Default::default() };
+        // cmd above the gyro: e = cmd - gyro = 0.05 > 0 pushes u up; u_fb = kp e = 0.5 N m
+        let cmd = RateCommand { omega_ey: 0.1, omega_ez: 0.0 };
+        let xc = ControllerState::zeros();
+        let limit = MotorLimit { elevation: Some(2.0), azimuth: Some(2.0) };
+        let (u_fb, next_fb) = pi.sample(&xc, &m, &cmd, 1e-3, &limit);
+        assert!(u_fb.elevation < 2.0 && next_fb[0] > 0.0, "the feedback alone integrates: {u_fb:?}");
+        let (u, next) = c.sample(&xc, &m, &cmd, 1e-3, &limit);
+        assert!(u.elevation > 2.0, "{u:?}");
+        assert_eq!(next[0], xc[0], "held against the total torque");
+        let unlimited = MotorLimit::default();
+        let (u0, n0) = c.sample(&xc, &m, &cmd, 1e-3, &unlimited);
+        assert_eq!((u0.elevation.to_bits(), n0[0].to_bits()), (u.elevation.to_bits(), next_fb[0].to_bits()));
+    }
+
     #[test]
     fn bad_values_are_refused_with_their_field() {
         let p = GimbalParams::paper();
