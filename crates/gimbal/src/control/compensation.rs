@@ -191,7 +191,7 @@ impl Compensation {
     /// # Errors
     /// [`crate::Error::Input`] naming the field: `velocity_scale` not in [1e-6, 1] rad/s,
     /// `coulomb_nm` negative, not finite or above 1e3 N m, or every part switched off.
-    pub(crate) fn resolve(
+    pub fn resolve(
         spec: &CompensationSpec,
         params: &GimbalParams,
         field: &str,
@@ -296,7 +296,7 @@ impl Compensation {
     }
 
     /// A short description for reports.
-    pub(crate) fn describe(&self) -> String {
+    pub fn describe(&self) -> String {
         let mut parts = Vec::new();
         if let Some(f) = &self.friction {
             parts.push(format!(

@@ -74,12 +74,12 @@ impl Pi {
     }
 
     /// Proportional gains (elevation, azimuth), N m s/rad.
-    pub(crate) fn kp(&self) -> [f64; 2] {
+    pub fn kp(&self) -> [f64; 2] {
         self.kp
     }
 
     /// Zeros (elevation, azimuth), rad/s.
-    pub(crate) fn zero(&self) -> [f64; 2] {
+    pub fn zero(&self) -> [f64; 2] {
         self.zero
     }
 

@@ -696,7 +696,7 @@ fn linearise_controller(c: &dyn Controller, point: &SchedulingPoint) -> Result<S
     })
 }
 
-pub(crate) mod compensation;
+pub mod compensation;
 pub mod rule;
 
 #[cfg(test)]

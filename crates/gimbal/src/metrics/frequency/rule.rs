@@ -9,7 +9,7 @@ use crate::synthesis::loop_spec::LoopSpec;
 
 /// The frequency options of the loop `spec` describes: its computation delay, a grid of 60
 /// points a decade (margins are refined by bisection, so the grid only has to find the crossings).
-pub(crate) fn options(spec: &LoopSpec) -> Options {
+pub fn options(spec: &LoopSpec) -> Options {
     Options { delay_samples: spec.computation_delay_samples, points_per_decade: 60, ..Options::default() }
 }
 
