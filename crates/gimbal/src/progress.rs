@@ -86,6 +86,19 @@ pub(crate) fn steps(steps: u64, label: &str) -> Option<ProgressBar> {
     if steps < MIN_STEPS { None } else { here(steps, label) }
 }
 
+/// The check a simulation makes at step `k`: every [`STEP_CHUNK`] steps, a [`cancel`] request
+/// ends it (`Err(Interrupted)`) and its bar moves to `k`.
+#[inline]
+pub(crate) fn at_step(k: u64, bar: &Option<ProgressBar>) -> crate::error::Result<()> {
+    if k.is_multiple_of(STEP_CHUNK) {
+        check_cancel()?;
+        if let Some(b) = bar {
+            b.set_position(k);
+        }
+    }
+    Ok(())
+}
+
 /// A request to stop, seen by every long loop of the process (see [`cancel`]).
 static CANCEL: AtomicBool = AtomicBool::new(false);
 

@@ -723,12 +723,7 @@ pub fn run_experiment_observed(
     let mut countdown = every;
     let bar = crate::progress::steps(n_steps, "closed loop");
     for k in 0..n_steps {
-        if k.is_multiple_of(crate::progress::STEP_CHUNK) {
-            crate::progress::check_cancel()?;
-            if let Some(b) = &bar {
-                b.set_position(k);
-            }
-        }
+        crate::progress::at_step(k, &bar)?;
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
         let (grid_mid, grid_end) = grid.next_step(t1);

@@ -438,12 +438,7 @@ pub fn simulate(s: &Scenario) -> Result<Trajectory> {
     let mut countdown = every;
     let bar = crate::progress::steps(n, "simulate");
     for k in 0..n {
-        if k.is_multiple_of(crate::progress::STEP_CHUNK) {
-            crate::progress::check_cancel()?;
-            if let Some(b) = &bar {
-                b.set_position(k);
-            }
-        }
+        crate::progress::at_step(k, &bar)?;
         let t0 = k as f64 * dt;
         let t1 = (k + 1) as f64 * dt;
         let (mid, end) = inputs.next_step(t1);
