@@ -450,7 +450,9 @@ fn sigint_and_sigterm_remove_the_temporaries() {
             if staged.is_some_and(|p| fs::read_dir(p).is_ok_and(|mut r| r.next().is_some())) {
                 break;
             }
-            assert!(started.elapsed().as_secs() < 120, "no staged file within 2 minutes");
+            // the first staged file follows the design search and the first runs: generous, since
+            // a loaded machine (a full `cargo test` beside other builds) took over 2 minutes
+            assert!(started.elapsed().as_secs() < 600, "no staged file within 10 minutes");
             std::thread::sleep(std::time::Duration::from_millis(20));
         }
         let kill =
