@@ -40,13 +40,18 @@ const MODULE: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/designer.wasm"))
 
 /// The design files shipped in examples/ that the page offers as presets, after the paper's
 /// setting (the empty file).
-const PRESETS: [(&str, &str, &str); 3] = [
+const PRESETS: [(&str, &str, &str); 4] = [
     ("paper", "the paper's setting (sec. 3)", ""),
     ("design-paper", "examples/design-paper.toml", include_str!("../../../examples/design-paper.toml")),
     (
         "design-min-c2",
         "examples/design-min-c2.toml (ref. [23], gain bound 50)",
         include_str!("../../../examples/design-min-c2.toml"),
+    ),
+    (
+        "design-spec",
+        "examples/design-spec.toml (to the loop as it runs: 1 kHz, one sample of delay, the search takes seconds)",
+        include_str!("../../../examples/design-spec.toml"),
     ),
 ];
 

@@ -177,10 +177,13 @@ fn to_json<T: Serialize>(v: &T) -> Result<String, serde_json::Error> {
 pub(crate) fn design_answer(toml: &str) -> DesignAnswer {
     let started = Instant::now();
     let file = Path::new(DESIGN_FILE);
-    let result = parse_design(toml, Some(file), None).and_then(|setup| design(&setup)).and_then(|d| {
-        let json = d.to_json()?;
-        Ok((d, json))
-    });
+    // with a [loop], the search of a design to the loop as it runs (closed-loop runs, a few s)
+    let result = parse_design(toml, Some(file), None)
+        .and_then(|setup| crate::tune::design_setup(&setup))
+        .and_then(|d| {
+            let json = d.to_json()?;
+            Ok((d, json))
+        });
     let mut a = DesignAnswer {
         status: "certified",
         verdict: String::new(),
@@ -192,8 +195,21 @@ pub(crate) fn design_answer(toml: &str) -> DesignAnswer {
     match result {
         Ok((d, json)) => {
             let c = &d.certificate;
+            let to_loop = d.loop_search.as_ref().map(|s| {
+                format!(
+                    "designed to the loop as it runs ([loop]: {} Hz, {} sample(s) of delay, PM >= {} deg, GM >= {} dB; \
+                     {} LMI designs, {} closed-loop runs; the sampled loop certified at every vertex); ",
+                    crate::format::sig_trim(s.spec.sample_rate_hz, 6),
+                    s.spec.computation_delay_samples,
+                    s.spec.phase_margin_deg,
+                    s.spec.gain_margin_db,
+                    s.lmi_designs.len(),
+                    s.runs
+                )
+            });
             if c.certified {
-                a.verdict = format!(
+                a.verdict = to_loop.unwrap_or_default();
+                a.verdict += &format!(
                     "certified: all {} conditions of (39)-(45) hold in the independent re-check (smallest margin \
                      {:.3e}); x(t)'Rx(t) < {}^2 on [0, {} s] for x(0)'Rx(0) <= {}^2 and int w'w <= {}^2",
                     c.conditions.len(),
@@ -542,6 +558,22 @@ mod tests {
         assert!(e.message.starts_with("designer.toml: line 2"), "{}", e.message);
         let a = design_answer("[stability]\ndecay_rate = \"x\"\n");
         assert_eq!(a.error.unwrap().field.as_deref(), Some("stability.decay_rate"));
+    }
+
+    /// A design file with a `[loop]` (issue #21): the designer searches the design as `gimbal
+    /// design` does, the same gains.
+    #[test]
+    fn a_loop_design_file_is_searched_as_the_cli_does() {
+        let toml = include_str!("../../../examples/design-spec.toml");
+        let a = design_answer(toml);
+        assert_eq!(a.status, "certified", "{}", a.verdict);
+        assert!(a.verdict.starts_with("designed to the loop as it runs ([loop]: 1000 Hz"), "{}", a.verdict);
+        let ours: serde_json::Value = serde_json::from_str(a.design_json.as_ref().unwrap()).unwrap();
+        assert!(ours["loop_search"].is_object());
+        let setup = crate::config::design::parse_design(toml, Some(Path::new(DESIGN_FILE)), None).unwrap();
+        let cli = crate::tune::design_setup(&setup).unwrap();
+        let cli: serde_json::Value = serde_json::from_str(&cli.to_json().unwrap()).unwrap();
+        assert_eq!(ours["gains"], cli["gains"]);
     }
 
     #[test]

@@ -98,7 +98,6 @@ pub mod study;
 #[cfg(feature = "apps")]
 pub mod sweep;
 pub mod synthesis;
-#[cfg(feature = "apps")]
 pub mod tune;
 #[cfg(feature = "apps")]
 pub mod verify;

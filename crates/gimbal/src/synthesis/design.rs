@@ -84,7 +84,7 @@ pub fn design(setup: &DesignSetup) -> Result<Design> {
             setup.source.as_deref(),
             "loop",
             "a design to a [loop] specification is searched with closed-loop runs: use `gimbal design`, a \
-             study, or gimbal::tune::design_to_loop (the synthesis alone cannot measure it)",
+             study, the designer, or gimbal::tune::design_setup (the synthesis alone cannot measure it)",
         ));
     }
     check_setup(&setup.bounds, &setup.spec, &setup.options)?;

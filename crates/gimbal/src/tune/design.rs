@@ -206,7 +206,7 @@ impl Search<'_> {
     fn trials(&self, base: &Base, pairs: &[([f64; 2], [f64; 2])]) -> Vec<Trial> {
         let n = self.experiments.len();
         let jobs: Vec<usize> = (0..pairs.len() * n).collect();
-        let out = crate::shard::par_map_indexed(&jobs, None, |j| {
+        let out = super::par_map(&jobs, |j| {
             let (gain, integral) = pairs[j / n];
             self.time(|| {
                 let k = self.controller(base, gain, integral).ok()?;

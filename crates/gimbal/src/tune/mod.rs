@@ -177,7 +177,7 @@ impl Search<'_> {
     fn trials(&self, pairs: &[([f64; 2], [f64; 2])]) -> Vec<PiTrial> {
         let n = self.experiments.len();
         let jobs: Vec<usize> = (0..pairs.len() * n).collect();
-        let out = crate::shard::par_map_indexed(&jobs, None, |j| {
+        let out = par_map(&jobs, |j| {
             let (kp, zero) = pairs[j / n];
             let t0 = Instant::now();
             let exp = &self.experiments[j % n];
@@ -416,6 +416,20 @@ pub fn tune_pi_with(
         seconds: started.elapsed().as_secs_f64(),
         run_seconds: s.run_ns.into_inner() as f64 * 1e-9,
     })
+}
+
+/// `f` on every index of `jobs`, in order: in parallel with the `apps` feature (rayon, through
+/// [`crate::shard::par_map_indexed`]); one after the other without it (the designer's WebAssembly
+/// module, which has one thread).
+pub(crate) fn par_map<T: Send>(jobs: &[usize], f: impl Fn(usize) -> T + Sync + Send) -> Vec<T> {
+    #[cfg(feature = "apps")]
+    {
+        crate::shard::par_map_indexed(jobs, None, f)
+    }
+    #[cfg(not(feature = "apps"))]
+    {
+        jobs.iter().map(|&j| f(j)).collect()
+    }
 }
 
 /// The experiments a design to a loop is tuned on outside a study (`gimbal design`): the paper's
