@@ -30,7 +30,7 @@ use crate::metrics::frequency::{LinearLoop, LoopAnalysis, Options as LoopOptions
 use crate::metrics::{ErrorStats, FtbMetrics};
 use crate::model::GimbalParams;
 use crate::sim::{paper_experiment, run_experiment};
-use crate::synthesis::{FtbDesign, design};
+use crate::synthesis::FtbDesign;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
@@ -537,7 +537,7 @@ mod tests {
         assert_eq!(a.status, "certified", "{}", a.verdict);
         assert!(a.verdict.starts_with("certified"));
         let ours: serde_json::Value = serde_json::from_str(a.design_json.as_ref().unwrap()).unwrap();
-        let cli = design(&DesignSetup::paper()).unwrap();
+        let cli = crate::synthesis::design(&DesignSetup::paper()).unwrap();
         let cli: serde_json::Value = serde_json::from_str(&cli.to_json().unwrap()).unwrap();
         assert_eq!(ours["gains"], cli["gains"]);
         assert_eq!(ours["settings"], cli["settings"]);
