@@ -101,7 +101,6 @@ pub(crate) mod study;
 #[cfg(feature = "apps")]
 pub mod sweep;
 pub mod synthesis;
-#[cfg(feature = "apps")]
 pub mod tune;
 #[cfg(feature = "apps")]
 pub mod verify;
