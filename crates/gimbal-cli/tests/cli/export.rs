@@ -48,6 +48,35 @@ fn have_gcc() -> bool {
     ok
 }
 
+/// The test driver (tests/export/driver.c) built by `cc` with `flags` against the module in `c`
+/// (`REAL` = `real`) into `exe`, then run on `c/../vectors.csv` checking every `every`-th row:
+/// whether it exited 0, and what it printed.
+fn build_and_replay(
+    cc: &str,
+    flags: &[&str],
+    real: &str,
+    c: &Path,
+    exe: &Path,
+    every: &str,
+) -> (bool, String) {
+    let driver = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/driver.c");
+    let o = Command::new(cc)
+        .args(flags)
+        .arg(format!("-DREAL={real}"))
+        .arg("-I")
+        .arg(c)
+        .arg(&driver)
+        .arg(c.join("gimbal_controller.c"))
+        .arg("-o")
+        .arg(exe)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{cc} {flags:?} rejects the driver build: {}", text(&o.stderr));
+    let vectors = c.parent().expect("the C files sit in the export's c/").join("vectors.csv");
+    let o = Command::new(exe).arg(vectors).arg(every).output().unwrap();
+    (o.status.success(), text(&o.stdout))
+}
+
 /// Compiles the exported module with the test driver and replays vectors.csv; returns the
 /// driver's report line.
 fn replay_c(out: &Path, real: &str) -> String {
@@ -61,23 +90,10 @@ fn replay_c(out: &Path, real: &str) -> String {
         .output()
         .unwrap();
     assert!(o.status.success(), "gcc rejects the module: {}", text(&o.stderr));
-    let driver = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/driver.c");
     let exe = out.join(format!("driver-{real}"));
-    let o = Command::new("gcc")
-        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2"])
-        .arg(format!("-DREAL={real}"))
-        .arg("-I")
-        .arg(&c)
-        .arg(&driver)
-        .arg(c.join("gimbal_controller.c"))
-        .arg("-o")
-        .arg(&exe)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "gcc rejects the driver build: {}", text(&o.stderr));
-    let o = Command::new(&exe).arg(out.join("vectors.csv")).arg("20").output().unwrap();
-    let report = text(&o.stdout);
-    assert!(o.status.success(), "the C controller does not replay the vectors: {report}");
+    let (ok, report) =
+        build_and_replay("gcc", &["-std=c99", "-Wall", "-Wextra", "-Werror", "-O2"], real, &c, &exe, "20");
+    assert!(ok, "the C controller does not replay the vectors: {report}");
     assert!(report.contains("mismatches 0"), "{report}");
     eprintln!("C ({real}): {report}");
     report
@@ -662,7 +678,6 @@ fn c_compilers_and_flags_give_the_same_bits_and_fast_math_is_refused() {
     if !have_tools(&["gcc", "clang"], "the compiler matrix") {
         return;
     }
-    let driver = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/export/driver.c");
     for (p, real) in [("f64", "double"), ("f32", "float")] {
         let dir = scratch(&format!("cc-{p}"));
         let out = export(&dir, &["--sample-rate-hz", "1000", "--precision", p, "--torque-max", "0.5"]);
@@ -671,26 +686,11 @@ fn c_compilers_and_flags_give_the_same_bits_and_fast_math_is_refused() {
             for std in ["-std=c99", "-std=gnu99"] {
                 for march in [None, Some("-march=native")] {
                     let exe = dir.join(format!("drv-{cc}{std}{}", march.unwrap_or("")));
-                    let o = Command::new(cc)
-                        .args([std, "-O2", "-Wall", "-Wextra", "-Werror"])
-                        .args(march)
-                        .arg(format!("-DREAL={real}"))
-                        .arg("-I")
-                        .arg(&c)
-                        .arg(&driver)
-                        .arg(c.join("gimbal_controller.c"))
-                        .arg("-o")
-                        .arg(&exe)
-                        .output()
-                        .unwrap();
-                    assert!(o.status.success(), "{cc} {std} {march:?}: {}", text(&o.stderr));
-                    let o = Command::new(&exe).arg(out.join("vectors.csv")).arg("1").output().unwrap();
-                    let said = text(&o.stdout);
+                    let mut flags = vec![std, "-O2", "-Wall", "-Wextra", "-Werror"];
+                    flags.extend(march);
+                    let (ok, said) = build_and_replay(cc, &flags, real, &c, &exe, "1");
                     eprintln!("{p} {cc} {std} -O2 {}: {}", march.unwrap_or(""), said.trim());
-                    assert!(
-                        o.status.success() && said.contains("mismatches 0 status_mismatches 0"),
-                        "{said}"
-                    );
+                    assert!(ok && said.contains("mismatches 0 status_mismatches 0"), "{said}");
                 }
             }
             for fast in [&["-O2", "-ffast-math"][..], &["-Ofast"][..]] {
